@@ -1,0 +1,257 @@
+"""Sensors: DGNSS position references, gyros, a wind sensor and thruster feedback.
+
+Each sensor samples at its own rate and holds its output between samples.
+Each output channel adds white noise and a first-order Gauss–Markov bias.
+Every sensor can fail: freeze (output held, still flagged good), drift
+(offset growing at a rate), jump (a step offset) or dropout (output held and
+flagged bad). The sensor frame is in the units its names carry.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from vessel_model.signals import SignalFrame
+from vessel_model.thrusters import S_ANGLE, S_N, S_PITCH, S_POWER, S_READY, S_RUNNING
+
+# channel sources
+SRC_NORTH, SRC_EAST, SRC_HEADING, SRC_WIND_SPEED, SRC_WIND_FROM = range(5)
+SRC_RPM, SRC_ANGLE, SRC_PITCH, SRC_POWER, SRC_READY, SRC_RUNNING = range(5, 11)
+FAULT_MODES = ("none", "freeze", "drift", "jump", "dropout")
+NONE, FREEZE, DRIFT, JUMP, DROPOUT = range(5)
+NOISE_BLOCK = 1024
+
+
+@dataclass(frozen=True)
+class SensorParameters:
+    """One sensor as the vessel file describes it.
+
+    Attributes
+    ----------
+    name, kind : str
+        ``kind`` is ``dgnss``, ``gyro``, ``wind`` or ``thruster``.
+    rate_hz : float
+        Sample rate; the output is held in between.
+    noise_std, bias_std : dict
+        Per channel (channel name to std, in the channel's unit).
+    bias_time_constant_s : float
+        Correlation time of the bias.
+    antenna_m : tuple of float
+        DGNSS antenna position in body axes (x, y) (m).
+    thruster : int
+        Thruster index, for thruster feedback.
+    """
+
+    name: str
+    kind: str
+    rate_hz: float
+    noise_std: dict[str, float] = field(default_factory=dict)
+    bias_std: dict[str, float] = field(default_factory=dict)
+    bias_time_constant_s: float = 300.0
+    antenna_m: tuple[float, float] = (0.0, 0.0)
+    thruster: int = -1
+    thruster_kind: str = "azimuth"
+
+
+def channels_of(p: SensorParameters) -> list[tuple[str, int, float]]:
+    """(channel name, source, wrap) for each output of a sensor, the flag excluded."""
+    if p.kind == "dgnss":
+        return [("north_m", SRC_NORTH, 0.0), ("east_m", SRC_EAST, 0.0)]
+    if p.kind == "gyro":
+        return [("heading_deg", SRC_HEADING, 360.0)]
+    if p.kind == "wind":
+        return [("speed_m_s", SRC_WIND_SPEED, 0.0), ("from_rel_deg", SRC_WIND_FROM, 360.0)]
+    steer = ("angle_deg", SRC_ANGLE, 0.0) if p.thruster_kind == "azimuth" else (
+        "pitch_pct", SRC_PITCH, 0.0
+    )  # fmt: skip
+    return [
+        ("rpm", SRC_RPM, 0.0), steer, ("power_kw", SRC_POWER, 0.0),
+        ("ready", SRC_READY, 0.0), ("running", SRC_RUNNING, 0.0),
+    ]  # fmt: skip
+
+
+def flag_of(p: SensorParameters) -> tuple[str, float]:
+    """Name and good value of the sensor's status flag (DGNSS: GGA quality 2 = differential)."""
+    return ("quality", 2.0) if p.kind == "dgnss" else ("valid", 1.0)
+
+
+class SensorSuite:
+    """All sensors of a vessel and the frame they write.
+
+    Parameters
+    ----------
+    params : list of SensorParameters
+    rng : numpy.random.Generator
+        Source of noise and bias.
+    """
+
+    def __init__(self, params: list[SensorParameters], rng: np.random.Generator) -> None:
+        self.params = params
+        self.names = [p.name for p in params]
+        names, src, arg, wrap, sensor, noise, bias, tau = [], [], [], [], [], [], [], []
+        flags = []
+        for k, p in enumerate(params):
+            for ch, source, wr in channels_of(p):
+                names.append(f"{p.name}_{ch}")
+                src.append(source)
+                arg.append(
+                    (p.antenna_m[0], p.antenna_m[1]) if p.kind == "dgnss" else (p.thruster, 0.0)
+                )
+                wrap.append(wr)
+                sensor.append(k)
+                noise.append(p.noise_std.get(ch, 0.0))
+                bias.append(p.bias_std.get(ch, 0.0))
+                tau.append(p.bias_time_constant_s)
+            flag, good = flag_of(p)
+            flags.append((f"{p.name}_{flag}", good))
+        self.channel_names = names
+        self.frame = SignalFrame(names + [f for f, _ in flags])
+        nc = len(names)
+        self.src = np.array(src, np.int64)
+        self.arg = np.array(arg, float).reshape(nc, 2)
+        self.wrap = np.array(wrap)
+        self.sensor = np.array(sensor, np.int64)
+        self.noise_std = np.array(noise)
+        self.bias_std = np.array(bias)
+        self.bias_tau = np.array(tau)
+        self.bias = self.bias_std * rng.standard_normal(nc)  # start stationary
+        self.period = np.array([1.0 / p.rate_hz for p in params])
+        self.next_sample = np.zeros(len(params))
+        self.flag_index = np.array([self.frame.index[f] for f, _ in flags], np.int64)
+        self.flag_good = np.array([g for _, g in flags])
+        self.mode = np.zeros(len(params), np.int64)
+        self.fault_t0 = np.zeros(len(params))
+        self.fault_amount = np.zeros(nc)
+        self.truth = np.zeros(nc)
+        self._rng = rng
+        self._noise = np.empty((NOISE_BLOCK, 2 * nc))
+        self._cursor = NOISE_BLOCK
+
+    def channel(self, sensor: str, channel: str) -> int:
+        """Index of ``{sensor}_{channel}`` in the frame."""
+        return self.frame.index[f"{sensor}_{channel}"]
+
+    def inject(self, sensor: str, mode: str, t_s: float, amount: dict[str, float] | None = None):
+        """Start a failure of ``sensor`` at ``t_s``.
+
+        Parameters
+        ----------
+        mode : str
+            ``freeze``, ``drift``, ``jump``, ``dropout``, or ``none`` to clear.
+        amount : dict, optional
+            Per channel: the drift rate (unit/s) or the jump size (unit).
+        """
+        if sensor not in self.names:
+            raise ValueError(f"unknown sensor {sensor!r}; have {', '.join(self.names)}")
+        if mode not in FAULT_MODES:
+            raise ValueError(f"unknown sensor fault {mode!r}; use {', '.join(FAULT_MODES)}")
+        k = self.names.index(sensor)
+        chans = {n: i for i, n in enumerate(self.channel_names) if self.sensor[i] == k}
+        self.fault_amount[list(chans.values())] = 0.0
+        for ch, value in (amount or {}).items():
+            key = f"{sensor}_{ch}"
+            if key not in chans:
+                raise ValueError(f"sensor {sensor!r} has no channel {ch!r}")
+            self.fault_amount[chans[key]] = float(value)
+        self.mode[k] = FAULT_MODES.index(mode)
+        self.fault_t0[k] = t_s
+        self.next_sample[k] = t_s  # a jump or dropout shows at the next sample call
+
+    def sample(
+        self,
+        t_s: float,
+        eta_total: np.ndarray,
+        wind_rel: tuple[float, float],
+        thruster_state: np.ndarray,
+        resample: bool = False,
+    ) -> None:
+        """Update the frame at time ``t_s``.
+
+        Parameters
+        ----------
+        eta_total : ndarray, shape (3,)
+            Position and heading with wave-frequency motion (m, m, rad).
+        wind_rel : tuple of float
+            Relative wind speed (m/s) and direction it comes from relative to the bow (rad).
+        thruster_state : ndarray
+            :attr:`ThrusterSet.s`.
+        resample : bool
+            Sample every sensor now, due or not (after the state was set by hand).
+        """
+        if resample:
+            self.next_sample[:] = t_s
+        if self._cursor >= NOISE_BLOCK:
+            self._rng.standard_normal(out=self._noise)
+            self._cursor = 0
+        sensor_kernel(
+            t_s, eta_total, wind_rel[0], wind_rel[1], thruster_state, self.src, self.arg,
+            self.wrap, self.sensor, self.noise_std, self.bias_std, self.bias_tau, self.bias,
+            self.period, self.next_sample, self.flag_index, self.flag_good, self.mode,
+            self.fault_t0, self.fault_amount, self.truth, self._noise[self._cursor],
+            self.frame.values,
+        )  # fmt: skip
+        self._cursor += 1
+
+
+@njit(cache=True, nogil=True)
+def sensor_kernel(
+    t, eta, wind_speed, wind_from, ts, src, arg, wrap, sensor, noise_std, bias_std, bias_tau,
+    bias, period, next_sample, flag_index, flag_good, mode, fault_t0, amount, truth, noise, out,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Truth, sampling, noise, bias and faults for every channel; see :meth:`SensorSuite.sample`."""
+    c = math.cos(eta[2])
+    s = math.sin(eta[2])
+    nc = src.shape[0]
+    for i in range(nc):
+        k = src[i]
+        if k == SRC_NORTH:
+            truth[i] = eta[0] + c * arg[i, 0] - s * arg[i, 1]
+        elif k == SRC_EAST:
+            truth[i] = eta[1] + s * arg[i, 0] + c * arg[i, 1]
+        elif k == SRC_HEADING:
+            truth[i] = math.degrees(eta[2])
+        elif k == SRC_WIND_SPEED:
+            truth[i] = wind_speed
+        elif k == SRC_WIND_FROM:
+            truth[i] = math.degrees(wind_from)
+        else:
+            j = int(arg[i, 0])
+            if k == SRC_RPM:
+                truth[i] = 60.0 * ts[j, S_N]
+            elif k == SRC_ANGLE:
+                truth[i] = math.degrees(ts[j, S_ANGLE])
+            elif k == SRC_PITCH:
+                truth[i] = 100.0 * ts[j, S_PITCH]
+            elif k == SRC_POWER:
+                truth[i] = 1e-3 * ts[j, S_POWER]
+            elif k == SRC_READY:
+                truth[i] = ts[j, S_READY]
+            else:
+                truth[i] = ts[j, S_RUNNING]
+    for i in range(nc):
+        k = sensor[i]
+        if t + 1e-9 < next_sample[k]:
+            continue
+        if bias_std[i] > 0.0:
+            phi = math.exp(-period[k] / bias_tau[i])
+            bias[i] = phi * bias[i] + bias_std[i] * math.sqrt(1.0 - phi * phi) * noise[nc + i]
+        m = mode[k]
+        if m in (FREEZE, DROPOUT):
+            continue
+        y = truth[i] + bias[i] + noise_std[i] * noise[i]
+        if m == DRIFT:
+            y += amount[i] * (t - fault_t0[k])
+        elif m == JUMP:
+            y += amount[i]
+        if wrap[i] > 0.0:
+            y = y % wrap[i]
+        out[i] = y
+    for k in range(next_sample.shape[0]):
+        if t + 1e-9 >= next_sample[k]:
+            while next_sample[k] <= t + 1e-9:
+                next_sample[k] += period[k]
+        out[flag_index[k]] = 0.0 if mode[k] == DROPOUT else flag_good[k]

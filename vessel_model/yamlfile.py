@@ -1,0 +1,207 @@
+"""YAML loading that remembers where each key was written.
+
+Parameter and scenario files are read through :func:`load_yaml`, so that a
+validation error can name the file, the line and the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+class ParameterError(ValueError):
+    """A parameter or scenario file holds a value that cannot be used."""
+
+
+class LineDict(dict):
+    """A ``dict`` whose ``lines`` maps each key to its 1-based line in the file."""
+
+    lines: dict[str, int]
+
+
+class _LineLoader(yaml.SafeLoader):
+    pass
+
+
+def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> LineDict:
+    loader.flatten_mapping(node)
+    out = LineDict()
+    out.lines = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in out:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        out[key] = loader.construct_object(value_node, deep=True)
+        out.lines[key] = key_node.start_mark.line + 1
+    return out
+
+
+_LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_yaml(path: str | Path) -> Any:
+    """Read a YAML file; mappings come back as :class:`LineDict`.
+
+    Raises
+    ------
+    ParameterError
+        If the file is missing or is not valid YAML; the message names the file
+        and line.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read file ({exc.strerror})") from None
+    try:
+        return yaml.load(text, Loader=_LineLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ParameterError(f"{where}: invalid YAML ({problem})") from None
+
+
+class Section:
+    """Typed, path-aware access to one mapping of a parameter file.
+
+    Every read names the key path, and the line when known, in its error.
+    Call :meth:`done` after reading to reject unknown keys.
+
+    Parameters
+    ----------
+    data : dict
+        The mapping to read.
+    where : str
+        The file name (or another origin) used in messages.
+    path : str
+        The dotted key path of this mapping inside the file.
+    """
+
+    def __init__(self, data: Any, where: str, path: str = "") -> None:
+        if not isinstance(data, dict):
+            raise ParameterError(f"{where}: {path or 'top level'}: expected a mapping")
+        self.data = data
+        self.where = where
+        self.path = path
+        self._used: set[str] = set()
+
+    def _loc(self, key: str) -> str:
+        line = getattr(self.data, "lines", {}).get(key)
+        if line is None:
+            line = min(getattr(self.data, "lines", {}).values(), default=None)
+        place = f"{self.where}:{line}" if line is not None else self.where
+        return f"{place}: {self.path + '.' if self.path else ''}{key}"
+
+    def error(self, key: str, message: str) -> ParameterError:
+        """Return a :class:`ParameterError` located at ``key``."""
+        return ParameterError(f"{self._loc(key)}: {message}")
+
+    def has(self, key: str) -> bool:
+        """Whether ``key`` is present."""
+        return key in self.data
+
+    def raw(self, key: str, default: Any = ...) -> Any:
+        """The value at ``key``, unchecked; ``default`` if absent (required if not given)."""
+        self._used.add(key)
+        if key not in self.data:
+            if default is ...:
+                raise self.error(key, "required key is missing")
+            return default
+        return self.data[key]
+
+    def number(
+        self,
+        key: str,
+        default: float | None = None,
+        *,
+        min_value: float | None = None,
+        max_value: float | None = None,
+        positive: bool = False,
+    ) -> float:
+        """A finite real number, optionally bounded."""
+        value = self.raw(key, ... if default is None else default)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.error(key, f"expected a number, got {value!r}")
+        value = float(value)
+        if value != value or value in (float("inf"), float("-inf")):
+            raise self.error(key, "must be finite")
+        if positive and value <= 0.0:
+            raise self.error(key, f"must be > 0, got {value:g}")
+        if min_value is not None and value < min_value:
+            raise self.error(key, f"must be >= {min_value:g}, got {value:g}")
+        if max_value is not None and value > max_value:
+            raise self.error(key, f"must be <= {max_value:g}, got {value:g}")
+        return value
+
+    def integer(self, key: str, default: int | None = None, *, min_value: int = 0) -> int:
+        """An integer no smaller than ``min_value``."""
+        value = self.raw(key, ... if default is None else default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(key, f"expected an integer, got {value!r}")
+        if value < min_value:
+            raise self.error(key, f"must be >= {min_value}, got {value}")
+        return value
+
+    def text(self, key: str, default: str | None = None, choices: tuple[str, ...] = ()) -> str:
+        """A string, optionally one of ``choices``."""
+        value = self.raw(key, ... if default is None else default)
+        if not isinstance(value, str):
+            raise self.error(key, f"expected a string, got {value!r}")
+        if choices and value not in choices:
+            raise self.error(key, f"must be one of {', '.join(choices)}; got {value!r}")
+        return value
+
+    def flag(self, key: str, default: bool | None = None) -> bool:
+        """A boolean."""
+        value = self.raw(key, ... if default is None else default)
+        if not isinstance(value, bool):
+            raise self.error(key, f"expected true or false, got {value!r}")
+        return value
+
+    def vector(self, key: str, length: int | None = None, default: Any = ...) -> list[float]:
+        """A list of finite numbers, of a given length if asked."""
+        value = self.raw(key, default)
+        if not isinstance(value, list) or not all(
+            isinstance(v, int | float)
+            and not isinstance(v, bool)
+            and v == v
+            and abs(v) != float("inf")
+            for v in value
+        ):
+            raise self.error(key, f"expected a list of finite numbers, got {value!r}")
+        if length is not None and len(value) != length:
+            raise self.error(key, f"expected {length} numbers, got {len(value)}")
+        return [float(v) for v in value]
+
+    def section(self, key: str, default: Any = ...) -> Section:
+        """The nested mapping at ``key``."""
+        value = self.raw(key, default)
+        child = f"{self.path}.{key}" if self.path else key
+        if not isinstance(value, dict):
+            raise self.error(key, "expected a mapping")
+        return Section(value, self.where, child)
+
+    def sections(self, key: str) -> list[Section]:
+        """The list of mappings at ``key``."""
+        value = self.raw(key)
+        if not isinstance(value, list) or not value:
+            raise self.error(key, "expected a non-empty list of mappings")
+        child = f"{self.path}.{key}" if self.path else key
+        out = []
+        for i, item in enumerate(value):
+            if not isinstance(item, dict):
+                raise self.error(key, f"item {i} is not a mapping")
+            out.append(Section(item, self.where, f"{child}[{i}]"))
+        return out
+
+    def done(self) -> None:
+        """Reject any key that was not read."""
+        for key in self.data:
+            if key not in self._used:
+                raise self.error(str(key), "unknown key")
