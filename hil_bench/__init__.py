@@ -1,0 +1,1 @@
+"""DP-HIL bench: scenarios, links, clocks, runner, grading and reports around the vessel model."""

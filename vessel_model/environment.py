@@ -54,8 +54,12 @@ class Environment:
     seed: int = 0
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any] | None, where: str = "environment") -> Environment:
+    def from_dict(
+        cls, d: dict[str, Any] | None, where: str = "environment", path: str = ""
+    ) -> Environment:
         """Build from a scenario's ``environment`` mapping.
+
+        ``where`` and ``path`` name the file and the key path in messages.
 
         Raises
         ------
@@ -63,7 +67,7 @@ class Environment:
             (:class:`ParameterError`) naming the key, for unknown keys and
             impossible values.
         """
-        root = Section(d or {}, where)
+        root = Section({} if d is None else d, where, path)
         env = cls(
             wind=_wind(root.section("wind")) if root.has("wind") else None,
             current=_current(root.section("current")) if root.has("current") else None,

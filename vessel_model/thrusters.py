@@ -99,6 +99,7 @@ S_N, S_ANGLE, S_PITCH, S_THRUST, S_POWER, S_DEMAND, S_LIMIT, S_READY, S_RUNNING 
 # columns of ThrusterSet.cmd and ThrusterSet.fault
 C_N, C_ANGLE, C_PITCH = range(3)
 F_TRIP, F_STUCK_ANGLE, F_STUCK_PITCH = range(3)
+THRUSTER_FAULTS = ("trip", "stuck_angle", "stuck_pitch")
 
 
 class ThrusterSet:
@@ -211,11 +212,21 @@ def _slew(angle, target, dt, rate):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _interp(x, xs, ys, m):  # pragma: no cover - compiled
+    """Linear interpolation in a short table, clamped at its ends."""
+    if x <= xs[0]:
+        return ys[0]
+    for k in range(1, m):
+        if x <= xs[k]:
+            w = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
+            return ys[k - 1] + w * (ys[k] - ys[k - 1])
+    return ys[m - 1]
+
+
+@njit(cache=True, nogil=True)
 def _coefficients(i, x, curve, curve_len):  # pragma: no cover - compiled
     m = curve_len[i]
-    kt = np.interp(x, curve[i, 0, :m], curve[i, 1, :m])
-    kq = np.interp(x, curve[i, 0, :m], curve[i, 2, :m])
-    return kt, kq
+    return _interp(x, curve[i, 0], curve[i, 1], m), _interp(x, curve[i, 0], curve[i, 2], m)
 
 
 @njit(cache=True, nogil=True)
@@ -240,10 +251,11 @@ def _thrust_power(i, ur, vr, r, rho, p, s, curve, curve_len):  # pragma: no cove
 
 
 @njit(cache=True, nogil=True)
-def _fit_power(i, allowed, ur, vr, r, rho, p, s, curve, curve_len):  # pragma: no cover
-    """Phase thruster ``i`` back until its power is within ``allowed`` (W)."""
-    for _ in range(3):
-        power = _thrust_power(i, ur, vr, r, rho, p, s, curve, curve_len)[1]
+def _fit_power(i, power, allowed, ur, vr, r, rho, p, s, curve, curve_len):  # pragma: no cover
+    """Phase thruster ``i``, now drawing ``power`` (W), back until it is within ``allowed``."""
+    for it in range(3):
+        if it > 0:
+            power = _thrust_power(i, ur, vr, r, rho, p, s, curve, curve_len)[1]
         if power <= allowed * (1.0 + 1e-9) or power <= 0.0:
             return
         ratio = max(allowed, 0.0) / power
@@ -254,9 +266,9 @@ def _fit_power(i, allowed, ur, vr, r, rho, p, s, curve, curve_len):  # pragma: n
         n = s[i, S_N]
         kq_allowed = max(allowed, 0.0) * p[i, P_EFF] / (2.0 * math.pi * rho * n**3 * p[i, P_D] ** 5)
         m = curve_len[i]
-        px = curve[i, 0, :m]
-        kq = curve[i, 2, :m]
-        k0 = np.interp(0.0, px, kq)
+        px = curve[i, 0]
+        kq = curve[i, 2]
+        k0 = _interp(0.0, px, kq, m)
         if kq_allowed <= k0:
             s[i, S_PITCH] = 0.0
             s[i, S_N] *= (kq_allowed / k0) ** (1.0 / 3.0)
@@ -267,7 +279,7 @@ def _fit_power(i, allowed, ur, vr, r, rho, p, s, curve, curve_len):  # pragma: n
         hi = abs(s[i, S_PITCH])
         for _ in range(40):
             mid = 0.5 * (lo + hi)
-            if np.interp(sign * mid, px, kq) > kq_allowed:
+            if _interp(sign * mid, px, kq, m) > kq_allowed:
                 hi = mid
             else:
                 lo = mid
@@ -316,8 +328,8 @@ def thruster_kernel(
         s[i, S_READY] = 0.0 if (fault[i, F_TRIP] or dead) else 1.0
         if dead:  # no voltage: the shaft coasts down and draws nothing
             allowed = 0.0
-        else:
-            _fit_power(i, allowed, ur, vr, r, rho, p, s, curve, curve_len)
+        elif demand[i] > allowed * (1.0 + 1e-9):
+            _fit_power(i, demand[i], allowed, ur, vr, r, rho, p, s, curve, curve_len)
         thrust, pw = _thrust_power(i, ur, vr, r, rho, p, s, curve, curve_len)
         if dead:
             pw = 0.0

@@ -25,7 +25,7 @@ from vessel_model.params import VesselParameters, read_vessel_file
 from vessel_model.power import PowerPlant
 from vessel_model.sensors import SensorSuite
 from vessel_model.signals import SignalFrame
-from vessel_model.thrusters import AZIMUTH, ThrusterSet, commands_from_frame
+from vessel_model.thrusters import AZIMUTH, THRUSTER_FAULTS, ThrusterSet, commands_from_frame
 from vessel_model.waves import WaveField, dnv_gamma, mean_drift_force
 from vessel_model.wind import GustField, wind_load_kernel
 
@@ -151,6 +151,38 @@ class Vessel:
         )
         self._update_outputs(resample=True)
 
+    # ---------------------------------------------------------------- faults
+    def set_thruster_fault(self, thruster: str, fault: str, active: bool = True) -> None:
+        """Start or clear a thruster failure.
+
+        Parameters
+        ----------
+        thruster : str
+            Thruster name.
+        fault : str
+            ``trip`` (drive off, thrust runs down to zero), ``stuck_angle`` or ``stuck_pitch``.
+        """
+        if thruster not in self.thrusters.names:
+            raise ValueError(
+                f"unknown thruster {thruster!r}; have {', '.join(self.thrusters.names)}"
+            )
+        if fault not in THRUSTER_FAULTS:
+            raise ValueError(f"unknown thruster fault {fault!r}; use {', '.join(THRUSTER_FAULTS)}")
+        self.thrusters.fault[self.thrusters.index(thruster), THRUSTER_FAULTS.index(fault)] = active
+
+    def fail_sensor(self, sensor: str, mode: str, amount: dict[str, float] | None = None) -> None:
+        """Fail a sensor now: ``freeze``, ``drift``, ``jump``, ``dropout``; ``none`` clears.
+
+        ``amount`` gives, per channel, the drift rate (unit/s) or jump size (unit),
+        e.g. ``{"north_m": 10.0}``.
+        """
+        self.sensors.inject(sensor, mode, self.t, amount)
+        self._update_outputs()
+
+    def set_command_loss(self, lost: bool) -> None:
+        """Commands stopped arriving (or resumed); each thruster acts as its file says."""
+        self.thrusters.command_lost = lost
+
     # ------------------------------------------------------------------ step
     def step(self, dt_s: float = DEFAULT_DT_S) -> None:
         """Advance the vessel by ``dt_s`` seconds under :attr:`commands`."""
@@ -226,6 +258,32 @@ class Vessel:
             gamma = w.gamma if w.gamma is not None else dnv_gamma(w.hs_m, w.tp_s)
             beta = wave_beta_rad(math.radians(w.from_deg), heading_rad)
             out += mean_drift_force(self.params.tables, w.hs_m, w.tp_s, gamma, beta)
+        return out
+
+    def snapshot(self) -> dict[str, float]:
+        """The true state as flat ``{name: value}`` in SI units, for logging (allocates)."""
+        out = {"t_s": self.t}
+        for k, name in enumerate(("north_m", "east_m", "heading_rad")):
+            out[name] = float(self.eta[k])
+            out[f"total_{name}"] = float(self.eta_total[k])
+        for k, name in enumerate(("u_m_s", "v_m_s", "r_rad_s")):
+            out[name] = float(self.nu[k])
+        for load, vec in self.loads.items():
+            for k, axis in enumerate(("x_n", "y_n", "n_nm")):
+                out[f"{load}_{axis}"] = float(vec[k])
+        s = self.thrusters.s
+        for i, name in enumerate(self.thrusters.names):
+            out[f"{name}_speed_rps"] = float(s[i, 0])
+            out[f"{name}_angle_rad"] = float(s[i, 1])
+            out[f"{name}_pitch"] = float(s[i, 2])
+            out[f"{name}_thrust_n"] = float(s[i, 3])
+            out[f"{name}_power_w"] = float(s[i, 4])
+        pl = self.plant
+        for b, name in enumerate(pl.params.buses):
+            out[f"bus_{name}_load_w"] = float(pl.bus_load_w[b])
+            out[f"bus_{name}_available_w"] = float(pl.bus_available_w[b])
+        for g, name in enumerate(pl.gen_names):
+            out[f"{name}_load_w"] = float(pl.gen_load_w[g])
         return out
 
     def max_thrust_n(self) -> dict[str, float]:

@@ -1,0 +1,88 @@
+"""The ``hil-bench`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+
+from rich.console import Console
+from rich.table import Table
+
+from hil_bench.scenario import load_scenario
+from hil_bench.simulate import DriftSummary, run_drift
+from vessel_model.yamlfile import ParameterError
+
+
+def _simulate(args: argparse.Namespace, console: Console) -> int:
+    scenario = load_scenario(args.scenario)
+    if args.duration_s is not None:
+        if args.duration_s < scenario.dt_s:
+            raise ParameterError(f"--duration-s must be at least one step ({scenario.dt_s:g} s)")
+        scenario = dataclasses.replace(scenario, duration_s=args.duration_s)
+    console.print(f"[bold]{scenario.name}[/]: {scenario.description}")
+    console.print(
+        f"vessel {scenario.vessel}, {scenario.duration_s:g} s at dt {scenario.dt_s:g} s, "
+        "fast time, thrusters idle (free drift)"
+    )
+    _print_summary(run_drift(scenario), console)
+    return 0
+
+
+def _print_summary(s: DriftSummary, console: Console) -> None:
+    x, y, n = s.mean_loads_n
+    table = Table(title="Free drift in the scenario's environment")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [
+        ("mean environment load X / Y", f"{x / 1e3:.1f} kN / {y / 1e3:.1f} kN"),
+        ("mean environment load N", f"{n / 1e3:.0f} kN·m"),
+        ("sway capacity (tunnels + one azimuth)", f"{s.sway_capacity_n / 1e3:.0f} kN"),
+        ("sway load / capacity", f"{100 * abs(y) / s.sway_capacity_n:.0f} %"),
+        ("offset after the run", f"{s.offset_m:.1f} m"),
+        ("drift speed at the end", f"{s.drift_speed_m_s:.2f} m/s"),
+        ("heading change", f"{s.heading_change_deg:.1f}°"),
+        (
+            "wave motion significant amplitude (2σ) surge / sway / yaw",
+            f"{s.wave_motion_sig_amp[0]:.2f} m / {s.wave_motion_sig_amp[1]:.2f} m / "
+            f"{math.degrees(s.wave_motion_sig_amp[2]):.2f}°",
+        ),
+        (
+            "wave drift Y mean ± std",
+            f"{s.drift_force_y_mean_n / 1e3:.0f} ± {s.drift_force_y_std_n / 1e3:.0f} kN",
+        ),
+        ("relative wind mean", f"{s.relative_wind_mean_m_s:.1f} m/s"),
+        ("electrical load at the end", f"{s.electrical_load_w / 1e3:.0f} kW"),
+        ("steps", f"{s.steps}"),
+        ("real-time factor", f"{s.rtf:.0f}×"),
+    ]
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``hil-bench``."""
+    parser = argparse.ArgumentParser(prog="hil-bench", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="run the vessel alone in a scenario, in fast time")
+    sim.add_argument("scenario", help="scenario YAML file")
+    sim.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
+    sim.set_defaults(func=_simulate)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status (2 for bad input)."""
+    args = build_parser().parse_args(argv)
+    console = Console()
+    try:
+        return args.func(args, console)
+    except ParameterError as exc:
+        Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

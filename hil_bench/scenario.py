@@ -1,0 +1,88 @@
+"""Scenario files: loading and validation into a :class:`Scenario`."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from vessel_model import Environment
+from vessel_model.params import resolve_vessel_path
+from vessel_model.yamlfile import ParameterError, Section, load_yaml
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run, as its file describes it.
+
+    Attributes
+    ----------
+    name, description : str
+    vessel : str
+        Bundled vessel name or path to a vessel file (resolved against the scenario's folder).
+    duration_s, dt_s : float
+        Simulated duration and fixed step.
+    environment : Environment
+    initial_eta : tuple of float
+        Start position and heading (m, m, rad).
+    source, sha256 : str
+        File the scenario came from, and the hash of its text.
+    """
+
+    name: str
+    description: str
+    vessel: str
+    duration_s: float
+    dt_s: float
+    environment: Environment
+    initial_eta: tuple[float, float, float]
+    source: str
+    sha256: str
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises
+    ------
+    ParameterError
+        Naming the file, line and key of the first problem.
+    """
+    path = Path(path)
+    where = str(path)
+    root = Section(load_yaml(path), where)
+    vessel = root.text("vessel", "psv")
+    local = path.parent / vessel
+    if local.suffix in (".yaml", ".yml") and local.exists():
+        vessel = str(local)
+    try:
+        resolve_vessel_path(vessel)
+    except ParameterError as exc:
+        raise root.error("vessel", str(exc)) from None
+    dt = root.number("dt_s", 0.05, positive=True, max_value=1.0)
+    duration = root.number("duration_s", positive=True)
+    if duration < dt:
+        raise root.error("duration_s", f"shorter than one step ({dt:g} s)")
+    env_section = root.section("environment", {})
+    environment = Environment.from_dict(env_section.data, where=where, path="environment")
+    init = root.section("initial", {})
+    eta = (
+        init.number("north_m", 0.0),
+        init.number("east_m", 0.0),
+        math.radians(init.number("heading_deg", 0.0, min_value=0.0, max_value=360.0)),
+    )
+    init.done()
+    scenario = Scenario(
+        name=root.text("name"),
+        description=str(root.raw("description", "")).strip(),
+        vessel=vessel,
+        duration_s=duration,
+        dt_s=dt,
+        environment=environment,
+        initial_eta=eta,
+        source=where,
+        sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
+    )
+    root.done()
+    return scenario

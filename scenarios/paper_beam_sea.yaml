@@ -1,0 +1,14 @@
+# The paper's test case (Section 5): wind, current and waves aligned, all from 90° true.
+name: paper_beam_sea
+description: >
+  Wind 20 kn, current 1.5 kn, Hs 6.2 m and Tp 10.4 s, all coming from 90° true, on the
+  case-study PSV heading north, so that the weather is on the starboard beam.
+vessel: psv
+duration_s: 600
+dt_s: 0.05
+environment:
+  wind: {speed_kn: 20, from_deg: 90}                # 1-h mean at 10 m; NORSOK gusts on
+  current: {speed_kn: 1.5, from_deg: 90}
+  waves: {hs_m: 6.2, tp_s: 10.4, from_deg: 90, gamma: 3.3}
+  seed: 1
+initial: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
