@@ -57,7 +57,10 @@ def read_vessel_file(name_or_path: str | Path) -> VesselParameters:
     path = resolve_vessel_path(name_or_path)
     where = str(path)
     root = Section(load_yaml(path), where)
-    tables = load_hydro(path.parent / root.text("hydro_tables"))
+    try:
+        tables = load_hydro(path.parent / root.text("hydro_tables"))
+    except ParameterError as exc:
+        raise root.error("hydro_tables", str(exc)) from None
     hull = _hull(root.section("hull"), tables)
     windage = _windage(root.section("windage"))
     curves = root.section("curves")

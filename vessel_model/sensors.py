@@ -249,6 +249,8 @@ def sensor_kernel(
             y += amount[i]
         if wrap[i] > 0.0:
             y = y % wrap[i]
+            if y >= wrap[i]:  # a tiny negative y rounds up to the wrap itself
+                y = 0.0
         out[i] = y
     for k in range(next_sample.shape[0]):
         if t + 1e-9 >= next_sample[k]:

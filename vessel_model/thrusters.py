@@ -295,6 +295,12 @@ def thruster_kernel(
     """One step of all thrusters; see :meth:`ThrusterSet.step`."""
     nt = p.shape[0]
     for i in range(nt):
+        powered = False  # does any online generator feed this thruster's island?
+        for g in range(gen_bus.shape[0]):
+            if gen_online[g] and island[gen_bus[g]] == island[bus[i]]:
+                powered = True
+        if not powered:
+            s[i, S_READY] = 0.0
         tripped = fault[i, F_TRIP]
         n_target = cmd[i, C_N]
         a_target = cmd[i, C_ANGLE]
@@ -307,7 +313,7 @@ def thruster_kernel(
         else:
             n_target = p[i, P_NMAX]
             p_target = min(max(p_target, -1.0), 1.0)
-        if tripped or s[i, S_READY] == 0.0:
+        if tripped or not powered:
             n_target = 0.0
         s[i, S_N] = _lag_rate(s[i, S_N], n_target, dt, p[i, P_TN], p[i, P_NRATE])
         if p[i, P_KIND] == AZIMUTH:

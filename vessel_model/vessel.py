@@ -187,9 +187,10 @@ class Vessel:
     def step(self, dt_s: float = DEFAULT_DT_S) -> None:
         """Advance the vessel by ``dt_s`` seconds under :attr:`commands`."""
         th = self.thrusters
-        commands_from_frame(
-            self.commands.values, self._cmd_rpm, self._cmd_steer, self._cmd_kind, th.cmd
-        )
+        if not th.command_lost:  # while lost, the latched commands stand (or go to zero)
+            commands_from_frame(
+                self.commands.values, self._cmd_rpm, self._cmd_steer, self._cmd_kind, th.cmd
+            )
         vc = self.current.velocity_ned
         psi = self.hull.state[2]
         c, s = math.cos(psi), math.sin(psi)
