@@ -14,7 +14,8 @@ TWO_PI = 2.0 * math.pi
 
 def wrap_2pi(angle_rad: float) -> float:
     """Wrap an angle into [0, 2π)."""
-    return angle_rad % TWO_PI
+    r = angle_rad % TWO_PI
+    return 0.0 if r >= TWO_PI else r  # a tiny negative angle rounds up to 2π itself
 
 
 def wrap_pi(angle_rad: float) -> float:

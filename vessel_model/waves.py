@@ -66,15 +66,24 @@ def _interp_heading(table: np.ndarray, beta_rad: float) -> np.ndarray:
     return (1.0 - w) * table[..., j] + w * table[..., (j + 1) % nb]
 
 
+def spectrum_band(tp_s: float, gamma: float) -> tuple[float, float]:
+    """Frequency band (rad/s) where a JONSWAP spectrum exceeds 0.1 % of its peak."""
+    w = np.linspace(0.01, 12.0, 12000)
+    s = jonswap(w, 1.0, tp_s, gamma)
+    keep = w[s > 1e-3 * s.max()]
+    return float(keep[0]), float(keep[-1])
+
+
 def mean_drift_force(
     tables: HydroTables, hs_m: float, tp_s: float, gamma: float, beta_rad: float
 ) -> np.ndarray:
     """Mean wave drift loads [X (N), Y (N), N (N·m)] in body axes, F̄ = 2∫S(ω)D(ω, β)dω.
 
-    D is interpolated linearly in ω and in β; the integral runs over the
-    tabulated frequency range.
+    D is interpolated linearly in ω and in β, and held at its end values
+    outside the table (short waves: drift tends to a constant, as from a wall).
     """
-    w = np.linspace(tables.freqs_rad_s[0], tables.freqs_rad_s[-1], 4000)
+    hi = max(tables.freqs_rad_s[-1], spectrum_band(tp_s, gamma)[1])
+    w = np.linspace(tables.freqs_rad_s[0], hi, 4000)
     s = jonswap(w, hs_m, tp_s, gamma)
     d_beta = _interp_heading(tables.drift_qtf, beta_rad)  # (3, nw)
     return np.array(
@@ -111,10 +120,11 @@ class WaveField:
     ) -> None:
         self.hs_m, self.tp_s, self.gamma, self.from_rad = hs_m, tp_s, gamma, from_rad
         self.travel_rad = travel_direction_rad(from_rad)
-        lo, hi = self._band(tables, tp_s, gamma)
+        lo, hi = spectrum_band(tp_s, gamma)
         edges = np.linspace(lo, hi, n_components + 1)
         width = np.diff(edges)
         self.omega = edges[:-1] + rng.uniform(0.0, 1.0, n_components) * width
+        # RAOs and QTF are held at their end values outside the tables
         self.amp = np.sqrt(2.0 * jonswap(self.omega, hs_m, tp_s, gamma) * width)
         self.phase = rng.uniform(0.0, 2.0 * math.pi, n_components)
         self.wavenumber = self.omega**2 / tables.g_m_s2
@@ -133,15 +143,6 @@ class WaveField:
                 qtf[b, k] = np.interp(self.omega, freqs, tables.drift_qtf[k, :, b])
         rao[nb], qtf[nb] = rao[0], qtf[0]
         self.rao, self.qtf = rao, qtf
-
-    @staticmethod
-    def _band(tables: HydroTables, tp_s: float, gamma: float) -> tuple[float, float]:
-        """Frequency band (rad/s) where S exceeds 0.1 % of its peak, within the tables."""
-        w = np.linspace(0.01, 6.0, 6000)
-        s = jonswap(w, 1.0, tp_s, gamma)
-        keep = w[s > 1e-3 * s.max()]
-        f = tables.freqs_rad_s
-        return max(keep[0], f[0]), min(keep[-1], f[-1])
 
     def beta_rad(self, heading_rad: float) -> float:
         """Table wave direction β for the current heading."""
