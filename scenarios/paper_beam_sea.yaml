@@ -9,6 +9,9 @@ dt_s: 0.05
 environment:
   wind: {speed_kn: 20, from_deg: 90}                # 1-h mean at 10 m; NORSOK gusts on
   current: {speed_kn: 1.5, from_deg: 90}
-  waves: {hs_m: 6.2, tp_s: 10.4, from_deg: 90, gamma: 3.3}
+  # The paper's loads are the steady ones (mean wave drift). With Newman's slow
+  # drift on (the model's default), this hull cannot hold beam-on in Hs 6.2 m:
+  # wave groups push it off by 50-140 m; see the vessel model's README.
+  waves: {hs_m: 6.2, tp_s: 10.4, from_deg: 90, gamma: 3.3, slow_drift: false}
   seed: 1
 initial: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}

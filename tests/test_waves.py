@@ -218,12 +218,6 @@ def _record(field: WaveField, times: np.ndarray, eta=(0.0, 0.0, 0.0)):
     return motion, drift
 
 
-def test_wavenumber_is_deep_water_dispersion(tables) -> None:
-    """k = ω²/g for every component (deep water)."""
-    f = _field(tables)
-    assert np.allclose(f.wavenumber, f.omega**2 / 9.81, rtol=1e-6)
-
-
 def test_component_amplitudes_carry_the_variance(tables) -> None:
     """Σ a²/2 ≈ Hs²/16 (the band keeps all but a sliver of the spectrum): within 2 %."""
     f = _field(tables)
@@ -262,9 +256,7 @@ def test_drift_time_average_close_to_spectral_mean(beam_record, tables) -> None:
 
 def _double_sum_drift(field: WaveField, t: float, eta, d: np.ndarray) -> float:
     """Σ_i Σ_j a_i a_j ½(D_i + D_j) cos(θ_i − θ_j), the O(N²) Newman slow drift."""
-    chi = field.travel_rad
-    proj = eta[0] * math.cos(chi) + eta[1] * math.sin(chi)
-    theta = field.omega * t - field.wavenumber * proj + field.phase
+    theta = field.omega * t + field.phase  # phases at the earth-fixed datum
     a = field.amp
     q = 0.5 * (d[:, None] + d[None, :])
     return float(np.sum(a[:, None] * a[None, :] * q * np.cos(theta[:, None] - theta[None, :])))
@@ -334,29 +326,26 @@ def test_sway_significant_amplitude_is_two_sigma(tables, raw) -> None:
     assert top_third == pytest.approx(2.0 * sigma, rel=0.05)
 
 
-def test_motion_rao_phase_shifts_with_position(tables) -> None:
-    """Half a wavelength downstream, a single component's motion has the opposite sign.
+def test_sea_does_not_depend_on_the_vessel_position(tables) -> None:
+    """Zero-speed tables: phases are at the datum, so motion and drift ignore north/east.
 
-    With one component kept, η at λ/2 along the travel is the negative of η at 0 (k = 2π/λ).
+    A displaced vessel (but same heading) sees exactly the same first-order motion and
+    drift loads; only the heading changes them.
     """
-    field = _field(tables, seed=2, n=10)
-    keep = np.argmax(field.amp)
-    field.amp = np.where(np.arange(field.amp.size) == keep, field.amp, 0.0)
-    lam = 2.0 * math.pi / field.wavenumber[keep]
-    chi = field.travel_rad
-    at0, atl = np.zeros(3), np.zeros(3)
-    drift = np.zeros(3)
+    field = _field(tables, seed=2, n=40)
+    a_m, a_d, b_m, b_d = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
     for t in (0.0, 3.3, 17.0):
-        field.evaluate(t, np.zeros(3), at0, drift)
-        field.evaluate(
-            t, np.array([0.5 * lam * math.cos(chi), 0.5 * lam * math.sin(chi), 0.0]), atl, drift
-        )
-        assert atl[SWAY] == pytest.approx(-at0[SWAY], rel=1e-9, abs=1e-12)
+        field.evaluate(t, np.array([0.0, 0.0, 0.2]), a_m, a_d)
+        field.evaluate(t, np.array([85.0, -140.0, 0.2]), b_m, b_d)
+        assert np.array_equal(a_m, b_m)
+        assert np.array_equal(a_d, b_d)
+    field.evaluate(3.3, np.array([0.0, 0.0, 0.5]), b_m, b_d)
+    assert not np.array_equal(a_d, b_d)
 
 
 def test_motion_follows_rao_phase_convention(tables) -> None:
     """Tables' convention x(t) = Σ |H| a cos(θ + φ): with a flat RAO (no interpolation error),
-    motion equals Σ a_i |H| cos(ω_i t − k_i·r + ε_i + φ) written out here, per DOF."""
+    motion equals Σ a_i |H| cos(ω_i t + ε_i + φ) written out here, per DOF."""
     amp = np.array([0.3, 1.2, 0.004])
     phi = np.array([-2.1, 0.7, 1.9])
     flat = np.broadcast_to((amp * np.exp(1j * phi))[:, None, None], tables.motion_rao.shape).copy()
@@ -365,12 +354,10 @@ def test_motion_follows_rao_phase_convention(tables) -> None:
         np.random.default_rng(8),
     )  # fmt: skip
     eta = np.array([40.0, -25.0, 0.4])
-    chi = math.radians(210.0)  # travel direction of a sea from 030°
-    proj = eta[0] * math.cos(chi) + eta[1] * math.sin(chi)
     motion, drift = np.zeros(3), np.zeros(3)
     for t in (0.0, 5.0, 333.3):
         field.evaluate(t, eta, motion, drift)
-        theta = field.omega * t - field.wavenumber * proj + field.phase
+        theta = field.omega * t + field.phase
         for dof in range(3):
             expected = float(np.sum(field.amp * amp[dof] * np.cos(theta + phi[dof])))
             assert motion[dof] == pytest.approx(expected, rel=1e-9, abs=1e-12)

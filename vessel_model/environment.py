@@ -35,13 +35,17 @@ class Current:
 
 @dataclass(frozen=True)
 class Waves:
-    """Long-crested JONSWAP sea coming from ``from_deg`` true; ``gamma`` None means DNV's rule."""
+    """Long-crested JONSWAP sea coming from ``from_deg`` true; ``gamma`` None means DNV's rule.
+
+    ``slow_drift`` adds Newman's slow drift to the mean drift (on by default).
+    """
 
     hs_m: float
     tp_s: float
     from_deg: float
     gamma: float | None = None
     components: int = DEFAULT_WAVE_COMPONENTS
+    slow_drift: bool = True
 
 
 @dataclass(frozen=True)
@@ -128,6 +132,7 @@ def _waves(s: Section) -> Waves:
         from_deg=_direction(s),
         gamma=gamma,
         components=s.integer("components", DEFAULT_WAVE_COMPONENTS, min_value=10),
+        slow_drift=s.flag("slow_drift", True),
     )
     s.done()
     return w

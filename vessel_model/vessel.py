@@ -130,7 +130,7 @@ class Vessel:
             gamma = w.gamma if w.gamma is not None else dnv_gamma(w.hs_m, w.tp_s)
             self._waves = WaveField(
                 self.params.tables, w.hs_m, w.tp_s, gamma, math.radians(w.from_deg),
-                w.components, rng_waves,
+                w.components, rng_waves, w.slow_drift,
             )  # fmt: skip
         self._gusts = None
         self._wind_mean = 0.0

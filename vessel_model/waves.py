@@ -9,6 +9,13 @@ With that approximation the double sum factorises,
     F = Σ_i Σ_j a_i a_j Q_ij cos(θ_i − θ_j) = Re[(Σ_i a_i D_i e^{iθ_i}) conj(Σ_j a_j e^{iθ_j})],
 
 so the slow drift costs O(N) per step instead of O(N²).
+
+The tables are for zero speed, so the phases are taken at the earth-fixed
+datum: the sea's statistics do not depend on where the vessel is or how it
+moves (no encounter-frequency shift). A vessel on DP stays within tens of
+metres of its set-point, where this is exact enough; a drifting vessel
+cannot "ride" a wave group travelling at the group velocity, which would need
+wave-drift damping the tables do not hold.
 """
 
 from __future__ import annotations
@@ -106,6 +113,8 @@ class WaveField:
         Number of harmonic components.
     rng : numpy.random.Generator
         Source of the component frequencies and phases.
+    slow_drift : bool
+        Newman slow drift on top of the mean drift (else the mean alone, Σ a_i² D_i).
     """
 
     def __init__(
@@ -117,7 +126,9 @@ class WaveField:
         from_rad: float,
         n_components: int,
         rng: np.random.Generator,
+        slow_drift: bool = True,
     ) -> None:
+        self.slow_drift = slow_drift
         self.hs_m, self.tp_s, self.gamma, self.from_rad = hs_m, tp_s, gamma, from_rad
         self.travel_rad = travel_direction_rad(from_rad)
         lo, hi = spectrum_band(tp_s, gamma)
@@ -127,7 +138,6 @@ class WaveField:
         # RAOs and QTF are held at their end values outside the tables
         self.amp = np.sqrt(2.0 * jonswap(self.omega, hs_m, tp_s, gamma) * width)
         self.phase = rng.uniform(0.0, 2.0 * math.pi, n_components)
-        self.wavenumber = self.omega**2 / tables.g_m_s2
         freqs = tables.freqs_rad_s
         nb = tables.headings_rad.size
         self.beta_step = 2.0 * math.pi / nb
@@ -158,21 +168,22 @@ class WaveField:
         t_s : float
             Simulation time (s).
         eta : ndarray, shape (3,)
-            Low-frequency position [north (m), east (m), heading (rad)].
+            Low-frequency position [north (m), east (m), heading (rad)]; only the
+            heading matters (phases at the earth-fixed datum).
         motion_out : ndarray, shape (3,)
             Receives wave-frequency motion in body axes [surge (m), sway (m), yaw (rad)].
         drift_out : ndarray, shape (3,)
             Receives mean plus slow drift loads in body axes [X (N), Y (N), N (N·m)].
         """
         wave_kernel(
-            t_s, eta[0], eta[1], eta[2], self.travel_rad, self.beta_step, self.omega,
-            self.amp, self.phase, self.wavenumber, self.rao, self.qtf, motion_out, drift_out,
+            t_s, eta[2], self.travel_rad, self.beta_step, self.omega, self.amp, self.phase,
+            self.rao, self.qtf, self.slow_drift, motion_out, drift_out,
         )  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
 def wave_kernel(
-    t, x, y, psi, travel, beta_step, omega, amp, phase, knum, rao, qtf, motion_out, drift_out
+    t, psi, travel, beta_step, omega, amp, phase, rao, qtf, slow, motion_out, drift_out
 ):  # pragma: no cover - compiled
     """Per-step sum over components; see :meth:`WaveField.evaluate`."""
     two_pi = 2.0 * math.pi
@@ -184,14 +195,14 @@ def wave_kernel(
     if j >= nb:
         j = nb - 1
         w = 1.0
-    proj = x * math.cos(travel) + y * math.sin(travel)
     a_re = 0.0
     a_im = 0.0
     m0 = m1 = m2 = 0.0
     d0r = d0i = d1r = d1i = d2r = d2i = 0.0
+    mean0 = mean1 = mean2 = 0.0
     v = 1.0 - w
     for i in range(omega.shape[0]):
-        th = omega[i] * t - knum[i] * proj + phase[i]
+        th = omega[i] * t + phase[i]
         ac = amp[i] * math.cos(th)
         asn = amp[i] * math.sin(th)
         a_re += ac
@@ -211,9 +222,18 @@ def wave_kernel(
         d1i += q1 * asn
         d2r += q2 * ac
         d2i += q2 * asn
+        a2 = amp[i] * amp[i]
+        mean0 += q0 * a2
+        mean1 += q1 * a2
+        mean2 += q2 * a2
     motion_out[0] = m0
     motion_out[1] = m1
     motion_out[2] = m2
-    drift_out[0] = d0r * a_re + d0i * a_im
-    drift_out[1] = d1r * a_re + d1i * a_im
-    drift_out[2] = d2r * a_re + d2i * a_im
+    if slow:
+        drift_out[0] = d0r * a_re + d0i * a_im
+        drift_out[1] = d1r * a_re + d1i * a_im
+        drift_out[2] = d2r * a_re + d2i * a_im
+    else:
+        drift_out[0] = mean0
+        drift_out[1] = mean1
+        drift_out[2] = mean2

@@ -1,0 +1,6 @@
+"""Links between the bench and a PLC: one interface, chosen by URL."""
+
+from hil_bench.links.base import PlcLink
+from hil_bench.links.sil import SilLink
+
+__all__ = ["PlcLink", "SilLink"]

@@ -1,0 +1,22 @@
+"""The one interface every PLC link implements."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+
+class PlcLink(Protocol):
+    """Feedback to the PLC, commands back.
+
+    ``exchange`` hands the PLC the bench's inputs at time ``t_s`` and returns the
+    latest outputs the PLC has published by then; a PLC may be a cycle late,
+    and that lateness is part of what is tested.
+    """
+
+    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
+        """Inputs by tag in; latest outputs by tag out."""
+        ...
+
+    def close(self) -> None:
+        """Release the link."""
+        ...

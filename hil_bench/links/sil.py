@@ -1,0 +1,31 @@
+"""SIL: the Python reference regulator, called in-process at its cycle."""
+
+from __future__ import annotations
+
+from plc.reference import Regulator
+
+
+class SilLink:
+    """Runs one reference scan whenever a PLC cycle has come due.
+
+    Parameters
+    ----------
+    regulator : Regulator, optional
+        Defaults to one with ``plc/params.yaml``.
+    """
+
+    def __init__(self, regulator: Regulator | None = None) -> None:
+        self.regulator = regulator or Regulator()
+        self.cycle_s = self.regulator.p.cycle_s
+        self._next_s = 0.0
+        self._outputs: dict[str, float] = {}
+
+    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
+        """Scan if a cycle is due at ``t_s``; return the latest outputs."""
+        while self._next_s <= t_s + 1e-9:
+            self._outputs = self.regulator.step(inputs)
+            self._next_s += self.cycle_s
+        return self._outputs
+
+    def close(self) -> None:
+        """Nothing to release."""

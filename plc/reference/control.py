@@ -1,0 +1,116 @@
+"""Controller, Eq. (2): reference filter, PD, moving-average estimate, wind feed-forward.
+
+Mirrors ``FB_RefFilter``, ``FB_MovingAverage``, ``FB_WindFF`` and the PD part of
+``DP_MAIN`` in ``plc/st``. Forces in kN, moments in kN·m.
+"""
+
+from __future__ import annotations
+
+import math
+
+from plc.reference.measurement import wrap_pi
+
+
+def interp(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float:
+    """Linear interpolation in a table, clamped at its ends (``FC_Interp``)."""
+    n = len(xs)
+    if x <= xs[0]:
+        return ys[0]
+    for k in range(1, n):
+        if x <= xs[k]:
+            return ys[k - 1] + (ys[k] - ys[k - 1]) * (x - xs[k - 1]) / (xs[k] - xs[k - 1])
+    return ys[n - 1]
+
+
+def limit(lo: float, x: float, hi: float) -> float:
+    """IEC LIMIT(MN, IN, MX)."""
+    return min(max(x, lo), hi)
+
+
+class ReferenceFilter:
+    """Critically damped second-order reference with speed limits (``FB_RefFilter``).
+
+    State: desired north, east (m), heading (rad) and their rates.
+    """
+
+    def __init__(self) -> None:
+        self.pos = [0.0, 0.0, 0.0]
+        self.vel = [0.0, 0.0, 0.0]
+
+    def reset(self, north: float, east: float, psi: float) -> None:
+        """Start at rest at the given pose."""
+        self.pos = [north, east, psi]
+        self.vel = [0.0, 0.0, 0.0]
+
+    def update(self, sp_n: float, sp_e: float, sp_psi: float, p) -> None:
+        """Move toward the set-point (m, m, rad) by one cycle."""
+        w = 2.0 * math.pi / p.ref_period_s
+        dt = p.cycle_s
+        err = (sp_n - self.pos[0], sp_e - self.pos[1], wrap_pi(sp_psi - self.pos[2]))
+        vmax = (p.ref_max_speed_m_s, p.ref_max_speed_m_s, math.radians(p.ref_max_yaw_rate_deg_s))
+        for k in range(3):
+            acc = w * w * err[k] - 2.0 * w * self.vel[k]
+            self.vel[k] = limit(-vmax[k], self.vel[k] + acc * dt, vmax[k])
+            self.pos[k] = self.pos[k] + self.vel[k] * dt
+        self.pos[2] = wrap_pi(self.pos[2])
+
+
+class MovingAverage:
+    """τ̄_PD: mean over the window of the forces asked for, in bins (``FB_MovingAverage``).
+
+    Each bin averages ``average_bin_s`` of samples; the estimate is the sum of the
+    last N completed bins over N (history starts at zero), kept in double
+    precision, and limited to what the thrusters can give.
+    """
+
+    MAX_BINS = 600
+
+    def __init__(self) -> None:
+        self.bins = [[0.0, 0.0, 0.0] for _ in range(self.MAX_BINS)]
+        self.acc = [0.0, 0.0, 0.0]
+        self.total = [0.0, 0.0, 0.0]
+        self.out = [0.0, 0.0, 0.0]
+        self.count = 0
+        self.head = 0
+
+    def reset(self) -> None:
+        """Forget the history."""
+        self.__init__()
+
+    def update(self, sample: tuple[float, float, float], p) -> None:
+        """Add one scan's sample (kN, kN, kN·m)."""
+        per_bin = max(1, round(p.average_bin_s / p.cycle_s))
+        n_bins = min(self.MAX_BINS, max(1, round(p.average_window_s / p.average_bin_s)))
+        for k in range(3):
+            self.acc[k] = self.acc[k] + sample[k]
+        self.count += 1
+        if self.count >= per_bin:
+            for k in range(3):
+                mean = self.acc[k] / per_bin
+                self.total[k] = self.total[k] + mean - self.bins[self.head][k]
+                self.bins[self.head][k] = mean
+                self.acc[k] = 0.0
+            self.count = 0
+            self.head = (self.head + 1) % n_bins
+            for k in range(3):
+                self.out[k] = limit(-p.average_limit[k], self.total[k] / n_bins, p.average_limit[k])
+
+
+def wind_feedforward(u: float, v: float, p) -> tuple[float, float, float]:
+    """τ_W (kN, kN, kN·m): minus the wind load of the filtered relative wind (``FB_WindFF``).
+
+    (u, v) is the filtered relative wind vector: speed times cos and sin of the
+    direction it comes from, relative to the bow.
+    """
+    speed = math.hypot(u, v)
+    if speed < 1e-3:
+        return 0.0, 0.0, 0.0
+    ang = math.degrees(math.atan2(abs(v), u))  # 0..180, from-direction off the bow
+    side = 1.0 if v >= 0.0 else -1.0
+    q_kn = 0.5 * p.rho_air * speed * speed / 1000.0
+    g = p.wind_ff_gain
+    return (
+        -g * q_kn * interp(ang, p.wind_deg, p.wind_x_m2),
+        -g * q_kn * side * interp(ang, p.wind_deg, p.wind_y_m2),
+        -g * q_kn * side * interp(ang, p.wind_deg, p.wind_n_m3),
+    )

@@ -1,0 +1,254 @@
+"""The DP regulator in plain Python: the same algorithm as ``plc/st/DP_MAIN.st``.
+
+It takes the PLC's inputs and gives its outputs by the same tag names (the ST
+paths in ``plc/tags.yaml``), one call per PLC scan. It runs SIL in fast time and
+is the oracle the ST program is tested against.
+"""
+
+from __future__ import annotations
+
+import math
+
+from plc.reference.allocation import ForceAllocation, thrust_to_setpoints
+from plc.reference.control import MovingAverage, ReferenceFilter, wind_feedforward
+from plc.reference.measurement import (
+    Gyros,
+    LowPass2,
+    PositionReferences,
+    WindSensor,
+    scans,
+    wrap_pi,
+)
+from plc.reference.params import RegulatorParameters, load_parameters
+
+AUTO = 1
+STANDBY = 0
+SAFE = 2
+THRUSTERS = ("AzPs", "AzSb", "Bt1", "Bt2")
+
+INPUTS = (
+    "rPosRef1North", "rPosRef1East", "iPosRef1Quality", "rPosRef2North", "rPosRef2East",
+    "iPosRef2Quality", "rGyro1Heading", "xGyro1Valid", "rGyro2Heading", "xGyro2Valid",
+    "rWindSpeed", "rWindDirRel", "xWindValid",
+    *(f"{kind}{t}{sig}" for t in THRUSTERS for kind, sig in (
+        ("r", "Rpm"), ("r", "Angle" if t.startswith("Az") else "Pitch"), ("r", "Power"),
+        ("x", "Ready"), ("x", "Running"), ("x", "Valid"),
+    )),
+    "iModeCmd", "rSpNorth", "rSpEast", "rSpHeading", "udiBenchHeartbeat",
+)  # fmt: skip
+OUTPUTS = (
+    "rAzPsRpmSp", "rAzPsAngleSp", "rAzSbRpmSp", "rAzSbAngleSp", "rBt1PitchSp", "rBt2PitchSp",
+    "rAzPsThrustSp", "rAzSbThrustSp", "rBt1ThrustSp", "rBt2ThrustSp",
+    "udiPlcHeartbeat", "iModeActive", "iFalConfig",
+    "xAlmPosition", "xAlmHeading", "xAlmPosRef1", "xAlmPosRef2", "xAlmPosRefLost",
+    "xAlmPosRefDisagree", "xAlmGyro1", "xAlmGyro2", "xAlmGyroLost", "xAlmGyroDisagree",
+    "xAlmWind", "xAlmThruster", "xAlmSaturation", "xAlmWatchdog",
+    "rTauX", "rTauY", "rTauN", "rTauAvgX", "rTauAvgY", "rTauAvgN",
+    "rTauWindX", "rTauWindY", "rTauWindN", "rEstNorth", "rEstEast", "rEstHeading",
+    "rRefNorth", "rRefEast", "rRefHeading", "rPosError", "rHeadingError",
+)  # fmt: skip
+GVL = "GVL_IO."
+SAFE_ZERO = (
+    "rAzPsRpmSp", "rAzSbRpmSp", "rBt1PitchSp", "rBt2PitchSp",
+    "rAzPsThrustSp", "rAzSbThrustSp", "rBt1ThrustSp", "rBt2ThrustSp",
+)  # fmt: skip
+"""Set-points that go to zero in standby and after the watchdog's hold time."""
+
+
+class Regulator:
+    """One DP controller; :meth:`step` is one PLC scan.
+
+    Parameters
+    ----------
+    params : RegulatorParameters, optional
+        Defaults to ``plc/params.yaml``.
+    """
+
+    def __init__(self, params: RegulatorParameters | None = None) -> None:
+        self.p = params or load_parameters()
+        self.gyros = Gyros()
+        self.posrefs = PositionReferences()
+        self.wind = WindSensor()
+        self.lp = (LowPass2(), LowPass2(), LowPass2())
+        self.ref = ReferenceFilter()
+        self.avg = MovingAverage()
+        self.fal = ForceAllocation()
+        self.have_est = False
+        self.u_hold = [0.0, 0.0, 0.0]
+        self.heartbeat = 0
+        self.last_bench_hb = -1
+        self.wd_n = 0
+        self.hold_n = 0
+        self.mode = STANDBY
+        self.out = dict.fromkeys(OUTPUTS, 0.0)
+
+    @staticmethod
+    def tags() -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """Input and output tag names (ST paths)."""
+        return tuple(GVL + n for n in INPUTS), tuple(GVL + n for n in OUTPUTS)
+
+    def step(self, inputs: dict[str, float]) -> dict[str, float]:
+        """One scan: PLC inputs by tag name in, PLC outputs by tag name out."""
+        i = {k[len(GVL) :] if k.startswith(GVL) else k: v for k, v in inputs.items()}
+        self._scan(i)
+        return {GVL + k: v for k, v in self.out.items()}
+
+    # ------------------------------------------------------------------ scan
+    def _scan(self, i: dict[str, float]) -> None:
+        p = self.p
+        o = self.out
+        self.heartbeat = (self.heartbeat + 1) % 4294967296
+        o["udiPlcHeartbeat"] = self.heartbeat
+        hb = int(i["udiBenchHeartbeat"])
+        if hb != self.last_bench_hb:
+            self.wd_n = 0
+        else:
+            self.wd_n = min(self.wd_n + 1, 1_000_000)
+        self.last_bench_hb = hb
+        stale = self.wd_n >= scans(p.watchdog_s, p.cycle_s)
+        o["xAlmWatchdog"] = stale
+        if stale:
+            self.hold_n = min(self.hold_n + 1, 1_000_000)
+            o["iModeActive"] = SAFE
+            if self.hold_n >= scans(p.watchdog_hold_s, p.cycle_s):
+                for k in SAFE_ZERO:
+                    o[k] = 0.0
+            return
+        self.hold_n = 0
+        self._measure(i)
+        o["iModeActive"] = AUTO if (i["iModeCmd"] == AUTO and self.have_est) else STANDBY
+        if o["iModeActive"] == AUTO:
+            self._control(i)
+        else:
+            self._standby()
+        self._diagnostics()
+
+    def _measure(self, i: dict[str, float]) -> None:
+        p = self.p
+        o = self.out
+        est_psi = wrap_pi(self.lp[2].x2)
+        gyro = (
+            (i["rGyro1Heading"], bool(i["xGyro1Valid"])),
+            (i["rGyro2Heading"], bool(i["xGyro2Valid"])),
+        )
+        self.gyros.update(
+            gyro,
+            est_psi, (self.lp[2].x1 - self.lp[2].x2) / p.filter_t_s, p,
+        )  # fmt: skip
+        psi = self.gyros.heading if self.gyros.valid else est_psi
+        self.posrefs.update(
+            (
+                (i["rPosRef1North"], i["rPosRef1East"], i["iPosRef1Quality"]),
+                (i["rPosRef2North"], i["rPosRef2East"], i["iPosRef2Quality"]),
+            ),
+            psi, self.lp[0].x2, self.lp[1].x2, (self.lp[0].x1 - self.lp[0].x2) / p.filter_t_s,
+            (self.lp[1].x1 - self.lp[1].x2) / p.filter_t_s, p,
+        )  # fmt: skip
+        self.wind.update(i["rWindSpeed"], i["rWindDirRel"], bool(i["xWindValid"]), p)
+        o["xAlmPosRef1"] = not self.posrefs.checks[0].usable
+        o["xAlmPosRef2"] = not self.posrefs.checks[1].usable
+        o["xAlmPosRefLost"] = not self.posrefs.valid
+        o["xAlmPosRefDisagree"] = self.posrefs.disagree
+        o["xAlmGyro1"] = not self.gyros.checks[0].usable
+        o["xAlmGyro2"] = not self.gyros.checks[1].usable
+        o["xAlmGyroLost"] = not self.gyros.valid
+        o["xAlmGyroDisagree"] = self.gyros.disagree
+        o["xAlmWind"] = not self.wind.valid
+        if not self.have_est:
+            if self.posrefs.valid and self.gyros.valid:
+                self.u_hold = [self.posrefs.north, self.posrefs.east, self.gyros.heading]
+                for k in range(3):
+                    self.lp[k].reset(self.u_hold[k])
+                self.have_est = True
+            return
+        if self.posrefs.valid:
+            self.u_hold[0] = self.posrefs.north
+            self.u_hold[1] = self.posrefs.east
+        if self.gyros.valid:
+            self.u_hold[2] = self.lp[2].x1 + wrap_pi(self.gyros.heading - self.lp[2].x1)
+        a = 1.0 - math.exp(-p.cycle_s / p.filter_t_s)
+        for k in range(3):
+            self.lp[k].update(self.u_hold[k], a)
+        if abs(self.lp[2].x2) > math.pi:  # keep the heading states near zero
+            shift = 2.0 * math.pi * math.floor((self.lp[2].x2 + math.pi) / (2.0 * math.pi))
+            self.lp[2].x1 -= shift
+            self.lp[2].x2 -= shift
+            self.u_hold[2] -= shift
+
+    def _standby(self) -> None:
+        o = self.out
+        x = self.lp
+        self.ref.reset(x[0].x2, x[1].x2, wrap_pi(x[2].x2))
+        self.avg.reset()
+        self.fal.config = 3
+        self.fal.dwell_n = 0
+        for k in (*SAFE_ZERO, "rTauX", "rTauY", "rTauN", "rTauWindX", "rTauWindY", "rTauWindN"):
+            o[k] = 0.0
+        o["iFalConfig"] = 0
+        o["xAlmThruster"] = False
+        o["xAlmSaturation"] = False
+
+    def _control(self, i: dict[str, float]) -> None:
+        p = self.p
+        o = self.out
+        x = self.lp
+        self.ref.update(i["rSpNorth"], i["rSpEast"], math.radians(i["rSpHeading"]), p)
+        psi = wrap_pi(x[2].x2)
+        tf = p.filter_t_s
+        e = (x[0].x2 - self.ref.pos[0], x[1].x2 - self.ref.pos[1], wrap_pi(psi - self.ref.pos[2]))
+        de = (
+            (x[0].x1 - x[0].x2) / tf - self.ref.vel[0],
+            (x[1].x1 - x[1].x2) / tf - self.ref.vel[1],
+            (x[2].x1 - x[2].x2) / tf - self.ref.vel[2],
+        )
+        pd = [-(p.kp[k] * e[k] + p.kd[k] * de[k]) for k in range(3)]
+        c = math.cos(psi)
+        s = math.sin(psi)
+        pd_body = (c * pd[0] + s * pd[1], -s * pd[0] + c * pd[1], pd[2])
+        tw = wind_feedforward(self.wind.u, self.wind.v, p)
+        avg = self.avg.out
+        tau = (
+            pd_body[0] + avg[0] + tw[0],
+            pd_body[1] + avg[1] + tw[1],
+            pd_body[2] + avg[2] + tw[2],
+        )
+        ready = tuple(bool(i[f"x{t}Ready"]) and bool(i[f"x{t}Valid"]) for t in THRUSTERS)
+        angle_fb = (math.radians(i["rAzPsAngle"]), math.radians(i["rAzSbAngle"]))
+        self.fal.update(tau, ready, angle_fb, p)
+        ach = self.fal.achieved  # what the thrusters were set to give: no wind-up
+        self.avg.update((ach[0] - tw[0], ach[1] - tw[1], ach[2] - tw[2]), p)
+        sp = thrust_to_setpoints(self.fal, p)
+        for k, name in enumerate(
+            (
+                "rAzPsRpmSp",
+                "rAzPsAngleSp",
+                "rAzSbRpmSp",
+                "rAzSbAngleSp",
+                "rBt1PitchSp",
+                "rBt2PitchSp",
+            )
+        ):
+            o[name] = sp[k]
+        o["rAzPsThrustSp"], o["rAzSbThrustSp"] = self.fal.az_thrust
+        o["rBt1ThrustSp"], o["rBt2ThrustSp"] = self.fal.bt_thrust
+        o["iFalConfig"] = self.fal.config
+        o["xAlmThruster"] = self.fal.degraded
+        o["xAlmSaturation"] = self.fal.saturated
+        o["rTauX"], o["rTauY"], o["rTauN"] = tau
+        o["rTauWindX"], o["rTauWindY"], o["rTauWindN"] = tw
+
+    def _diagnostics(self) -> None:
+        p = self.p
+        o = self.out
+        x = self.lp
+        o["rTauAvgX"], o["rTauAvgY"], o["rTauAvgN"] = self.avg.out
+        o["rEstNorth"] = x[0].x2
+        o["rEstEast"] = x[1].x2
+        o["rEstHeading"] = math.degrees(wrap_pi(x[2].x2)) % 360.0
+        o["rRefNorth"] = self.ref.pos[0]
+        o["rRefEast"] = self.ref.pos[1]
+        o["rRefHeading"] = math.degrees(self.ref.pos[2]) % 360.0
+        o["rPosError"] = math.hypot(x[0].x2 - self.ref.pos[0], x[1].x2 - self.ref.pos[1])
+        o["rHeadingError"] = math.degrees(wrap_pi(x[2].x2 - self.ref.pos[2]))
+        o["xAlmPosition"] = o["rPosError"] > p.position_alarm_m
+        o["xAlmHeading"] = abs(o["rHeadingError"]) > p.heading_alarm_deg

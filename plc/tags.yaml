@@ -1,0 +1,96 @@
+# The signal interface between the bench and the PLC: every variable of GVL_IO.
+#
+# tag: ST path; type: IEC type; dir: to_plc (written by the bench) or from_plc;
+# unit: engineering unit; modbus: holding register (%MW0.n on an AC500; REAL and
+# UDINT take two, word order is a link setting); opcua: node id as an AC500 V3 /
+# CODESYS symbol configuration publishes it; bench: the bench-side signal (vessel
+# sensor frame, vessel command frame, operator or bench); tolerance: absolute
+# agreement of ST and reference outputs, where relative 1e-5 is not the right test.
+opcua_prefix: "ns=4;s=|var|AC500.Application."
+tags:
+  - {tag: GVL_IO.rPosRef1North, type: REAL, dir: to_plc, unit: "m", modbus: 0, bench: pos1_north_m}
+  - {tag: GVL_IO.rPosRef1East, type: REAL, dir: to_plc, unit: "m", modbus: 2, bench: pos1_east_m}
+  - {tag: GVL_IO.iPosRef1Quality, type: INT, dir: to_plc, unit: "GGA quality", modbus: 4, bench: pos1_quality}
+  - {tag: GVL_IO.rPosRef2North, type: REAL, dir: to_plc, unit: "m", modbus: 6, bench: pos2_north_m}
+  - {tag: GVL_IO.rPosRef2East, type: REAL, dir: to_plc, unit: "m", modbus: 8, bench: pos2_east_m}
+  - {tag: GVL_IO.iPosRef2Quality, type: INT, dir: to_plc, unit: "GGA quality", modbus: 10, bench: pos2_quality}
+  - {tag: GVL_IO.rGyro1Heading, type: REAL, dir: to_plc, unit: "deg", modbus: 12, bench: gyro1_heading_deg}
+  - {tag: GVL_IO.xGyro1Valid, type: BOOL, dir: to_plc, unit: "", modbus: 14, bench: gyro1_valid}
+  - {tag: GVL_IO.rGyro2Heading, type: REAL, dir: to_plc, unit: "deg", modbus: 16, bench: gyro2_heading_deg}
+  - {tag: GVL_IO.xGyro2Valid, type: BOOL, dir: to_plc, unit: "", modbus: 18, bench: gyro2_valid}
+  - {tag: GVL_IO.rWindSpeed, type: REAL, dir: to_plc, unit: "m/s", modbus: 20, bench: wind_speed_m_s}
+  - {tag: GVL_IO.rWindDirRel, type: REAL, dir: to_plc, unit: "deg", modbus: 22, bench: wind_from_rel_deg}
+  - {tag: GVL_IO.xWindValid, type: BOOL, dir: to_plc, unit: "", modbus: 24, bench: wind_valid}
+  - {tag: GVL_IO.rAzPsRpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 26, bench: az_ps_rpm}
+  - {tag: GVL_IO.rAzPsAngle, type: REAL, dir: to_plc, unit: "deg", modbus: 28, bench: az_ps_angle_deg}
+  - {tag: GVL_IO.rAzPsPower, type: REAL, dir: to_plc, unit: "kW", modbus: 30, bench: az_ps_power_kw}
+  - {tag: GVL_IO.xAzPsReady, type: BOOL, dir: to_plc, unit: "", modbus: 32, bench: az_ps_ready}
+  - {tag: GVL_IO.xAzPsRunning, type: BOOL, dir: to_plc, unit: "", modbus: 33, bench: az_ps_running}
+  - {tag: GVL_IO.xAzPsValid, type: BOOL, dir: to_plc, unit: "", modbus: 34, bench: az_ps_valid}
+  - {tag: GVL_IO.rAzSbRpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 36, bench: az_sb_rpm}
+  - {tag: GVL_IO.rAzSbAngle, type: REAL, dir: to_plc, unit: "deg", modbus: 38, bench: az_sb_angle_deg}
+  - {tag: GVL_IO.rAzSbPower, type: REAL, dir: to_plc, unit: "kW", modbus: 40, bench: az_sb_power_kw}
+  - {tag: GVL_IO.xAzSbReady, type: BOOL, dir: to_plc, unit: "", modbus: 42, bench: az_sb_ready}
+  - {tag: GVL_IO.xAzSbRunning, type: BOOL, dir: to_plc, unit: "", modbus: 43, bench: az_sb_running}
+  - {tag: GVL_IO.xAzSbValid, type: BOOL, dir: to_plc, unit: "", modbus: 44, bench: az_sb_valid}
+  - {tag: GVL_IO.rBt1Rpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 46, bench: bt1_rpm}
+  - {tag: GVL_IO.rBt1Pitch, type: REAL, dir: to_plc, unit: "%", modbus: 48, bench: bt1_pitch_pct}
+  - {tag: GVL_IO.rBt1Power, type: REAL, dir: to_plc, unit: "kW", modbus: 50, bench: bt1_power_kw}
+  - {tag: GVL_IO.xBt1Ready, type: BOOL, dir: to_plc, unit: "", modbus: 52, bench: bt1_ready}
+  - {tag: GVL_IO.xBt1Running, type: BOOL, dir: to_plc, unit: "", modbus: 53, bench: bt1_running}
+  - {tag: GVL_IO.xBt1Valid, type: BOOL, dir: to_plc, unit: "", modbus: 54, bench: bt1_valid}
+  - {tag: GVL_IO.rBt2Rpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 56, bench: bt2_rpm}
+  - {tag: GVL_IO.rBt2Pitch, type: REAL, dir: to_plc, unit: "%", modbus: 58, bench: bt2_pitch_pct}
+  - {tag: GVL_IO.rBt2Power, type: REAL, dir: to_plc, unit: "kW", modbus: 60, bench: bt2_power_kw}
+  - {tag: GVL_IO.xBt2Ready, type: BOOL, dir: to_plc, unit: "", modbus: 62, bench: bt2_ready}
+  - {tag: GVL_IO.xBt2Running, type: BOOL, dir: to_plc, unit: "", modbus: 63, bench: bt2_running}
+  - {tag: GVL_IO.xBt2Valid, type: BOOL, dir: to_plc, unit: "", modbus: 64, bench: bt2_valid}
+  - {tag: GVL_IO.iModeCmd, type: INT, dir: to_plc, unit: "0 standby, 1 auto", modbus: 65, bench: operator.mode}
+  - {tag: GVL_IO.rSpNorth, type: REAL, dir: to_plc, unit: "m", modbus: 66, bench: operator.north_m}
+  - {tag: GVL_IO.rSpEast, type: REAL, dir: to_plc, unit: "m", modbus: 68, bench: operator.east_m}
+  - {tag: GVL_IO.rSpHeading, type: REAL, dir: to_plc, unit: "deg", modbus: 70, bench: operator.heading_deg}
+  - {tag: GVL_IO.udiBenchHeartbeat, type: UDINT, dir: to_plc, unit: "count", modbus: 72, bench: bench.heartbeat}
+  - {tag: GVL_IO.rAzPsRpmSp, type: REAL, dir: from_plc, unit: "rpm", modbus: 200, bench: az_ps_rpm_sp, tolerance: 0.05}
+  - {tag: GVL_IO.rAzPsAngleSp, type: REAL, dir: from_plc, unit: "deg", modbus: 202, bench: az_ps_angle_sp_deg, tolerance: 0.05}
+  - {tag: GVL_IO.rAzSbRpmSp, type: REAL, dir: from_plc, unit: "rpm", modbus: 204, bench: az_sb_rpm_sp, tolerance: 0.05}
+  - {tag: GVL_IO.rAzSbAngleSp, type: REAL, dir: from_plc, unit: "deg", modbus: 206, bench: az_sb_angle_sp_deg, tolerance: 0.05}
+  - {tag: GVL_IO.rBt1PitchSp, type: REAL, dir: from_plc, unit: "%", modbus: 208, bench: bt1_pitch_sp_pct, tolerance: 0.05}
+  - {tag: GVL_IO.rBt2PitchSp, type: REAL, dir: from_plc, unit: "%", modbus: 210, bench: bt2_pitch_sp_pct, tolerance: 0.05}
+  - {tag: GVL_IO.rAzPsThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 212, tolerance: 0.05}
+  - {tag: GVL_IO.rAzSbThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 214, tolerance: 0.05}
+  - {tag: GVL_IO.rBt1ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 216, tolerance: 0.05}
+  - {tag: GVL_IO.rBt2ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 218, tolerance: 0.05}
+  - {tag: GVL_IO.udiPlcHeartbeat, type: UDINT, dir: from_plc, unit: "count", modbus: 220}
+  - {tag: GVL_IO.iModeActive, type: INT, dir: from_plc, unit: "", modbus: 222}
+  - {tag: GVL_IO.iFalConfig, type: INT, dir: from_plc, unit: "", modbus: 223}
+  - {tag: GVL_IO.xAlmPosition, type: BOOL, dir: from_plc, unit: "", modbus: 224}
+  - {tag: GVL_IO.xAlmHeading, type: BOOL, dir: from_plc, unit: "", modbus: 225}
+  - {tag: GVL_IO.xAlmPosRef1, type: BOOL, dir: from_plc, unit: "", modbus: 226}
+  - {tag: GVL_IO.xAlmPosRef2, type: BOOL, dir: from_plc, unit: "", modbus: 227}
+  - {tag: GVL_IO.xAlmPosRefLost, type: BOOL, dir: from_plc, unit: "", modbus: 228}
+  - {tag: GVL_IO.xAlmPosRefDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 229}
+  - {tag: GVL_IO.xAlmGyro1, type: BOOL, dir: from_plc, unit: "", modbus: 230}
+  - {tag: GVL_IO.xAlmGyro2, type: BOOL, dir: from_plc, unit: "", modbus: 231}
+  - {tag: GVL_IO.xAlmGyroLost, type: BOOL, dir: from_plc, unit: "", modbus: 232}
+  - {tag: GVL_IO.xAlmGyroDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 233}
+  - {tag: GVL_IO.xAlmWind, type: BOOL, dir: from_plc, unit: "", modbus: 234}
+  - {tag: GVL_IO.xAlmThruster, type: BOOL, dir: from_plc, unit: "", modbus: 235}
+  - {tag: GVL_IO.xAlmSaturation, type: BOOL, dir: from_plc, unit: "", modbus: 236}
+  - {tag: GVL_IO.xAlmWatchdog, type: BOOL, dir: from_plc, unit: "", modbus: 237}
+  - {tag: GVL_IO.rTauX, type: REAL, dir: from_plc, unit: "kN", modbus: 238, tolerance: 0.05}
+  - {tag: GVL_IO.rTauY, type: REAL, dir: from_plc, unit: "kN", modbus: 240, tolerance: 0.05}
+  - {tag: GVL_IO.rTauN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 242, tolerance: 2.0}
+  - {tag: GVL_IO.rTauAvgX, type: REAL, dir: from_plc, unit: "kN", modbus: 244, tolerance: 0.05}
+  - {tag: GVL_IO.rTauAvgY, type: REAL, dir: from_plc, unit: "kN", modbus: 246, tolerance: 0.05}
+  - {tag: GVL_IO.rTauAvgN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 248, tolerance: 2.0}
+  - {tag: GVL_IO.rTauWindX, type: REAL, dir: from_plc, unit: "kN", modbus: 250, tolerance: 0.05}
+  - {tag: GVL_IO.rTauWindY, type: REAL, dir: from_plc, unit: "kN", modbus: 252, tolerance: 0.05}
+  - {tag: GVL_IO.rTauWindN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 254, tolerance: 2.0}
+  - {tag: GVL_IO.rEstNorth, type: REAL, dir: from_plc, unit: "m", modbus: 256, tolerance: 0.001}
+  - {tag: GVL_IO.rEstEast, type: REAL, dir: from_plc, unit: "m", modbus: 258, tolerance: 0.001}
+  - {tag: GVL_IO.rEstHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 260, tolerance: 0.01}
+  - {tag: GVL_IO.rRefNorth, type: REAL, dir: from_plc, unit: "m", modbus: 262, tolerance: 0.001}
+  - {tag: GVL_IO.rRefEast, type: REAL, dir: from_plc, unit: "m", modbus: 264, tolerance: 0.001}
+  - {tag: GVL_IO.rRefHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 266, tolerance: 0.01}
+  - {tag: GVL_IO.rPosError, type: REAL, dir: from_plc, unit: "m", modbus: 268, tolerance: 0.001}
+  - {tag: GVL_IO.rHeadingError, type: REAL, dir: from_plc, unit: "deg", modbus: 270, tolerance: 0.01}
