@@ -103,7 +103,7 @@ class ForceAllocation:
         x_bt = (p.bt_x_m[0] * caps[0] + p.bt_x_m[1] * caps[1]) / cap_bt if cap_bt > 0 else 0.0
         az_ok = (ready[0], ready[1])
         if az_ok[0] and az_ok[1] and cap_bt > 0.0:
-            if self.config > 3:
+            if self.config > 3 or self.config == 0:
                 self.config = 3
                 self.dwell_n = 0
             new = self._switch(tau, x_bt, p)
@@ -126,17 +126,7 @@ class ForceAllocation:
         fx, fy, t_bt = self._distribute(tau, 1.0, x_bt, az_ok, p)
         self.saturated = not self._within(fx, fy, t_bt, cap_bt, p)
         if self.saturated and self.config <= 6:
-            # heading first: find the largest share s of X and Y that fits with N kept
-            lo = 0.0
-            hi = 1.0
-            for _ in range(10):
-                mid = 0.5 * (lo + hi)
-                gx, gy, g_bt = self._distribute(tau, mid, x_bt, az_ok, p)
-                if self._within(gx, gy, g_bt, cap_bt, p):
-                    lo = mid
-                else:
-                    hi = mid
-            fx, fy, t_bt = self._distribute(tau, lo, x_bt, az_ok, p)
+            fx, fy, t_bt = self._heading_first(tau, fx, fy, t_bt, x_bt, az_ok, cap_bt, p)
         for k in range(2):
             mag = math.hypot(fx[k], fy[k])
             if mag > p.reverse_band_kn:
@@ -193,6 +183,38 @@ class ForceAllocation:
         elif self.config == 8:
             t_bt = b[1]
         return fx, fy, t_bt
+
+    def _heading_first(self, tau, fx, fy, t_bt, x_bt, az_ok, cap_bt, p):
+        """Keep N and scale X and Y by the largest share s in [0, 1] that fits.
+
+        The solution is linear in s, u(s) = u(0) + s·(u(1) − u(0)), so each
+        thruster's limit gives s in closed form (a line for the tunnels, a
+        quadratic for an azimuth's thrust circle); s is the smallest of them.
+        """
+        gx, gy, g_bt = self._distribute(tau, 0.0, x_bt, az_ok, p)
+        share = 1.0
+        d_bt = t_bt - g_bt
+        if abs(g_bt) > cap_bt:
+            share = 0.0
+        elif d_bt != 0.0:
+            bound = cap_bt if d_bt > 0.0 else -cap_bt
+            share = min(share, (bound - g_bt) / d_bt)
+        for k in range(2):
+            dx = fx[k] - gx[k]
+            dy = fy[k] - gy[k]
+            qa = dx * dx + dy * dy
+            qb = 2.0 * (gx[k] * dx + gy[k] * dy)
+            qc = gx[k] * gx[k] + gy[k] * gy[k] - p.az_max_kn[k] * p.az_max_kn[k]
+            if qc > 0.0:
+                share = 0.0
+            elif qa > 0.0:
+                share = min(share, (-qb + math.sqrt(qb * qb - 4.0 * qa * qc)) / (2.0 * qa))
+        share = max(0.0, share)
+        return (
+            [gx[k] + share * (fx[k] - gx[k]) for k in range(2)],
+            [gy[k] + share * (fy[k] - gy[k]) for k in range(2)],
+            g_bt + share * d_bt,
+        )
 
     @staticmethod
     def _within(fx, fy, t_bt, cap_bt, p) -> bool:

@@ -12,8 +12,12 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_pi(a: float) -> float:
-    """Wrap to [−π, π); the ST's ``FC_WrapPi``."""
-    return a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+    """Wrap to [−π, π) by whole turns; the ST's ``FC_WrapPi``."""
+    while a >= math.pi:
+        a -= TWO_PI
+    while a < -math.pi:
+        a += TWO_PI
+    return a
 
 
 class RefCheck:
@@ -53,9 +57,13 @@ class RefCheck:
             if self.started:
                 span = (self.still_n + 1) * dt
                 d1 = v1 - self.last1
-                if angular:
-                    d1 = d1 - 360.0 * math.floor((d1 + 180.0) / 360.0)
-                self.jumped = math.hypot(d1 - rate1 * span, v2 - self.last2 - rate2 * span) > jump
+                if angular and d1 > 180.0:
+                    d1 -= 360.0
+                elif angular and d1 < -180.0:
+                    d1 += 360.0
+                e1 = d1 - rate1 * span
+                e2 = v2 - self.last2 - rate2 * span
+                self.jumped = math.sqrt(e1 * e1 + e2 * e2) > jump
             self.still_n = 0
         self.started = True
         self.last1 = v1
@@ -87,10 +95,22 @@ class LowPass2:
         self.x1 = value
         self.x2 = value
 
-    def update(self, u: float, a: float) -> None:
-        """One step with gain a = 1 − exp(−dt/T)."""
+    def update(self, u: float, a: float, wrap: bool = False) -> float:
+        """One step with gain a = 1 − exp(−dt/T); returns the turn taken off (rad).
+
+        With ``wrap`` (a heading), both states are moved by a whole turn when the
+        output leaves [−π, π), and that shift is returned.
+        """
         self.x1 = self.x1 + a * (u - self.x1)
         self.x2 = self.x2 + a * (self.x1 - self.x2)
+        shift = 0.0
+        if wrap and self.x2 >= math.pi:
+            shift = TWO_PI
+        elif wrap and self.x2 < -math.pi:
+            shift = -TWO_PI
+        self.x1 = self.x1 - shift
+        self.x2 = self.x2 - shift
+        return shift
 
 
 class PositionReferences:
@@ -180,7 +200,7 @@ class WindSensor:
     def update(self, speed: float, from_rel_deg: float, good: bool, p) -> None:
         """Filter the relative wind as a vector; hold it while the sensor is unusable."""
         self.valid = self.check.update(
-            good, speed, from_rel_deg, 0.0, 0.0, True, 360.0, scans(p.wind_freeze_s, p.cycle_s),
+            good, speed, from_rel_deg, 0.0, 0.0, False, 1.0e6, scans(p.wind_freeze_s, p.cycle_s),
             scans(p.gyro_recover_s, p.cycle_s), p.cycle_s,
         )  # fmt: skip
         if self.valid:

@@ -55,6 +55,12 @@ SAFE_ZERO = (
 """Set-points that go to zero in standby and after the watchdog's hold time."""
 
 
+def _compass_deg(angle_rad: float) -> float:
+    """An angle in [−π, π) as degrees in [0, 360)."""
+    deg = math.degrees(angle_rad)
+    return deg + 360.0 if deg < 0.0 else deg
+
+
 class Regulator:
     """One DP controller; :meth:`step` is one PLC scan.
 
@@ -76,7 +82,8 @@ class Regulator:
         self.have_est = False
         self.u_hold = [0.0, 0.0, 0.0]
         self.heartbeat = 0
-        self.last_bench_hb = -1
+        self.last_bench_hb = 0
+        self.hb_started = False
         self.wd_n = 0
         self.hold_n = 0
         self.mode = STANDBY
@@ -100,11 +107,12 @@ class Regulator:
         self.heartbeat = (self.heartbeat + 1) % 4294967296
         o["udiPlcHeartbeat"] = self.heartbeat
         hb = int(i["udiBenchHeartbeat"])
-        if hb != self.last_bench_hb:
+        if not self.hb_started or hb != self.last_bench_hb:
             self.wd_n = 0
         else:
             self.wd_n = min(self.wd_n + 1, 1_000_000)
         self.last_bench_hb = hb
+        self.hb_started = True
         stale = self.wd_n >= scans(p.watchdog_s, p.cycle_s)
         o["xAlmWatchdog"] = stale
         if stale:
@@ -167,13 +175,9 @@ class Regulator:
         if self.gyros.valid:
             self.u_hold[2] = self.lp[2].x1 + wrap_pi(self.gyros.heading - self.lp[2].x1)
         a = 1.0 - math.exp(-p.cycle_s / p.filter_t_s)
-        for k in range(3):
-            self.lp[k].update(self.u_hold[k], a)
-        if abs(self.lp[2].x2) > math.pi:  # keep the heading states near zero
-            shift = 2.0 * math.pi * math.floor((self.lp[2].x2 + math.pi) / (2.0 * math.pi))
-            self.lp[2].x1 -= shift
-            self.lp[2].x2 -= shift
-            self.u_hold[2] -= shift
+        self.lp[0].update(self.u_hold[0], a)
+        self.lp[1].update(self.u_hold[1], a)
+        self.u_hold[2] -= self.lp[2].update(self.u_hold[2], a, wrap=True)
 
     def _standby(self) -> None:
         o = self.out
@@ -244,10 +248,10 @@ class Regulator:
         o["rTauAvgX"], o["rTauAvgY"], o["rTauAvgN"] = self.avg.out
         o["rEstNorth"] = x[0].x2
         o["rEstEast"] = x[1].x2
-        o["rEstHeading"] = math.degrees(wrap_pi(x[2].x2)) % 360.0
+        o["rEstHeading"] = _compass_deg(wrap_pi(x[2].x2))
         o["rRefNorth"] = self.ref.pos[0]
         o["rRefEast"] = self.ref.pos[1]
-        o["rRefHeading"] = math.degrees(self.ref.pos[2]) % 360.0
+        o["rRefHeading"] = _compass_deg(self.ref.pos[2])
         o["rPosError"] = math.hypot(x[0].x2 - self.ref.pos[0], x[1].x2 - self.ref.pos[1])
         o["rHeadingError"] = math.degrees(wrap_pi(x[2].x2 - self.ref.pos[2]))
         o["xAlmPosition"] = o["rPosError"] > p.position_alarm_m

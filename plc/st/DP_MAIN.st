@@ -1,0 +1,251 @@
+PROGRAM DP_MAIN
+(* The DP regulator of "Rapid prototyping for enhanced dynamic positioning
+   systems", one scan per task cycle:
+     measurement handling (reference voting, rejection, low-pass filter),
+     controller Eq. (2): tau_R = R(psi)^T [-(Kp e + Kd e')] + tau_PD + tau_W,
+     force allocation Eqs. (3)-(6) with degraded modes, thrust allocation by
+     combinator curves, and supervision (modes, alarms, heartbeat, watchdog).
+   The I/O image is GVL_IO, the parameters GVL_PAR. *)
+VAR
+    fbGyros : FB_Gyros;
+    fbPosRefs : FB_PosRefs;
+    fbWind : FB_WindSensor;
+    afbLp : ARRAY[1..3] OF FB_LowPass2;    (* north, east, heading *)
+    fbRef : FB_RefFilter;
+    fbAvg : FB_MovingAverage;
+    fbWindFF : FB_WindFF;
+    fbFal : FB_FAL;
+    xHaveEst : BOOL;
+    arHold : ARRAY[1..3] OF REAL;          (* filter inputs, held when refs are lost *)
+    udiLastBenchHb : UDINT;
+    xHbStarted : BOOL;
+    diWdN : DINT;
+    diHoldN : DINT;
+    xStale : BOOL;
+    rEstPsi : REAL;
+    arGyroDeg : ARRAY[1..2] OF REAL;
+    axGyroGood : ARRAY[1..2] OF BOOL;
+    arRefN : ARRAY[1..2] OF REAL;
+    arRefE : ARRAY[1..2] OF REAL;
+    aiRefQ : ARRAY[1..2] OF INT;
+    rPsi : REAL;
+    rGain : REAL;
+    rTf : REAL;
+    arSp : ARRAY[1..3] OF REAL;
+    arE : ARRAY[1..3] OF REAL;
+    arDe : ARRAY[1..3] OF REAL;
+    arPd : ARRAY[1..3] OF REAL;
+    arTau : ARRAY[1..3] OF REAL;
+    arSample : ARRAY[1..3] OF REAL;
+    axReady : ARRAY[1..4] OF BOOL;
+    arAngleFb : ARRAY[1..2] OF REAL;
+    arStart : ARRAY[1..3] OF REAL;
+    rC : REAL;
+    rS : REAL;
+    k : INT;
+END_VAR
+VAR CONSTANT
+    STANDBY : INT := 0;
+    AUTO : INT := 1;
+    SAFE : INT := 2;
+    DEG : REAL := 0.0174532925199433;      (* rad per degree *)
+END_VAR
+    (* ---- supervision: heartbeat and the bench watchdog ---- *)
+    GVL_IO.udiPlcHeartbeat := GVL_IO.udiPlcHeartbeat + 1;
+    IF NOT xHbStarted OR GVL_IO.udiBenchHeartbeat <> udiLastBenchHb THEN
+        diWdN := 0;
+    ELSE
+        diWdN := MIN(diWdN + 1, 1000000);
+    END_IF;
+    udiLastBenchHb := GVL_IO.udiBenchHeartbeat;
+    xHbStarted := TRUE;
+    xStale := diWdN >= FC_Scans(GVL_PAR.rWatchdogS);
+    GVL_IO.xAlmWatchdog := xStale;
+    IF xStale THEN
+        (* hold the set-points, then the defined safe state: no thrust *)
+        diHoldN := MIN(diHoldN + 1, 1000000);
+        GVL_IO.iModeActive := SAFE;
+        IF diHoldN >= FC_Scans(GVL_PAR.rWatchdogHoldS) THEN
+            GVL_IO.rAzPsRpmSp := 0.0;
+            GVL_IO.rAzSbRpmSp := 0.0;
+            GVL_IO.rBt1PitchSp := 0.0;
+            GVL_IO.rBt2PitchSp := 0.0;
+            GVL_IO.rAzPsThrustSp := 0.0;
+            GVL_IO.rAzSbThrustSp := 0.0;
+            GVL_IO.rBt1ThrustSp := 0.0;
+            GVL_IO.rBt2ThrustSp := 0.0;
+        END_IF;
+        RETURN;
+    END_IF;
+    diHoldN := 0;
+
+    (* ---- measurement handling ---- *)
+    rEstPsi := FC_WrapPi(afbLp[3].rX2);
+    arGyroDeg[1] := GVL_IO.rGyro1Heading;
+    arGyroDeg[2] := GVL_IO.rGyro2Heading;
+    axGyroGood[1] := GVL_IO.xGyro1Valid;
+    axGyroGood[2] := GVL_IO.xGyro2Valid;
+    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := (afbLp[3].rX1 - afbLp[3].rX2) / GVL_PAR.rFilterTs);
+    IF fbGyros.xValid THEN
+        rPsi := fbGyros.rHeading;
+    ELSE
+        rPsi := rEstPsi;
+    END_IF;
+    arRefN[1] := GVL_IO.rPosRef1North;
+    arRefN[2] := GVL_IO.rPosRef2North;
+    arRefE[1] := GVL_IO.rPosRef1East;
+    arRefE[2] := GVL_IO.rPosRef2East;
+    aiRefQ[1] := GVL_IO.iPosRef1Quality;
+    aiRefQ[2] := GVL_IO.iPosRef2Quality;
+    fbPosRefs(arNorth := arRefN, arEast := arRefE, aiQuality := aiRefQ, rPsi := rPsi, rPredN := afbLp[1].rX2, rPredE := afbLp[2].rX2,
+        rVelN := (afbLp[1].rX1 - afbLp[1].rX2) / GVL_PAR.rFilterTs,
+        rVelE := (afbLp[2].rX1 - afbLp[2].rX2) / GVL_PAR.rFilterTs);
+    fbWind(rSpeed := GVL_IO.rWindSpeed, rFromRelDeg := GVL_IO.rWindDirRel,
+        xGood := GVL_IO.xWindValid);
+    GVL_IO.xAlmPosRef1 := NOT fbPosRefs.axUsable[1];
+    GVL_IO.xAlmPosRef2 := NOT fbPosRefs.axUsable[2];
+    GVL_IO.xAlmPosRefLost := NOT fbPosRefs.xValid;
+    GVL_IO.xAlmPosRefDisagree := fbPosRefs.xDisagree;
+    GVL_IO.xAlmGyro1 := NOT fbGyros.axUsable[1];
+    GVL_IO.xAlmGyro2 := NOT fbGyros.axUsable[2];
+    GVL_IO.xAlmGyroLost := NOT fbGyros.xValid;
+    GVL_IO.xAlmGyroDisagree := fbGyros.xDisagree;
+    GVL_IO.xAlmWind := NOT fbWind.xValid;
+    IF NOT xHaveEst THEN
+        IF fbPosRefs.xValid AND fbGyros.xValid THEN
+            arHold[1] := fbPosRefs.rNorth;
+            arHold[2] := fbPosRefs.rEast;
+            arHold[3] := fbGyros.rHeading;
+            FOR k := 1 TO 3 DO
+                afbLp[k](rIn := arHold[k], xReset := TRUE);
+            END_FOR;
+            xHaveEst := TRUE;
+        END_IF;
+    ELSE
+        IF fbPosRefs.xValid THEN
+            arHold[1] := fbPosRefs.rNorth;
+            arHold[2] := fbPosRefs.rEast;
+        END_IF;
+        IF fbGyros.xValid THEN
+            arHold[3] := afbLp[3].rX1 + FC_WrapPi(fbGyros.rHeading - afbLp[3].rX1);
+        END_IF;
+        rGain := 1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rFilterTs);
+        afbLp[1](rIn := arHold[1], rGain := rGain, xReset := FALSE, xWrap := FALSE);
+        afbLp[2](rIn := arHold[2], rGain := rGain, xReset := FALSE, xWrap := FALSE);
+        afbLp[3](rIn := arHold[3], rGain := rGain, xReset := FALSE, xWrap := TRUE);
+        arHold[3] := arHold[3] - afbLp[3].rShift;
+    END_IF;
+
+    (* ---- mode ---- *)
+    IF GVL_IO.iModeCmd = AUTO AND xHaveEst THEN
+        GVL_IO.iModeActive := AUTO;
+    ELSE
+        GVL_IO.iModeActive := STANDBY;
+    END_IF;
+
+    IF GVL_IO.iModeActive = AUTO THEN
+        (* ---- controller, Eq. (2) ---- *)
+        arSp[1] := GVL_IO.rSpNorth;
+        arSp[2] := GVL_IO.rSpEast;
+        arSp[3] := GVL_IO.rSpHeading * DEG;
+        fbRef(arSetpoint := arSp, xReset := FALSE);
+        rPsi := FC_WrapPi(afbLp[3].rX2);
+        rTf := GVL_PAR.rFilterTs;
+        arE[1] := afbLp[1].rX2 - fbRef.arPos[1];
+        arE[2] := afbLp[2].rX2 - fbRef.arPos[2];
+        arE[3] := FC_WrapPi(rPsi - fbRef.arPos[3]);
+        FOR k := 1 TO 3 DO
+            arDe[k] := (afbLp[k].rX1 - afbLp[k].rX2) / rTf - fbRef.arVel[k];
+            arPd[k] := -(GVL_PAR.arKp[k] * arE[k] + GVL_PAR.arKd[k] * arDe[k]);
+        END_FOR;
+        rC := COS(rPsi);
+        rS := SIN(rPsi);
+        fbWindFF(rU := fbWind.rU, rV := fbWind.rV);
+        arTau[1] := (rC * arPd[1] + rS * arPd[2]) + fbAvg.arOut[1] + fbWindFF.arTau[1];
+        arTau[2] := (-rS * arPd[1] + rC * arPd[2]) + fbAvg.arOut[2] + fbWindFF.arTau[2];
+        arTau[3] := arPd[3] + fbAvg.arOut[3] + fbWindFF.arTau[3];
+
+        (* ---- force and thrust allocation ---- *)
+        axReady[1] := GVL_IO.xAzPsReady AND GVL_IO.xAzPsValid;
+        axReady[2] := GVL_IO.xAzSbReady AND GVL_IO.xAzSbValid;
+        axReady[3] := GVL_IO.xBt1Ready AND GVL_IO.xBt1Valid;
+        axReady[4] := GVL_IO.xBt2Ready AND GVL_IO.xBt2Valid;
+        arAngleFb[1] := GVL_IO.rAzPsAngle * DEG;
+        arAngleFb[2] := GVL_IO.rAzSbAngle * DEG;
+        fbFal(arTau := arTau, axReady := axReady, arAngleFb := arAngleFb, xReset := FALSE);
+        FOR k := 1 TO 3 DO
+            arSample[k] := fbFal.arAchieved[k] - fbWindFF.arTau[k];
+        END_FOR;
+        fbAvg(arSample := arSample, xReset := FALSE);
+        GVL_IO.rAzPsRpmSp := FC_Interp(fbFal.arAzThrust[1], GVL_PAR.iAzCurveN,
+            GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
+        GVL_IO.rAzPsAngleSp := fbFal.arAngle[1] / DEG;
+        GVL_IO.rAzSbRpmSp := FC_Interp(fbFal.arAzThrust[2], GVL_PAR.iAzCurveN,
+            GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
+        GVL_IO.rAzSbAngleSp := fbFal.arAngle[2] / DEG;
+        GVL_IO.rBt1PitchSp := FC_Interp(fbFal.arBtThrust[1], GVL_PAR.iBtCurveN,
+            GVL_PAR.arBtCurveKn, GVL_PAR.arBtCurvePct);
+        GVL_IO.rBt2PitchSp := FC_Interp(fbFal.arBtThrust[2], GVL_PAR.iBtCurveN,
+            GVL_PAR.arBtCurveKn, GVL_PAR.arBtCurvePct);
+        GVL_IO.rAzPsThrustSp := fbFal.arAzThrust[1];
+        GVL_IO.rAzSbThrustSp := fbFal.arAzThrust[2];
+        GVL_IO.rBt1ThrustSp := fbFal.arBtThrust[1];
+        GVL_IO.rBt2ThrustSp := fbFal.arBtThrust[2];
+        GVL_IO.iFalConfig := fbFal.iConfig;
+        GVL_IO.xAlmThruster := fbFal.xDegraded;
+        GVL_IO.xAlmSaturation := fbFal.xSaturated;
+        GVL_IO.rTauX := arTau[1];
+        GVL_IO.rTauY := arTau[2];
+        GVL_IO.rTauN := arTau[3];
+        GVL_IO.rTauWindX := fbWindFF.arTau[1];
+        GVL_IO.rTauWindY := fbWindFF.arTau[2];
+        GVL_IO.rTauWindN := fbWindFF.arTau[3];
+    ELSE
+        (* ---- standby: no thrust, the reference follows the vessel ---- *)
+        arStart[1] := afbLp[1].rX2;
+        arStart[2] := afbLp[2].rX2;
+        arStart[3] := FC_WrapPi(afbLp[3].rX2);
+        fbRef(xReset := TRUE, arStart := arStart);
+        fbAvg(xReset := TRUE);
+        fbFal(xReset := TRUE);
+        GVL_IO.rAzPsRpmSp := 0.0;
+        GVL_IO.rAzSbRpmSp := 0.0;
+        GVL_IO.rBt1PitchSp := 0.0;
+        GVL_IO.rBt2PitchSp := 0.0;
+        GVL_IO.rAzPsThrustSp := 0.0;
+        GVL_IO.rAzSbThrustSp := 0.0;
+        GVL_IO.rBt1ThrustSp := 0.0;
+        GVL_IO.rBt2ThrustSp := 0.0;
+        GVL_IO.rTauX := 0.0;
+        GVL_IO.rTauY := 0.0;
+        GVL_IO.rTauN := 0.0;
+        GVL_IO.rTauWindX := 0.0;
+        GVL_IO.rTauWindY := 0.0;
+        GVL_IO.rTauWindN := 0.0;
+        GVL_IO.iFalConfig := 0;
+        GVL_IO.xAlmThruster := FALSE;
+        GVL_IO.xAlmSaturation := FALSE;
+    END_IF;
+
+    (* ---- diagnostics and position alarms ---- *)
+    GVL_IO.rTauAvgX := fbAvg.arOut[1];
+    GVL_IO.rTauAvgY := fbAvg.arOut[2];
+    GVL_IO.rTauAvgN := fbAvg.arOut[3];
+    GVL_IO.rEstNorth := afbLp[1].rX2;
+    GVL_IO.rEstEast := afbLp[2].rX2;
+    GVL_IO.rEstHeading := FC_WrapPi(afbLp[3].rX2) / DEG;
+    IF GVL_IO.rEstHeading < 0.0 THEN
+        GVL_IO.rEstHeading := GVL_IO.rEstHeading + 360.0;
+    END_IF;
+    GVL_IO.rRefNorth := fbRef.arPos[1];
+    GVL_IO.rRefEast := fbRef.arPos[2];
+    GVL_IO.rRefHeading := fbRef.arPos[3] / DEG;
+    IF GVL_IO.rRefHeading < 0.0 THEN
+        GVL_IO.rRefHeading := GVL_IO.rRefHeading + 360.0;
+    END_IF;
+    GVL_IO.rPosError := SQRT((afbLp[1].rX2 - fbRef.arPos[1]) * (afbLp[1].rX2 - fbRef.arPos[1])
+        + (afbLp[2].rX2 - fbRef.arPos[2]) * (afbLp[2].rX2 - fbRef.arPos[2]));
+    GVL_IO.rHeadingError := FC_WrapPi(afbLp[3].rX2 - fbRef.arPos[3]) / DEG;
+    GVL_IO.xAlmPosition := GVL_IO.rPosError > GVL_PAR.rPosAlarmM;
+    GVL_IO.xAlmHeading := ABS(GVL_IO.rHeadingError) > GVL_PAR.rHeadAlarmDeg;
+END_PROGRAM

@@ -1,0 +1,60 @@
+FUNCTION_BLOCK FB_MovingAverage
+(* tau_PD of Eq. (2): the mean, over the window, of the forces the thrusters were
+   set to give less the wind feed-forward. Samples are averaged into bins of
+   rAvgBinS; the output is the sum of the last N bins over N (history starts
+   at zero), summed in LREAL and limited to what the thrusters can give. *)
+VAR_INPUT
+    arSample : ARRAY[1..3] OF REAL;     (* kN, kN, kN.m *)
+    xReset : BOOL;
+END_VAR
+VAR_OUTPUT
+    arOut : ARRAY[1..3] OF REAL;
+END_VAR
+VAR
+    alrBins : ARRAY[0..599, 1..3] OF LREAL;
+    alrAcc : ARRAY[1..3] OF LREAL;
+    alrTotal : ARRAY[1..3] OF LREAL;
+    diCount : DINT;
+    iHead : INT;
+    diPerBin : DINT;
+    iBins : INT;
+    k : INT;
+    b : INT;
+    lrMean : LREAL;
+END_VAR
+    IF xReset THEN
+        FOR b := 0 TO 599 DO
+            FOR k := 1 TO 3 DO
+                alrBins[b, k] := 0.0;
+            END_FOR;
+        END_FOR;
+        FOR k := 1 TO 3 DO
+            alrAcc[k] := 0.0;
+            alrTotal[k] := 0.0;
+            arOut[k] := 0.0;
+        END_FOR;
+        diCount := 0;
+        iHead := 0;
+        RETURN;
+    END_IF;
+    diPerBin := MAX(1, FC_Scans(GVL_PAR.rAvgBinS));
+    iBins := DINT_TO_INT(MIN(600, MAX(1, REAL_TO_DINT(GVL_PAR.rAvgWindowS / GVL_PAR.rAvgBinS))));
+    FOR k := 1 TO 3 DO
+        alrAcc[k] := alrAcc[k] + REAL_TO_LREAL(arSample[k]);
+    END_FOR;
+    diCount := diCount + 1;
+    IF diCount >= diPerBin THEN
+        FOR k := 1 TO 3 DO
+            lrMean := alrAcc[k] / DINT_TO_LREAL(diPerBin);
+            alrTotal[k] := alrTotal[k] + lrMean - alrBins[iHead, k];
+            alrBins[iHead, k] := lrMean;
+            alrAcc[k] := 0.0;
+        END_FOR;
+        diCount := 0;
+        iHead := (iHead + 1) MOD iBins;
+        FOR k := 1 TO 3 DO
+            arOut[k] := LIMIT(-GVL_PAR.arAvgLimit[k],
+                LREAL_TO_REAL(alrTotal[k] / INT_TO_LREAL(iBins)), GVL_PAR.arAvgLimit[k]);
+        END_FOR;
+    END_IF;
+END_FUNCTION_BLOCK

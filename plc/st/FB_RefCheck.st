@@ -1,0 +1,66 @@
+FUNCTION_BLOCK FB_RefCheck
+(* Health of one redundant reference: flag, freeze, jump and recovery.
+   Usable when its flag is good, its value changed within the freeze time, and
+   its last change was within rJump of what the predicted rates explain; once
+   rejected it comes back only after diRecoverN scans of good behaviour. *)
+VAR_INPUT
+    xGood : BOOL;
+    rV1 : REAL;
+    rV2 : REAL;
+    rRate1 : REAL;          (* predicted rate of rV1, per second *)
+    rRate2 : REAL;
+    xAngular : BOOL;        (* rV1 is an angle in degrees *)
+    rJump : REAL;
+    diFreezeN : DINT;
+    diRecoverN : DINT;
+END_VAR
+VAR_OUTPUT
+    xUsable : BOOL;
+    xRejected : BOOL;
+END_VAR
+VAR
+    rLast1 : REAL;
+    rLast2 : REAL;
+    diStillN : DINT;
+    diGoodN : DINT;
+    xJumped : BOOL;
+    xStarted : BOOL;
+    xOk : BOOL;
+    rSpan : REAL;
+    rD1 : REAL;
+    rE1 : REAL;
+    rE2 : REAL;
+END_VAR
+    IF xStarted AND rV1 = rLast1 AND rV2 = rLast2 THEN
+        diStillN := MIN(diStillN + 1, 1000000);
+    ELSE
+        IF xStarted THEN
+            rSpan := DINT_TO_REAL(diStillN + 1) * GVL_PAR.rCycleS;
+            rD1 := rV1 - rLast1;
+            IF xAngular AND rD1 > 180.0 THEN
+                rD1 := rD1 - 360.0;
+            ELSIF xAngular AND rD1 < -180.0 THEN
+                rD1 := rD1 + 360.0;
+            END_IF;
+            rE1 := rD1 - rRate1 * rSpan;
+            rE2 := rV2 - rLast2 - rRate2 * rSpan;
+            xJumped := SQRT(rE1 * rE1 + rE2 * rE2) > rJump;
+        END_IF;
+        diStillN := 0;
+    END_IF;
+    xStarted := TRUE;
+    rLast1 := rV1;
+    rLast2 := rV2;
+    xOk := xGood AND diStillN < diFreezeN AND NOT xJumped;
+    IF xOk THEN
+        diGoodN := MIN(diGoodN + 1, 1000000);
+    ELSE
+        diGoodN := 0;
+    END_IF;
+    IF NOT xOk THEN
+        xRejected := TRUE;
+    ELSIF xRejected AND diGoodN >= diRecoverN THEN
+        xRejected := FALSE;
+    END_IF;
+    xUsable := xOk AND NOT xRejected;
+END_FUNCTION_BLOCK

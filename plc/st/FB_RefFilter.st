@@ -1,0 +1,40 @@
+FUNCTION_BLOCK FB_RefFilter
+(* Critically damped second-order reference with speed limits: the desired
+   north, east (m) and heading (rad) follow the operator's set-point smoothly. *)
+VAR_INPUT
+    arSetpoint : ARRAY[1..3] OF REAL;   (* m, m, rad *)
+    xReset : BOOL;                      (* start at rest at arStart *)
+    arStart : ARRAY[1..3] OF REAL;
+END_VAR
+VAR_OUTPUT
+    arPos : ARRAY[1..3] OF REAL;
+    arVel : ARRAY[1..3] OF REAL;
+END_VAR
+VAR
+    arErr : ARRAY[1..3] OF REAL;
+    arMax : ARRAY[1..3] OF REAL;
+    rW : REAL;
+    rAcc : REAL;
+    k : INT;
+END_VAR
+    IF xReset THEN
+        FOR k := 1 TO 3 DO
+            arPos[k] := arStart[k];
+            arVel[k] := 0.0;
+        END_FOR;
+        RETURN;
+    END_IF;
+    rW := 6.28318530717959 / GVL_PAR.rRefPeriodS;
+    arErr[1] := arSetpoint[1] - arPos[1];
+    arErr[2] := arSetpoint[2] - arPos[2];
+    arErr[3] := FC_WrapPi(arSetpoint[3] - arPos[3]);
+    arMax[1] := GVL_PAR.rRefMaxSpeed;
+    arMax[2] := GVL_PAR.rRefMaxSpeed;
+    arMax[3] := GVL_PAR.rRefMaxYawRateDeg * 0.0174532925199433;
+    FOR k := 1 TO 3 DO
+        rAcc := rW * rW * arErr[k] - 2.0 * rW * arVel[k];
+        arVel[k] := LIMIT(-arMax[k], arVel[k] + rAcc * GVL_PAR.rCycleS, arMax[k]);
+        arPos[k] := arPos[k] + arVel[k] * GVL_PAR.rCycleS;
+    END_FOR;
+    arPos[3] := FC_WrapPi(arPos[3]);
+END_FUNCTION_BLOCK

@@ -1,0 +1,30 @@
+FUNCTION_BLOCK FB_WindSensor
+(* Anemometer check and mean-wind filter on the relative wind vector
+   (speed times cos and sin of the direction it comes from, off the bow).
+   The filtered wind is held while the sensor is unusable. *)
+VAR_INPUT
+    rSpeed : REAL;          (* m/s *)
+    rFromRelDeg : REAL;     (* deg *)
+    xGood : BOOL;
+END_VAR
+VAR_OUTPUT
+    rU : REAL;
+    rV : REAL;
+    xValid : BOOL;
+END_VAR
+VAR
+    fbCheck : FB_RefCheck;
+    rA : REAL;
+    rG : REAL;
+END_VAR
+    fbCheck(xGood := xGood, rV1 := rSpeed, rV2 := rFromRelDeg, rRate1 := 0.0, rRate2 := 0.0,
+        xAngular := FALSE, rJump := 1.0E6, diFreezeN := FC_Scans(GVL_PAR.rWindFreezeS),
+        diRecoverN := FC_Scans(GVL_PAR.rGyroRecoverS));
+    xValid := fbCheck.xUsable;
+    IF xValid THEN
+        rA := 1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rWindFilterTs);
+        rG := rFromRelDeg * 0.0174532925199433;
+        rU := rU + rA * (rSpeed * COS(rG) - rU);
+        rV := rV + rA * (rSpeed * SIN(rG) - rV);
+    END_IF;
+END_FUNCTION_BLOCK
