@@ -2,5 +2,6 @@
 
 from hil_bench.links.base import PlcLink
 from hil_bench.links.sil import SilLink
+from hil_bench.links.softplc import SoftPlcLink
 
-__all__ = ["PlcLink", "SilLink"]
+__all__ = ["PlcLink", "SilLink", "SoftPlcLink"]

@@ -72,13 +72,16 @@ class MovingAverage:
         self.out = [0.0, 0.0, 0.0]
         self.count = 0
         self.head = 0
+        self.clear = True
 
     def reset(self) -> None:
-        """Forget the history."""
-        self.__init__()
+        """Forget the history (at once if it is already clear)."""
+        if not self.clear:
+            self.__init__()
 
     def update(self, sample: tuple[float, float, float], p) -> None:
         """Add one scan's sample (kN, kN, kN·m)."""
+        self.clear = False
         per_bin = max(1, round(p.average_bin_s / p.cycle_s))
         n_bins = min(self.MAX_BINS, max(1, round(p.average_window_s / p.average_bin_s)))
         for k in range(3):

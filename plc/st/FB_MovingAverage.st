@@ -21,8 +21,12 @@ VAR
     k : INT;
     b : INT;
     lrMean : LREAL;
+    xClear : BOOL := TRUE;
 END_VAR
-    IF xReset THEN
+    IF xReset AND xClear THEN
+        RETURN;  (* already cleared: standby costs nothing *)
+    ELSIF xReset THEN
+        xClear := TRUE;
         FOR b := 0 TO 599 DO
             FOR k := 1 TO 3 DO
                 alrBins[b, k] := 0.0;
@@ -37,6 +41,7 @@ END_VAR
         iHead := 0;
         RETURN;
     END_IF;
+    xClear := FALSE;
     diPerBin := MAX(1, FC_Scans(GVL_PAR.rAvgBinS));
     iBins := DINT_TO_INT(MIN(600, MAX(1, REAL_TO_DINT(GVL_PAR.rAvgWindowS / GVL_PAR.rAvgBinS))));
     FOR k := 1 TO 3 DO

@@ -1,0 +1,47 @@
+"""SIL-ST: the ST program on the soft-PLC engine, in-process, with its task timing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from plc.softplc import compile_st
+from plc.softplc.tagged import TaggedProgram
+from plc.softplc.task import PlcTask, TaskConfig
+from plc.tags import Tag
+
+ST_DIR = Path(__file__).resolve().parents[2] / "plc" / "st"
+
+
+class SoftPlcLink:
+    """Hands frames to a :class:`PlcTask` running on simulation time.
+
+    Parameters
+    ----------
+    tags : list of Tag
+    config : TaskConfig, optional
+        Task timing; the default is a 50 ms cycle with no delays.
+    st_path : path, optional
+        ST sources (default ``plc/st``).
+    program : str
+        The PROGRAM the task runs.
+    """
+
+    def __init__(
+        self,
+        tags: list[Tag],
+        config: TaskConfig | None = None,
+        st_path: str | Path = ST_DIR,
+        program: str = "DP_MAIN",
+    ) -> None:
+        config = config or TaskConfig()
+        instance = compile_st(st_path).instance(program, cycle_ms=config.cycle_ms)
+        self.task = PlcTask(TaggedProgram(instance, tags), config)
+
+    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
+        """Send the inputs at ``t_s``, run the scans due by then, return the latest outputs."""
+        self.task.write_inputs(t_s, inputs)
+        self.task.advance(t_s)
+        return self.task.read_outputs(t_s)
+
+    def close(self) -> None:
+        """Nothing to release."""

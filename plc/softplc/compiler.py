@@ -1,0 +1,54 @@
+"""From ST sources to a compiled Python code object: parse, declare, generate, compile."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from types import CodeType
+
+from . import nodes as n
+from .codegen import Generator
+from .expressions import ExprCompiler
+from .parser import parse_source
+from .runtime import CODE_FILE, Faults
+from .scope import Scope
+from .source import Source
+from .symbols import Model, PouInfo, label
+
+
+@dataclass(frozen=True)
+class CompiledCode:
+    """The result of compiling a project."""
+
+    model: Model
+    faults: Faults
+    source: str
+    code: CodeType
+
+
+@cache
+def _stdlib() -> tuple[n.Item, ...]:
+    path = Path(__file__).with_name("stdlib.st")
+    return tuple(parse_source(Source(str(path), "STDLIB", path.read_text(encoding="utf-8"))))
+
+
+def compile_sources(sources: list[Source]) -> CompiledCode:
+    """Parse, check and compile ``sources`` (plus the standard function blocks)."""
+    items = list(_stdlib())
+    for src in sources:
+        items.extend(parse_source(src))
+    model = Model(items)
+    faults = Faults()
+
+    def evaluate(expr: n.Expr, pou: PouInfo | None) -> object:
+        scope = Scope(model, pou, None)
+        return ExprCompiler(scope, faults, label(pou), const_only=True).constant(expr).const
+
+    model.evaluate = evaluate
+    generator = Generator(model, faults)
+    source = generator.generate()
+    for number, origin in enumerate(generator.out.origins, start=1):
+        if origin is not None:
+            faults.lines[number] = origin
+    return CompiledCode(model, faults, source, compile(source, CODE_FILE, "exec"))

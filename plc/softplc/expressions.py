@@ -1,0 +1,486 @@
+"""Compilation of ST expressions to typed Python expressions, with constant folding."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from . import iectypes as t
+from . import nodes as n
+from .errors import StNameError, StTypeError
+from .runtime import Faults, Site, f32, f32_code, helpers
+from .scope import EnumValueRef, Scope, VarRef
+from .symbols import Gvl, Model, PouInfo, error_at, key, label
+
+BIN, WORD, FLOAT = 1, 1 << 32, 1 << 64  # packed operation counters
+_COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
+_ARITH = ("+", "-", "*", "/", "MOD")
+_FOLD_NS = helpers(Faults())
+
+
+@dataclass(frozen=True)
+class Value:
+    """A compiled expression.
+
+    ``const`` is its compile-time value (``None`` if not constant); ``wrapped`` tells an
+    integer value is certainly within its type's range (else a store must wrap it).
+    REAL values are always already rounded to float32.
+    """
+
+    code: str
+    type: t.IecType
+    const: object = None
+    wrapped: bool = True
+
+
+@dataclass(frozen=True)
+class Target:
+    """A compiled assignment target: the Python store expression and the stored type."""
+
+    code: str
+    type: t.IecType
+    name: str
+
+
+def op_class(typ: t.IecType) -> int:
+    """The operation counter (BIN, WORD or FLOAT) for operations on ``typ``."""
+    if t.is_kind(typ, "bool"):
+        return BIN
+    return FLOAT if t.is_kind(typ, "real") else WORD
+
+
+def const_code(value: object) -> str:
+    """Python source of a constant."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"float('{value}')"
+    text = repr(value)
+    return f"({text})" if text.startswith("-") else text
+
+
+def wrap_code(code: str, typ: t.Elementary) -> str:
+    """Expression wrapping integer ``code`` two's-complement into ``typ``."""
+    mask = (1 << typ.bits) - 1
+    if typ.signed:
+        half = 1 << (typ.bits - 1)
+        return f"((({code}) + {half} & {mask}) - {half})"
+    return f"(({code}) & {mask})"
+
+
+def wrap_value(value: int, typ: t.Elementary) -> int:
+    mask = (1 << typ.bits) - 1
+    value &= mask
+    return value - (1 << typ.bits) if typ.signed and value >> (typ.bits - 1) else value
+
+
+def initial_code(
+    model: Model, faults: Faults, init: n.Expr, typ: t.IecType, pou: PouInfo | None
+) -> str:
+    """Code of the constant initial value ``init`` of a variable of type ``typ`` in ``pou``."""
+    compiler = ExprCompiler(Scope(model, pou, None), faults, label(pou), const_only=True)
+    return compiler.coerce(compiler.constant(init), typ, init.pos, "as initial value")
+
+
+class ExprCompiler:
+    """Compiles the expressions of one Python function (a POU body or an initializer).
+
+    Parameters
+    ----------
+    scope
+        Name lookup of the POU.
+    faults
+        Where index sites are registered for runtime error messages.
+    label
+        The POU as named in runtime errors (``FUNCTION_BLOCK FB_X``).
+    const_only
+        Constant evaluation: any reference to a non-constant variable is an error.
+    """
+
+    def __init__(self, scope: Scope, faults: Faults, label: str, const_only: bool = False) -> None:
+        self.scope = scope
+        self.model = scope.model
+        self.faults = faults
+        self.label = label
+        self.const_only = const_only
+        self.ops = 0
+        self._temps = 0
+
+    def temp(self) -> str:
+        """A fresh Python local name."""
+        self._temps += 1
+        return f"_t{self._temps}"
+
+    # ---- entry points -----------------------------------------------------
+    def value(self, e: n.Expr) -> Value:
+        """The typed Python expression of ``e``."""
+        if isinstance(e, n.Literal):
+            return self._literal(e)
+        if isinstance(e, n.Name):
+            return self._name(e)
+        if isinstance(e, n.Member):
+            return self._member(e, write=False)
+        if isinstance(e, n.Index):
+            return self._index(e)
+        if isinstance(e, n.Unary):
+            return self._unary(e)
+        if isinstance(e, n.Binary):
+            return self._binary(e)
+        from .builtins import compile_call
+
+        return compile_call(self, e)
+
+    def constant(self, e: n.Expr) -> Value:
+        """The compiled constant ``e``; raises StTypeError if it is not constant."""
+        v = self.value(e)
+        if v.const is None:
+            raise error_at(StTypeError, "expected a constant expression", e.pos)
+        return v
+
+    def condition(self, e: n.Expr, what: str) -> str:
+        """Code of a BOOL condition (IF, WHILE, ...)."""
+        v = self.value(e)
+        if not t.is_kind(v.type, "bool"):
+            raise error_at(StTypeError, f"{what} must be BOOL, not {v.type}", e.pos)
+        return v.code
+
+    def target(self, e: n.Expr) -> Target:
+        """The store expression for assigning to ``e``."""
+        if isinstance(e, n.Name):
+            sym = self.scope.lookup(e.name, e.pos)
+            if not isinstance(sym, VarRef):
+                raise error_at(StTypeError, f"cannot assign to '{e.name}': not a variable", e.pos)
+            return self._var_target(sym, e)
+        if isinstance(e, n.Member):
+            base = self._static_base(e.base)
+            if isinstance(base, Gvl):
+                return self._var_target(self.scope.global_member(base, e.name, e.pos), e)
+            return self._member(e, write=True)
+        if isinstance(e, n.Index):
+            v = self._index(e)
+            return Target(v.code, v.type, describe(e))
+        raise error_at(StTypeError, "cannot assign to an expression", e.pos)
+
+    def _var_target(self, ref: VarRef, e: n.Expr) -> Target:
+        var = ref.var
+        if var.decl.constant:
+            raise error_at(StTypeError, f"cannot assign to constant '{var.name}'", e.pos)
+        if var.gvl is not None:
+            self.scope.stored_globals.add(var.py)
+        return Target(ref.code, self.model.var_type(var), var.name)
+
+    def coerce(self, v: Value, dst: t.IecType, pos: n.Pos, what: str) -> str:
+        """Code of ``v`` converted for a store into ``dst``; raises on a forbidden conversion."""
+        if not t.assignable(v.type, dst, v.const):
+            if isinstance(v.const, int) and t.is_kind(dst, "int") and t.is_kind(v.type, "int"):
+                raise error_at(StTypeError, f"constant {v.const} out of range of {dst} {what}", pos)
+            raise error_at(StTypeError, f"cannot assign {v.type} to {dst} {what}", pos)
+        base = t.base_of(dst)
+        if not isinstance(base, t.Elementary):
+            return v.code
+        if base.kind == "real":
+            return self.to_real(v, base)
+        if v.const is not None:
+            return const_code(v.const)
+        if base.kind in ("int", "time") and not v.wrapped:
+            return wrap_code(v.code, base)
+        return v.code
+
+    def to_real(self, v: Value, dst: t.Elementary) -> str:
+        """Code of numeric ``v`` as a REAL (rounded to float32) or LREAL float."""
+        if v.const is not None:
+            value = float(v.const)
+            return const_code(f32(value) if dst == t.REAL else value)
+        src = t.base_of(v.type)
+        if src.kind == "real":
+            return v.code
+        limit = 24 if dst == t.REAL else 53
+        if src.bits <= limit and v.wrapped:
+            return f"({v.code} + 0.0)"
+        return f32_code(f"{v.code} + 0.0") if dst == t.REAL else f"float({v.code})"
+
+    # ---- leaves -----------------------------------------------------------
+    def _literal(self, e: n.Literal) -> Value:
+        if e.type_name is None:
+            typ = {"int": t.ANY_INT, "real": t.ANY_REAL, "bool": t.BOOL}.get(e.kind, t.STRING)
+            return Value(const_code(e.value), typ, e.value)
+        typ = self.model.named_type(e.type_name, e.pos)
+        if e.kind == "enum":
+            if not isinstance(typ, t.EnumType) or key(e.value) not in typ.values:
+                raise error_at(StNameError, f"'{e.value}' is not a value of {typ}", e.pos)
+            return Value(const_code(typ.values[key(e.value)]), typ, typ.values[key(e.value)])
+        base = t.base_of(typ)
+        value = e.value
+        if not isinstance(base, t.Elementary) or base.kind == "string":
+            raise error_at(StTypeError, f"no literals of type {typ}", e.pos)
+        if base.kind == "time":
+            value = wrap_value(int(value), base)
+        elif base.kind == "bool":
+            if value not in (0, 1):
+                raise error_at(StTypeError, f"{value} is not a BOOL", e.pos)
+            value = bool(value)
+        elif base.kind == "real":
+            value = f32(float(value)) if base == t.REAL else float(value)
+        elif not isinstance(value, int) or not t.fits(value, base):
+            raise error_at(StTypeError, f"{value} is out of range of {typ}", e.pos)
+        return Value(const_code(value), typ, value)
+
+    def _name(self, e: n.Name) -> Value:
+        sym = self.scope.lookup(e.name, e.pos)
+        if isinstance(sym, EnumValueRef):
+            return Value(const_code(sym.value), sym.type, sym.value)
+        if not isinstance(sym, VarRef):
+            raise error_at(StTypeError, f"'{e.name}' is not a variable", e.pos)
+        return self._var_value(sym, e.pos)
+
+    def _var_value(self, ref: VarRef, pos: n.Pos) -> Value:
+        var = ref.var
+        typ = self.model.var_type(var)
+        value = self.model.const_value(var)
+        if value is not None:
+            return Value(const_code(value), typ, value)
+        if self.const_only:
+            raise error_at(StTypeError, f"'{var.name}' is not a constant", pos)
+        return Value(ref.code, typ)
+
+    def _static_base(self, e: n.Expr) -> object:
+        """The GVL, enumeration or POU a name stands for, else ``None``."""
+        if isinstance(e, n.Name):
+            sym = self.scope.lookup(e.name, e.pos)
+            if isinstance(sym, (Gvl, t.EnumType, PouInfo)):
+                return sym
+        return None
+
+    def _member(self, e: n.Member, write: bool) -> Value | Target:
+        base = self._static_base(e.base)
+        if isinstance(base, Gvl):
+            return self._var_value(self.scope.global_member(base, e.name, e.pos), e.pos)
+        if isinstance(base, t.EnumType):
+            if key(e.name) not in base.values:
+                raise error_at(StNameError, f"'{e.name}' is not a value of {base}", e.pos)
+            value = base.values[key(e.name)]
+            return Value(const_code(value), base, value)
+        if isinstance(base, PouInfo):
+            if base.kind != "PROGRAM":
+                raise error_at(
+                    StTypeError, f"'{base.name}' is a {base.kind}, not an instance", e.pos
+                )
+            return self._pou_member(f"prg_{key(base.name)}", base, e, write)
+        owner = self.value(e.base)
+        typ = t.base_of(owner.type)
+        if isinstance(typ, t.StructType):
+            field = typ.fields.get(key(e.name))
+            if field is None:
+                raise error_at(StNameError, f"STRUCT {typ} has no member '{e.name}'", e.pos)
+            code = f"{owner.code}.v_{key(e.name)}"
+            return Target(code, field[1], describe(e)) if write else Value(code, field[1])
+        if isinstance(typ, t.PouType):
+            return self._pou_member(owner.code, typ.pou, e, write)
+        raise error_at(StTypeError, f"'{describe(e.base)}' of type {typ} has no members", e.pos)
+
+    def _pou_member(self, code: str, pou: PouInfo, e: n.Member, write: bool) -> Value | Target:
+        var = pou.vars.get(key(e.name))
+        if var is None:
+            raise error_at(StNameError, f"{pou.name} has no member '{e.name}'", e.pos)
+        own = self.scope.pou is pou
+        if not own and var.kind not in ("VAR_INPUT", "VAR_OUTPUT"):
+            raise error_at(
+                StNameError, f"'{e.name}' is not an input or output of {pou.name}", e.pos
+            )
+        ref = VarRef(var, f"{code}.{var.py}")
+        if not write:
+            return self._var_value(ref, e.pos)
+        if not own:
+            what = "input" if var.kind == "VAR_INPUT" else "output"
+            raise error_at(
+                StTypeError,
+                f"cannot assign to {what} '{e.name}' of {describe(e.base)} outside its call",
+                e.pos,
+            )
+        return self._var_target(ref, e)
+
+    def _index(self, e: n.Index) -> Value:
+        arr = self.value(e.base)
+        typ = t.base_of(arr.type)
+        if not isinstance(typ, t.ArrayType):
+            raise error_at(StTypeError, f"'{describe(e.base)}' is not an array", e.pos)
+        if len(e.indices) != len(typ.dims):
+            raise error_at(
+                StTypeError,
+                f"'{describe(e.base)}' has {len(typ.dims)} dimension(s), "
+                f"indexed with {len(e.indices)}",
+                e.pos,
+            )
+        indices = [self.value(i) for i in e.indices]
+        for v, ie in zip(indices, e.indices, strict=True):
+            if not t.is_kind(v.type, "int"):
+                raise error_at(StTypeError, f"array index must be an integer, not {v.type}", ie.pos)
+        self.ops += WORD * len(indices)
+        code = f"{arr.code}[{self._offset(typ, indices, e)}]"
+        return Value(code, typ.element)
+
+    def _offset(self, typ: t.ArrayType, indices: list[Value], e: n.Index) -> str:
+        """Flat-list offset of ``indices``, checked against the bounds."""
+        strides, stride = [], 1
+        for lo, hi in reversed(typ.dims):
+            strides.insert(0, stride)
+            stride *= hi - lo + 1
+        if all(v.const is not None for v in indices):
+            for v, (lo, hi), ie in zip(indices, typ.dims, e.indices, strict=True):
+                if not lo <= v.const <= hi:
+                    raise error_at(
+                        StTypeError, f"index {v.const} outside the bounds {lo}..{hi}", ie.pos
+                    )
+            return str(
+                sum(
+                    (v.const - lo) * s
+                    for v, (lo, _), s in zip(indices, typ.dims, strides, strict=True)
+                )
+            )
+        site = self.faults.add_site(
+            Site(e.pos, self.label, f"array '{describe(e.base)}'", typ.dims)
+        )
+        checks, terms = [], []
+        for v, (lo, hi), s in zip(indices, typ.dims, strides, strict=True):
+            tmp = self.temp()
+            checks.append(f"{lo} <= ({tmp} := {v.code}) <= {hi}")
+            term = tmp if lo == 0 else f"({tmp} - {lo})" if lo > 0 else f"({tmp} + {-lo})"
+            terms.append(term if s == 1 else f"{term} * {s}")
+        raw = ", ".join(v.code for v in indices)
+        return f"{' + '.join(terms)} if {' and '.join(checks)} else _oob({site}, {raw})"
+
+    # ---- operators ----------------------------------------------------------
+    def _fold(self, code: str, typ: t.IecType, parts: list[Value], pos: n.Pos) -> Value:
+        if any(p.const is None for p in parts):
+            self.ops += op_class(parts[0].type if typ == t.BOOL else typ)
+            wrapped = not t.is_kind(typ, "int", "time")
+            return Value(code, typ, None, wrapped)
+        try:
+            value = eval(code, dict(_FOLD_NS))
+        except (ZeroDivisionError, ValueError, OverflowError) as exc:
+            raise error_at(StTypeError, f"constant expression fails: {exc}", pos) from None
+        base = t.base_of(typ)
+        if isinstance(base, t.Elementary) and base.kind in ("int", "time") and not base.literal:
+            value = wrap_value(value, base) if base.kind == "time" else value
+            return Value(const_code(value), typ, value, t.fits(value, base))
+        return Value(const_code(value), typ, value)
+
+    def _unary(self, e: n.Unary) -> Value:
+        v = self.value(e.operand)
+        typ = t.base_of(v.type)
+        if e.op == "NOT":
+            if t.is_kind(typ, "bool"):
+                return self._fold(f"(not {v.code})", t.BOOL, [v], e.pos)
+            if t.is_kind(typ, "int") and not typ.literal:
+                code = f"(~{v.code})" if typ.signed else f"({v.code} ^ {typ.hi})"
+                return self._keep_wrapped(self._fold(code, typ, [v], e.pos), v.wrapped)
+            raise error_at(StTypeError, f"NOT needs a BOOL or integer, not {v.type}", e.pos)
+        if not t.is_kind(typ, "int", "real"):
+            raise error_at(StTypeError, f"cannot negate a {v.type}", e.pos)
+        result = self._fold(f"(-{v.code})", typ, [v], e.pos)
+        return self._keep_wrapped(result, True) if typ.kind == "real" else result
+
+    @staticmethod
+    def _keep_wrapped(v: Value, wrapped: bool) -> Value:
+        return Value(v.code, v.type, v.const, v.wrapped or wrapped)
+
+    def _binary(self, e: n.Binary) -> Value:
+        a, b = self.value(e.left), self.value(e.right)
+        if e.op in ("AND", "OR", "XOR"):
+            return self._logic(e, a, b)
+        if e.op in _COMPARE:
+            return self._compare(e, a, b)
+        if e.op == "**":
+            return self._power(e, a, b)
+        ta, tb = t.base_of(a.type), t.base_of(b.type)
+        if t.is_kind(ta, "time") or t.is_kind(tb, "time"):
+            return self._time_arith(e, a, b)
+        if not (t.is_kind(ta, "int", "real") and t.is_kind(tb, "int", "real")):
+            raise error_at(
+                StTypeError, f"operator {e.op} needs numbers, not {a.type} and {b.type}", e.pos
+            )
+        typ = t.common_numeric(ta, tb)
+        if typ.kind == "real":
+            if e.op == "MOD":
+                raise error_at(StTypeError, "MOD needs integer operands", e.pos)
+            ca, cb = self._as_real(a, typ), self._as_real(b, typ)
+            code = f"({ca} {e.op} {cb})"
+            return self._fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
+        return self._int_arith(e.op, a, b, typ, e.pos)
+
+    def _as_real(self, v: Value, typ: t.Elementary) -> str:
+        return self.to_real(v, t.LREAL if typ.literal else typ)
+
+    def _int_arith(self, op: str, a: Value, b: Value, typ: t.Elementary, pos: n.Pos) -> Value:
+        if op == "MOD":
+            return self._keep_wrapped(
+                self._fold(f"_imod({a.code}, {b.code})", typ, [a, b], pos), True
+            )
+        if op == "/":
+            small = typ.bits <= 32 and a.wrapped and b.wrapped and not typ.literal
+            code = f"int({a.code} / {b.code})" if small else f"_idiv({a.code}, {b.code})"
+            return self._fold(code, typ, [a, b], pos)
+        return self._fold(f"({a.code} {op} {b.code})", typ, [a, b], pos)
+
+    def _time_arith(self, e: n.Binary, a: Value, b: Value) -> Value:
+        ka, kb = (
+            "time" if t.is_kind(v.type, "time") else "int" if t.is_kind(v.type, "int") else "x"
+            for v in (a, b)
+        )
+        allowed = {("time", "time"): "+-", ("time", "int"): "*/", ("int", "time"): "*"}
+        if e.op not in allowed.get((ka, kb), ""):
+            raise error_at(
+                StTypeError, f"operator {e.op} not defined for {a.type} and {b.type}", e.pos
+            )
+        if e.op == "/":
+            return self._fold(f"_idiv({a.code}, {b.code})", t.TIME, [a, b], e.pos)
+        return self._fold(f"({a.code} {e.op} {b.code})", t.TIME, [a, b], e.pos)
+
+    def _power(self, e: n.Binary, a: Value, b: Value) -> Value:
+        if not (t.is_kind(a.type, "int", "real") and t.is_kind(b.type, "int", "real")):
+            raise error_at(StTypeError, f"** needs numbers, not {a.type} and {b.type}", e.pos)
+        typ = t.LREAL if t.LREAL in (t.base_of(a.type), t.base_of(b.type)) else t.REAL
+        code = f"_pow({self.to_real(a, typ)}, {self.to_real(b, typ)})"
+        return self._fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
+
+    def _logic(self, e: n.Binary, a: Value, b: Value) -> Value:
+        ta, tb = t.base_of(a.type), t.base_of(b.type)
+        if t.is_kind(ta, "bool") and t.is_kind(tb, "bool"):
+            code = (
+                f"({a.code} != {b.code})"
+                if e.op == "XOR"
+                else f"({a.code} {e.op.lower()} {b.code})"
+            )
+            return self._fold(code, t.BOOL, [a, b], e.pos)
+        if t.is_kind(ta, "int") and t.is_kind(tb, "int"):
+            typ = t.common_int(ta, tb)
+            op = {"AND": "&", "OR": "|", "XOR": "^"}[e.op]
+            result = self._fold(f"({a.code} {op} {b.code})", typ, [a, b], e.pos)
+            return self._keep_wrapped(result, a.wrapped and b.wrapped)
+        raise error_at(
+            StTypeError, f"{e.op} needs BOOL or integer operands, not {a.type} and {b.type}", e.pos
+        )
+
+    def _compare(self, e: n.Binary, a: Value, b: Value) -> Value:
+        ta, tb = t.base_of(a.type), t.base_of(b.type)
+        op = _COMPARE[e.op]
+        if t.is_kind(ta, "int", "real") and t.is_kind(tb, "int", "real"):
+            typ = t.common_numeric(ta, tb)
+            if typ.kind == "real":
+                ca, cb = self._as_real(a, typ), self._as_real(b, typ)
+            else:
+                ca, cb = a.code, b.code
+            return self._fold(f"({ca} {op} {cb})", t.BOOL, [Value(ca, typ, a.const), b], e.pos)
+        same = isinstance(ta, t.Elementary) and isinstance(tb, t.Elementary) and ta.kind == tb.kind
+        if not same:
+            raise error_at(StTypeError, f"cannot compare {a.type} with {b.type}", e.pos)
+        return self._fold(f"({a.code} {op} {b.code})", t.BOOL, [a, b], e.pos)
+
+
+def describe(e: n.Expr) -> str:
+    """ST text of a variable access, for messages."""
+    if isinstance(e, n.Name):
+        return e.name
+    if isinstance(e, n.Member):
+        return f"{describe(e.base)}.{e.name}"
+    if isinstance(e, n.Index):
+        return f"{describe(e.base)}[...]"
+    return "expression"

@@ -1,0 +1,197 @@
+"""The public objects: a compiled ``Project`` and its running ``ProgramInstance``."""
+
+from __future__ import annotations
+
+import math
+import operator
+from pathlib import Path
+
+import numpy as np
+
+from . import iectypes as t
+from .compiler import CompiledCode, compile_sources
+from .errors import StError, StNameError, StTypeError
+from .expressions import WORD
+from .paths import Location, resolve, scalar_paths
+from .runtime import f32, helpers
+from .source import load_sources
+from .symbols import PouInfo, key
+
+_TIME_MASK = 0xFFFFFFFF
+
+
+def compile_st(spec: str | Path) -> Project:
+    """Compile ST: a folder (all ``*.st`` inside, sorted), an ``.st`` file, or ST source text.
+
+    Raises
+    ------
+    StError
+        StSyntaxError, StTypeError or StNameError with the file, line and column.
+    """
+    try:
+        return Project(compile_sources(load_sources(spec)))
+    except StError:
+        raise
+    except (OSError, UnicodeDecodeError) as exc:
+        raise StError(f"cannot read ST sources: {exc}") from exc
+    except Exception as exc:  # a compiler bug must still surface as an StError
+        raise StError(f"internal compiler error: {type(exc).__name__}: {exc}") from exc
+
+
+class Project:
+    """A compiled ST project, from which independent program instances are made."""
+
+    def __init__(self, compiled: CompiledCode) -> None:
+        self._compiled = compiled
+        self.python_source = compiled.source
+
+    @property
+    def programs(self) -> list[str]:
+        """Names of the PROGRAMs of the project."""
+        return [p.name for p in self._compiled.model.pous.values() if p.kind == "PROGRAM"]
+
+    def program(self, name: str) -> PouInfo:
+        pou = self._compiled.model.pous.get(key(name))
+        if pou is None or pou.kind != "PROGRAM":
+            raise StNameError(f"no PROGRAM '{name}' (programs: {', '.join(self.programs)})")
+        return pou
+
+    def instance(self, program: str, cycle_ms: int = 10) -> ProgramInstance:
+        """A fresh instance of PROGRAM ``program`` (own globals and state)."""
+        return ProgramInstance(self, self.program(program), cycle_ms)
+
+    def variables(self, program: str) -> dict[str, str]:
+        """Every addressable scalar path of an instance of ``program`` → IEC type name.
+
+        Globals appear as ``GVL.name``, program variables bare, FB members, STRUCT fields
+        and array elements as ``fb.member``, ``st.field``, ``arr[3]``, ``m[1,2]``.
+        """
+        model = self._compiled.model
+        out: dict[str, str] = {}
+        for gvl in model.gvls.values():
+            for var in gvl.vars.values():
+                prefix = f"{gvl.name}.{var.name}"
+                out.update(_typed_paths(model, prefix, model.var_type(var)))
+        for var in self.program(program).vars.values():
+            if var.kind != "VAR_TEMP":
+                out.update(_typed_paths(model, var.name, model.var_type(var)))
+        return out
+
+
+def _typed_paths(model, prefix: str, typ: t.IecType) -> dict[str, str]:
+    return {path: str(t.base_of(leaf)) for path, leaf in scalar_paths(model, prefix, typ)}
+
+
+class ProgramInstance:
+    """A running PROGRAM with its own globals, FB states and PLC clock.
+
+    ``scan()`` first advances ``time_ms`` by ``cycle_ms``, then executes the program once
+    with that time: the first scan runs at ``time_ms == cycle_ms``. Timers (TON, ...) and
+    ``TIME()`` read the time of the scan being executed.
+    """
+
+    def __init__(self, project: Project, program: PouInfo, cycle_ms: int) -> None:
+        compiled = project._compiled
+        self.project = project
+        self.cycle_ms = int(cycle_ms)
+        self.time_ms = 0
+        self._model = compiled.model
+        self._program = program
+        self._faults = compiled.faults
+        self._ns = helpers(compiled.faults)
+        exec(compiled.code, self._ns)
+        self._root = self._ns[f"prg_{key(program.name)}"]
+        self._body = self._root.body
+        self._ops = 0
+        self._locations: dict[str, Location] = {}
+
+    def scan(self, now_ms: int | None = None) -> None:
+        """Run one scan; ``now_ms`` sets the PLC time of this scan instead of advancing it."""
+        self.time_ms = self.time_ms + self.cycle_ms if now_ms is None else int(now_ms)
+        ns = self._ns
+        ns["_NOW"] = self.time_ms & _TIME_MASK
+        ns["_OPS"] = 0
+        try:
+            self._body()
+        except StError:
+            raise
+        except Exception as exc:  # any fault of the generated code becomes an ST error
+            raise self._faults.translate(exc) from None
+        finally:
+            self._ops = ns["_OPS"]
+
+    @property
+    def last_scan_ops(self) -> dict[str, int]:
+        """Operations executed by the last scan, by category: binary, word, float."""
+        ops = self._ops
+        return {
+            "binary": ops & (WORD - 1),
+            "word": (ops // WORD) & (WORD - 1),
+            "float": ops // (WORD * WORD),
+        }
+
+    def variables(self) -> dict[str, str]:
+        """Every addressable scalar path → IEC type name (see ``Project.variables``)."""
+        return self.project.variables(self._program.name)
+
+    def _location(self, path: str) -> Location:
+        loc = self._locations.get(path)
+        if loc is None:
+            loc = self._locations[path] = resolve(self._model, self._program, path)
+        return loc
+
+    def _holder(self, loc: Location) -> tuple[object, bool, str | int]:
+        obj: object = self._ns if loc.in_ns else self._root
+        is_attr, item = loc.steps[0]
+        for next_attr, next_item in loc.steps[1:]:
+            obj = getattr(obj, item) if is_attr else obj[item]
+            is_attr, item = next_attr, next_item
+        return obj, is_attr, item
+
+    def __getitem__(self, path: str) -> bool | int | float | str:
+        loc = self._location(path)
+        if not isinstance(t.base_of(loc.type), t.Elementary):
+            raise StTypeError(f"'{path}' is a {loc.type}, not a scalar")
+        obj, is_attr, item = self._holder(loc)
+        return getattr(obj, item) if is_attr else obj[item]
+
+    def __setitem__(self, path: str, value: object) -> None:
+        loc = self._location(path)
+        coerced = coerce(value, loc.type, path)
+        obj, is_attr, item = self._holder(loc)
+        if is_attr:
+            setattr(obj, item, coerced)
+        else:
+            obj[item] = coerced
+
+
+def coerce(value: object, typ: t.IecType, path: str) -> bool | int | float | str:
+    """``value`` converted to the Python value of IEC type ``typ``; raises StTypeError."""
+    base = t.base_of(typ)
+    if not isinstance(base, t.Elementary):
+        raise StTypeError(f"'{path}' is a {typ}, not a scalar")
+    if base.kind == "bool":
+        if isinstance(value, (bool, int, np.bool_, np.integer)) and value in (0, 1):
+            return bool(value)
+        raise StTypeError(f"'{path}' is BOOL: {value!r} is not a BOOL (True/False/0/1)")
+    if base.kind in ("int", "time"):
+        try:
+            number = operator.index(value)
+        except TypeError:
+            raise StTypeError(f"'{path}' is {typ}: {value!r} is not an integer") from None
+        if isinstance(value, bool) or not t.fits(number, base):
+            raise StTypeError(
+                f"'{path}' is {typ}: {value!r} is outside its range {base.lo}..{base.hi}"
+            )
+        if isinstance(typ, t.EnumType) and number not in typ.values.values():
+            raise StTypeError(f"'{path}' is {typ}: {number} is not one of its values")
+        return number
+    if base.kind == "real":
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise StTypeError(f"'{path}' is {typ}: {value!r} is not a number") from None
+        return f32(number) if base == t.REAL and math.isfinite(number) else number
+    if not isinstance(value, str):
+        raise StTypeError(f"'{path}' is STRING: {value!r} is not a str")
+    return value

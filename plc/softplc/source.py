@@ -1,0 +1,106 @@
+"""Loading ST sources and blanking out comments and pragmas (line/column preserving)."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import StSyntaxError
+
+_TOKEN = re.compile(r"\(\*|\*\)|//|\{|'|\"")
+_NOT_NEWLINE = re.compile(r"[^\n]")
+
+
+@dataclass(frozen=True)
+class Source:
+    """One ST text: its display name, the GVL name its VAR_GLOBAL blocks get, and its text."""
+
+    name: str
+    gvl: str
+    text: str
+
+
+def load_sources(spec: str | Path) -> list[Source]:
+    """Sources of a folder (all ``*.st``, sorted), a file, or ST source text.
+
+    A ``str`` without any whitespace is taken as a path, anything else as ST text.
+    """
+    if isinstance(spec, str) and (not spec or any(c.isspace() for c in spec)):
+        return [Source("<string>", "GVL", spec)]
+    path = Path(spec)
+    if path.is_dir():
+        files = sorted(path.glob("*.st"))
+        if not files:
+            raise StSyntaxError(f"no *.st files in folder '{path}'")
+        return [_read(f) for f in files]
+    if not path.is_file():
+        raise StSyntaxError(f"no such ST file or folder '{path}'")
+    return [_read(path)]
+
+
+def _read(path: Path) -> Source:
+    return Source(str(path), path.stem, path.read_text(encoding="utf-8-sig"))
+
+
+def strip_comments(src: Source) -> str:
+    """The text with ``(* *)`` (nestable), ``//`` comments and ``{ }`` pragmas blanked.
+
+    Every blanked character becomes a space, newlines are kept, so positions reported by
+    the parser are those of the original text.
+    """
+    text = src.text
+    out: list[str] = []
+    pos = 0
+    while True:
+        m = _TOKEN.search(text, pos)
+        if m is None:
+            out.append(text[pos:])
+            return "".join(out)
+        out.append(text[pos : m.start()])
+        tok, start = m.group(), m.start()
+        if tok == "//":
+            end = text.find("\n", start)
+            end = len(text) if end < 0 else end
+        elif tok == "(*":
+            end = _comment_end(text, start, src)
+        elif tok == "{":
+            end = text.find("}", start) + 1
+            if end == 0:
+                raise _unclosed(text, start, src, "pragma '{'")
+        elif tok in "'\"":
+            end = _string_end(text, start, tok)
+            out.append(text[start:end])
+            pos = end
+            continue
+        else:
+            raise _unclosed(text, start, src, "'*)' without an opening '(*'")
+        out.append(_NOT_NEWLINE.sub(" ", text[start:end]))
+        pos = end
+
+
+def _comment_end(text: str, start: int, src: Source) -> int:
+    depth, pos = 0, start
+    pattern = re.compile(r"\(\*|\*\)")
+    while True:
+        m = pattern.search(text, pos)
+        if m is None:
+            raise _unclosed(text, start, src, "comment '(*'")
+        depth += 1 if m.group() == "(*" else -1
+        pos = m.end()
+        if depth == 0:
+            return pos
+
+
+def _string_end(text: str, start: int, quote: str) -> int:
+    pos = start + 1
+    while pos < len(text) and text[pos] not in (quote, "\n"):
+        pos += 2 if text[pos] == "$" else 1
+    return min(pos + 1, len(text))
+
+
+def _unclosed(text: str, start: int, src: Source, what: str) -> StSyntaxError:
+    line = text.count("\n", 0, start) + 1
+    column = start - (text.rfind("\n", 0, start) + 1) + 1
+    message = what if what.startswith("'") else f"unclosed {what}"
+    return StSyntaxError(message, src.name, line, column)

@@ -1,0 +1,192 @@
+"""The cyclic task of a PLC: input latch, scan, output publish, on any clock.
+
+Like an AC500 task, scan k is due at k·cycle. At its start the task latches
+the newest input frame that has *arrived* (written at t, it arrives at
+t + input delay), runs the program, and publishes the outputs at the scan's
+end plus the output delay. Both delays are a fixed part plus seeded uniform
+jitter, modelling the paper's OPC chain. A scan's execution time is measured,
+or modelled as executed operations × the CPU's per-instruction times, scaled.
+A scan longer than the watchdog time counts; ``sensitivity`` of them in a row
+stop the PLC (AC500 error E2) and its outputs go to their safe values.
+
+The task knows nothing of wall clocks: the caller says what time it is. In
+SIL-ST that is simulation time; on the network it is the wall clock.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from plc.softplc.tagged import TaggedProgram
+
+CPU_US_PER_OP = {"PM591": {"binary": 0.002, "word": 0.004, "float": 0.004}}
+"""Processing time per instruction (µs), AC500 PM59x (the paper's PM591)."""
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Timing of a PLC task.
+
+    Attributes
+    ----------
+    cycle_ms : int
+        Task interval (1 ms resolution).
+    execution : str
+        ``"modelled"`` (operations × per-instruction times) or ``"measured"``.
+    cpu : str
+        Key of :data:`CPU_US_PER_OP` for the modelled time.
+    execution_scale : float
+        Factor on the execution time, either way.
+    input_delay_ms, input_jitter_ms, output_delay_ms, output_jitter_ms : float
+        Fixed delay and uniform jitter (0..jitter) of each direction.
+    watchdog_ms : float or None
+        A scan longer than this is an overrun; None means the cycle time.
+    watchdog_sensitivity : int
+        Overruns in a row that stop the PLC.
+    seed : int
+        Seed of the jitter.
+    """
+
+    cycle_ms: int = 50
+    execution: str = "modelled"
+    cpu: str = "PM591"
+    execution_scale: float = 1.0
+    input_delay_ms: float = 0.0
+    input_jitter_ms: float = 0.0
+    output_delay_ms: float = 0.0
+    output_jitter_ms: float = 0.0
+    watchdog_ms: float | None = None
+    watchdog_sensitivity: int = 3
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if int(self.cycle_ms) != self.cycle_ms or self.cycle_ms < 1:
+            raise ValueError(f"cycle_ms must be a whole number of ms >= 1, got {self.cycle_ms}")
+        if self.execution not in ("modelled", "measured"):
+            raise ValueError(f"execution must be 'modelled' or 'measured', got {self.execution!r}")
+        if self.cpu not in CPU_US_PER_OP:
+            raise ValueError(f"unknown cpu {self.cpu!r}; known: {', '.join(CPU_US_PER_OP)}")
+        for name in ("input_delay_ms", "input_jitter_ms", "output_delay_ms", "output_jitter_ms"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0")
+        if self.watchdog_sensitivity < 1:
+            raise ValueError("watchdog_sensitivity must be >= 1")
+
+
+@dataclass
+class TaskStats:
+    """What the task reports about itself (times in ms)."""
+
+    scans: int = 0
+    exec_min_ms: float = math.inf
+    exec_max_ms: float = 0.0
+    exec_sum_ms: float = 0.0
+    overruns: int = 0
+    stopped: bool = False
+
+    @property
+    def exec_avg_ms(self) -> float:
+        """Mean execution time per scan."""
+        return self.exec_sum_ms / self.scans if self.scans else 0.0
+
+
+class PlcTask:
+    """One cyclic task running a :class:`TaggedProgram`.
+
+    Parameters
+    ----------
+    program : TaggedProgram
+    config : TaskConfig
+    safe_outputs : dict, optional
+        Output values after a watchdog stop; every output not named goes to 0.
+    """
+
+    def __init__(
+        self,
+        program: TaggedProgram,
+        config: TaskConfig,
+        safe_outputs: dict[str, float] | None = None,
+    ) -> None:
+        self.program = program
+        self.config = config
+        self.cycle_s = config.cycle_ms / 1000.0
+        self.stats = TaskStats()
+        self._rng = np.random.default_rng([config.seed, 0x7A5C])
+        self._inputs: deque[tuple[float, dict[str, float]]] = deque()
+        self._latched: dict[str, float] = {}
+        self._published: deque[tuple[float, dict[str, float]]] = deque()
+        self._outputs: dict[str, float] = program.read()
+        self._next_k = 1  # the first scan runs at one cycle, as on the instance clock
+        self._busy_until_s = 0.0
+        self._overruns_in_row = 0
+        self._safe = {name: 0.0 for name in program.outputs}
+        self._safe.update(safe_outputs or {})
+        costs = CPU_US_PER_OP[config.cpu]
+        self._cost_us = (costs["binary"], costs["word"], costs["float"])
+        self._watchdog_s = (config.watchdog_ms or config.cycle_ms) / 1000.0
+
+    def _delay_s(self, fixed_ms: float, jitter_ms: float) -> float:
+        jitter = self._rng.uniform(0.0, jitter_ms) if jitter_ms > 0.0 else 0.0
+        return (fixed_ms + jitter) / 1000.0
+
+    def write_inputs(self, t_s: float, inputs: dict[str, float]) -> None:
+        """The bench sends an input frame at ``t_s``; it arrives after the input delay."""
+        arrival = t_s + self._delay_s(self.config.input_delay_ms, self.config.input_jitter_ms)
+        self._inputs.append((arrival, dict(inputs)))
+
+    def advance(self, t_s: float) -> None:
+        """Run every scan due at or before ``t_s``."""
+        while not self.stats.stopped:
+            start = max(self._next_k * self.cycle_s, self._busy_until_s)
+            if start > t_s + 1e-9:
+                return
+            self._scan(start)
+
+    def _scan(self, start_s: float) -> None:
+        while self._inputs and self._inputs[0][0] <= start_s + 1e-9:
+            self._latched.update(self._inputs.popleft()[1])
+        prog = self.program
+        prog.write(self._latched)
+        wall = time.perf_counter()
+        prog.instance.scan(now_ms=round(start_s * 1000.0))
+        wall = time.perf_counter() - wall
+        if self.config.execution == "measured":
+            exec_s = wall
+        else:
+            ops = prog.instance.last_scan_ops
+            c = self._cost_us
+            exec_s = (ops["binary"] * c[0] + ops["word"] * c[1] + ops["float"] * c[2]) * 1e-6
+        exec_s *= self.config.execution_scale
+        st = self.stats
+        st.scans += 1
+        exec_ms = exec_s * 1000.0
+        st.exec_min_ms = min(st.exec_min_ms, exec_ms)
+        st.exec_max_ms = max(st.exec_max_ms, exec_ms)
+        st.exec_sum_ms += exec_ms
+        end_s = start_s + exec_s
+        self._busy_until_s = end_s
+        # the next scan is due at the next whole cycle after this one ends
+        self._next_k = max(self._next_k + 1, math.floor(end_s / self.cycle_s + 1e-9) + 1)
+        if exec_s > self._watchdog_s:
+            st.overruns += 1
+            self._overruns_in_row += 1
+            if self._overruns_in_row >= self.config.watchdog_sensitivity:
+                st.stopped = True  # AC500 error E2: the CPU stops, outputs go safe
+                self._published.clear()
+                self._outputs = dict(self._safe)
+                return
+        else:
+            self._overruns_in_row = 0
+        publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
+        self._published.append((publish, prog.read()))
+
+    def read_outputs(self, t_s: float) -> dict[str, float]:
+        """The newest outputs the bench has received by ``t_s``."""
+        while self._published and self._published[0][0] <= t_s + 1e-9:
+            self._outputs = self._published.popleft()[1]
+        return self._outputs
