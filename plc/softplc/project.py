@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -163,6 +164,34 @@ class ProgramInstance:
             setattr(obj, item, coerced)
         else:
             obj[item] = coerced
+
+    def accessor(self, path: str) -> tuple[Callable[[], object], Callable[[object], None]]:
+        """A (get, set) pair bound to one scalar variable, for fast repeated I/O.
+
+        ``set`` coerces like item assignment does.
+        """
+        loc = self._location(path)
+        if not isinstance(t.base_of(loc.type), t.Elementary):
+            raise StTypeError(f"'{path}' is a {loc.type}, not a scalar")
+        obj, is_attr, item = self._holder(loc)
+        typ = loc.type
+        if is_attr:
+
+            def get() -> object:
+                return getattr(obj, item)
+
+            def put(value: object) -> None:
+                setattr(obj, item, coerce(value, typ, path))
+
+        else:
+
+            def get() -> object:
+                return obj[item]
+
+            def put(value: object) -> None:
+                obj[item] = coerce(value, typ, path)
+
+        return get, put
 
 
 def coerce(value: object, typ: t.IecType, path: str) -> bool | int | float | str:

@@ -35,17 +35,19 @@ class TaggedProgram:
         tags = list(tags)
         self.inputs = {t.tag: t for t in tags if t.direction == TO_PLC}
         self.outputs = [t.tag for t in tags if t.direction == FROM_PLC]
+        self._put = {name: instance.accessor(name)[1] for name in self.inputs}
+        self._get = [(name, instance.accessor(name)[0]) for name in self.outputs]
 
     def write(self, inputs: dict[str, float]) -> None:
         """Copy input values into the program's I/O image (unknown names are an error)."""
-        prog = self.instance
+        put = self._put
+        tags = self.inputs
         for name, value in inputs.items():
-            prog[name] = to_iec(self.inputs[name], value)
+            put[name](to_iec(tags[name], value))
 
     def read(self) -> dict[str, float]:
         """The output image by tag name."""
-        prog = self.instance
-        return {name: prog[name] for name in self.outputs}
+        return {name: get() for name, get in self._get}
 
     def step(self, inputs: dict[str, float]) -> dict[str, float]:
         """One scan: the same call as :meth:`plc.reference.Regulator.step`."""

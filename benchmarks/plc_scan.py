@@ -1,0 +1,85 @@
+"""Speed of the DP regulator: the ST program on the soft-PLC against the Python reference.
+
+Inputs are recorded from a fast-time closed loop of the paper's case (SIL,
+wind, current and waves from 90°), so the scans see realistic traffic: the
+allocation switching, saturation, the moving average filling. Each input
+frame is then fed to a fresh ST instance and a fresh reference, and each
+scan (write, scan, read) or step is timed. The last line printed is JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from hil_bench.links import SilLink
+from hil_bench.runner import run
+from plc.reference import Regulator
+from plc.softplc import compile_st
+from plc.softplc.tagged import TaggedProgram
+from plc.tags import load_tags
+from vessel_model import Environment, load_vessel
+
+PAPER_CASE = {
+    "wind": {"speed_kn": 20, "from_deg": 90},
+    "current": {"speed_kn": 1.5, "from_deg": 90},
+    "waves": {"hs_m": 6.2, "tp_s": 10.4, "from_deg": 90, "gamma": 3.3, "slow_drift": False},
+    "seed": 1,
+}
+
+
+def record_inputs(seconds: float) -> list[dict[str, float]]:
+    """PLC input frames of a SIL closed loop of the paper's case, one per scan."""
+    tags = load_tags()
+    vessel = load_vessel("psv", seed=1)
+    vessel.set_environment(Environment.from_dict(PAPER_CASE))
+    frames: list[dict[str, float]] = []
+    run(vessel, SilLink(), tags, seconds, 0.05, (0.0, 0.0, 0.0),
+        [lambda t, v, i, o: frames.append(dict(i))])  # fmt: skip
+    return frames
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--sim-s", type=float, default=600.0, help="recorded simulated seconds")
+    args = parser.parse_args()
+    frames = record_inputs(args.sim_s)
+    tags = load_tags()
+    t0 = time.perf_counter()
+    project = compile_st("plc/st")
+    compile_s = time.perf_counter() - t0
+    st = TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags)
+    ref = Regulator()
+    st_us = np.empty(len(frames))
+    ref_us = np.empty(len(frames))
+    clock = time.perf_counter
+    for k, frame in enumerate(frames):
+        a = clock()
+        st.step(frame)
+        b = clock()
+        ref.step(frame)
+        c = clock()
+        st_us[k] = (b - a) * 1e6
+        ref_us[k] = (c - b) * 1e6
+    p50_st = float(np.percentile(st_us, 50))
+    p50_ref = float(np.percentile(ref_us, 50))
+    print(f"{len(frames)} scans of the paper's case; ST/reference p50 ratio {p50_st / p50_ref:.2f}")
+    print(
+        json.dumps(
+            {
+                "st_scan_us_p50": round(p50_st, 1),
+                "st_scan_us_p99": round(float(np.percentile(st_us, 99)), 1),
+                "reference_step_us_p50": round(p50_ref, 1),
+                "reference_step_us_p99": round(float(np.percentile(ref_us, 99)), 1),
+                "compile_s": round(compile_s, 3),
+                "scans": len(frames),
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
