@@ -10,7 +10,8 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
-from hil_bench.scenario import load_scenario
+from hil_bench.closed_loop import HEADING_LIMIT_DEG, LoopSummary, run_closed_loop
+from hil_bench.scenario import TARGETS, load_scenario
 from hil_bench.simulate import DriftSummary, run_drift
 from vessel_model.yamlfile import ParameterError
 
@@ -28,6 +29,50 @@ def _simulate(args: argparse.Namespace, console: Console) -> int:
     )
     _print_summary(run_drift(scenario), console)
     return 0
+
+
+def _run(args: argparse.Namespace, console: Console) -> int:
+    scenario = load_scenario(args.scenario)
+    if args.target is not None:
+        scenario = dataclasses.replace(scenario, target=args.target)
+    if args.duration_s is not None:
+        if args.duration_s < scenario.dt_s:
+            raise ParameterError(f"--duration-s must be at least one step ({scenario.dt_s:g} s)")
+        scenario = dataclasses.replace(scenario, duration_s=args.duration_s)
+    regulator = {
+        "sil": "Python reference regulator (SIL)",
+        "softplc": f"ST program on the soft-PLC, {scenario.plc.cycle_ms} ms task (SIL-ST)",
+    }[scenario.target]
+    console.print(f"[bold]{scenario.name}[/]: {scenario.description}")
+    console.print(f"vessel {scenario.vessel}, {scenario.duration_s:g} s in fast time; {regulator}")
+    summary = run_closed_loop(scenario)
+    _print_loop(summary, console)
+    return 0 if summary.passed else 1
+
+
+def _print_loop(s: LoopSummary, console: Console) -> None:
+    table = Table(title=f"Station keeping after {s.settle_s:g} s of settling")
+    table.add_column("criterion")
+    table.add_column("limit", justify="right")
+    table.add_column("measured", justify="right")
+    table.add_column("verdict")
+
+    def verdict(ok: bool) -> str:
+        return "[green]pass[/]" if ok else "[red]FAIL[/]"
+
+    table.add_row("position error, max", f"{s.position_limit_m:.1f} m", f"{s.position_max_m:.2f} m",
+                  verdict(s.position_max_m <= s.position_limit_m))  # fmt: skip
+    table.add_row("heading error, max", f"{HEADING_LIMIT_DEG:g}°", f"{s.heading_max_deg:.2f}°",
+                  verdict(s.heading_max_deg <= HEADING_LIMIT_DEG))  # fmt: skip
+    table.add_row("position error, mean / p95", "", f"{s.position_mean_m:.2f} / "
+                  f"{s.position_p95_m:.2f} m", "")  # fmt: skip
+    shares = ", ".join(f"{c}: {100 * f:.0f} %" for c, f in sorted(s.configs.items()))
+    table.add_row("allocation configurations", "", shares, "")
+    table.add_row("thrusters saturated", "", f"{100 * s.saturated_fraction:.1f} % of scans", "")
+    table.add_row("electrical load, max", "", f"{s.power_max_kw:.0f} kW", "")
+    table.add_row("real-time factor", "", f"{s.simulated_s / s.wall_s:.0f}×", "")
+    console.print(table)
+    console.print("verdict: " + ("[green]PASS[/]" if s.passed else "[red]FAIL[/]"))
 
 
 def _print_summary(s: DriftSummary, console: Console) -> None:
@@ -70,11 +115,16 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("scenario", help="scenario YAML file")
     sim.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
     sim.set_defaults(func=_simulate)
+    loop = sub.add_parser("run", help="run a scenario in closed loop in fast time (SIL or SIL-ST)")
+    loop.add_argument("scenario", help="scenario YAML file")
+    loop.add_argument("--target", choices=TARGETS, help="override the scenario's target")
+    loop.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
+    loop.set_defaults(func=_run)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status (2 for bad input)."""
+    """Entry point; returns the exit status: 0 pass, 1 criteria failed, 2 bad input."""
     args = build_parser().parse_args(argv)
     console = Console()
     try:

@@ -7,9 +7,32 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from plc.softplc.task import TaskConfig
 from vessel_model import Environment
 from vessel_model.params import resolve_vessel_path
 from vessel_model.yamlfile import ParameterError, Section, load_yaml
+
+TARGETS = ("sil", "softplc")
+
+
+def _plc_timing(s: Section) -> TaskConfig:
+    """The ``plc`` section: task cycle, execution-time model and delays."""
+    cycle = s.integer("cycle_ms", 50, min_value=1)
+    fields = {
+        "cycle_ms": cycle,
+        "execution": s.text("execution", "modelled", choices=("modelled", "measured")),
+        "execution_scale": s.number("execution_scale", 1.0, positive=True),
+        "input_delay_ms": s.number("input_delay_ms", 0.0, min_value=0.0, max_value=10_000.0),
+        "input_jitter_ms": s.number("input_jitter_ms", 0.0, min_value=0.0, max_value=10_000.0),
+        "output_delay_ms": s.number("output_delay_ms", 0.0, min_value=0.0, max_value=10_000.0),
+        "output_jitter_ms": s.number("output_jitter_ms", 0.0, min_value=0.0, max_value=10_000.0),
+        "watchdog_sensitivity": s.integer("watchdog_sensitivity", 3, min_value=1),
+        "seed": s.integer("seed", 0),
+    }
+    if s.has("watchdog_ms"):
+        fields["watchdog_ms"] = s.number("watchdog_ms", positive=True)
+    s.done()
+    return TaskConfig(**fields)
 
 
 @dataclass(frozen=True)
@@ -26,6 +49,12 @@ class Scenario:
     environment : Environment
     initial_eta : tuple of float
         Start position and heading (m, m, rad).
+    setpoint : tuple of float
+        Operator set-point north (m), east (m), heading (deg); auto-position from the start.
+    target : str
+        ``sil`` (Python reference) or ``softplc`` (the ST on the soft-PLC, in-process).
+    plc : TaskConfig
+        Task timing of the emulated PLC (``softplc``).
     source, sha256 : str
         File the scenario came from, and the hash of its text.
     """
@@ -37,6 +66,9 @@ class Scenario:
     dt_s: float
     environment: Environment
     initial_eta: tuple[float, float, float]
+    setpoint: tuple[float, float, float]
+    target: str
+    plc: TaskConfig
     source: str
     sha256: str
 
@@ -73,6 +105,14 @@ def load_scenario(path: str | Path) -> Scenario:
         math.radians(init.number("heading_deg", 0.0, min_value=0.0, max_value=360.0)),
     )
     init.done()
+    sp = root.section("setpoint", {})
+    setpoint = (
+        sp.number("north_m", eta[0]),
+        sp.number("east_m", eta[1]),
+        sp.number("heading_deg", math.degrees(eta[2]), min_value=0.0, max_value=360.0),
+    )
+    sp.done()
+    target = root.text("target", "softplc", choices=TARGETS)
     scenario = Scenario(
         name=root.text("name"),
         description=str(root.raw("description", "")).strip(),
@@ -81,6 +121,9 @@ def load_scenario(path: str | Path) -> Scenario:
         dt_s=dt,
         environment=environment,
         initial_eta=eta,
+        setpoint=setpoint,
+        target=target,
+        plc=_plc_timing(root.section("plc", {})),
         source=where,
         sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
     )

@@ -4,7 +4,8 @@ description: >
   Wind 20 kn, current 1.5 kn, Hs 6.2 m and Tp 10.4 s, all coming from 90° true, on the
   case-study PSV heading north, so that the weather is on the starboard beam.
 vessel: psv
-duration_s: 600
+target: softplc                  # the ST regulator on the soft-PLC; sil for the Python reference
+duration_s: 1200
 dt_s: 0.05
 environment:
   wind: {speed_kn: 20, from_deg: 90}                # 1-h mean at 10 m; NORSOK gusts on
@@ -15,3 +16,9 @@ environment:
   waves: {hs_m: 6.2, tp_s: 10.4, from_deg: 90, gamma: 3.3, slow_drift: false}
   seed: 1
 initial: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
+setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
+plc:                             # the emulated AC500 task
+  cycle_ms: 50
+  execution: modelled            # operations x PM591 instruction times
+  input_delay_ms: 0
+  output_delay_ms: 0

@@ -71,3 +71,24 @@ def test_benchmark_prints_json_last():
     assert last["us_per_step"] > 0
     assert last["rtf"] == pytest.approx(0.05 / (last["us_per_step"] * 1e-6), rel=0.01)
     assert last["wave_components"] >= 100
+
+
+def test_run_paper_case_passes_the_criteria():
+    """`hil-bench run` on the paper's case: the ST on the soft-PLC holds it; exit 0."""
+    out = _run("run", "scenarios/paper_beam_sea.yaml", "--duration-s", "600")
+    assert out.returncode == 0, out.stdout + out.stderr
+    m = re.search(r"position error, max\s*│\s*20\.7 m\s*│\s*([\d.]+) m", out.stdout)
+    assert m, out.stdout
+    assert float(m.group(1)) <= 20.7
+    assert "verdict: PASS" in out.stdout
+
+
+def test_run_exits_1_when_the_criteria_fail(tmp_path):
+    """With Newman slow drift the beam-on case is lost (the README's finding): exit 1."""
+    text = (ROOT / "scenarios" / "paper_beam_sea.yaml").read_text()
+    text = text.replace("slow_drift: false", "slow_drift: true")
+    case = tmp_path / "slow_drift.yaml"
+    case.write_text(text)
+    out = _run("run", str(case), "--target", "sil", "--duration-s", "900")
+    assert out.returncode == 1, out.stdout + out.stderr
+    assert "verdict: FAIL" in out.stdout

@@ -1,0 +1,93 @@
+"""A scenario run in closed loop in fast time, and what it shows.
+
+The regulator is the scenario's target: the Python reference (SIL) or the ST
+program on the soft-PLC with its task timing (SIL-ST). The summary holds the
+paper's design criteria: position error within Lpp/4 and heading error within
+15° after a settling time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from hil_bench.links import SilLink, SoftPlcLink
+from hil_bench.runner import run
+from hil_bench.scenario import Scenario
+from plc.tags import load_tags
+from vessel_model import load_vessel
+
+SETTLE_S = 300.0
+HEADING_LIMIT_DEG = 15.0
+
+
+@dataclass(frozen=True)
+class LoopSummary:
+    """Errors of the true low-frequency pose against the set-point, after settling."""
+
+    target: str
+    settle_s: float
+    position_limit_m: float
+    position_max_m: float
+    position_mean_m: float
+    position_p95_m: float
+    heading_max_deg: float
+    configs: dict[int, float]
+    saturated_fraction: float
+    power_max_kw: float
+    simulated_s: float
+    wall_s: float
+
+    @property
+    def passed(self) -> bool:
+        """Both design criteria met."""
+        return (
+            self.position_max_m <= self.position_limit_m
+            and self.heading_max_deg <= HEADING_LIMIT_DEG
+        )
+
+
+def run_closed_loop(scenario: Scenario) -> LoopSummary:
+    """Run ``scenario`` against its target and summarise it."""
+    tags = load_tags()
+    vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
+    vessel.set_state(list(scenario.initial_eta))
+    vessel.set_environment(scenario.environment)
+    link = SilLink() if scenario.target == "sil" else SoftPlcLink(tags, scenario.plc)
+    n = max(1, math.ceil(scenario.duration_s / scenario.dt_s - 1e-9))
+    rec = np.zeros((n, 7))
+    row = [0]
+
+    def observe(t, v, inputs, outputs) -> None:
+        k = row[0]
+        rec[k] = (t, *v.eta, outputs.get("GVL_IO.iFalConfig", 0),
+                  outputs.get("GVL_IO.xAlmSaturation", 0), v.plant.bus_load_w.sum())  # fmt: skip
+        row[0] = k + 1
+
+    start = time.perf_counter()
+    run(vessel, link, tags, scenario.duration_s, scenario.dt_s, scenario.setpoint, [observe])
+    wall = time.perf_counter() - start
+    r = rec[: row[0]]
+    settle = min(SETTLE_S, 0.5 * scenario.duration_s)
+    after = r[r[:, 0] >= settle]
+    sn, se, sh = scenario.setpoint
+    pos = np.hypot(after[:, 1] - sn, after[:, 2] - se)
+    head = np.degrees(np.abs((after[:, 3] - math.radians(sh) + math.pi) % (2 * math.pi) - math.pi))
+    configs, counts = np.unique(after[:, 4].astype(int), return_counts=True)
+    return LoopSummary(
+        target=scenario.target,
+        settle_s=settle,
+        position_limit_m=vessel.params.tables.lpp_m / 4.0,
+        position_max_m=float(pos.max()),
+        position_mean_m=float(pos.mean()),
+        position_p95_m=float(np.percentile(pos, 95)),
+        heading_max_deg=float(head.max()),
+        configs={int(c): float(k) / len(after) for c, k in zip(configs, counts, strict=True)},
+        saturated_fraction=float(after[:, 5].mean()),
+        power_max_kw=float(after[:, 6].max() / 1e3),
+        simulated_s=float(r[-1, 0]),
+        wall_s=wall,
+    )
