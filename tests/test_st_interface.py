@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hil_bench.links import SoftPlcLink
 from plc.reference import Regulator
 from plc.softplc import compile_st
 from plc.tags import check_against_program, load_tags
@@ -60,3 +61,11 @@ def test_st_parameters_equal_the_yaml():
         assert prog[f"GVL_PAR.arKp[{k + 1}]"] == float(np.float32(p.kp[k]))
         assert prog[f"GVL_PAR.arKd[{k + 1}]"] == float(np.float32(p.kd[k]))
     assert prog["GVL_PAR.rCycleS"] == float(np.float32(p.cycle_s))
+
+
+def test_softplc_link_refuses_a_tag_the_program_lacks():
+    """Loading the soft-PLC link checks the tags against the ST, naming the bad tag."""
+    tags = load_tags()
+    tags[0] = dataclasses.replace(tags[0], tag="GVL_IO.rNoSuchInput")
+    with pytest.raises(ParameterError, match="rNoSuchInput"):
+        SoftPlcLink(tags)

@@ -7,7 +7,7 @@ from pathlib import Path
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import PlcTask, TaskConfig
-from plc.tags import Tag
+from plc.tags import Tag, check_against_program
 
 ST_DIR = Path(__file__).resolve().parents[2] / "plc" / "st"
 
@@ -24,6 +24,11 @@ class SoftPlcLink:
         ST sources (default ``plc/st``).
     program : str
         The PROGRAM the task runs.
+
+    Raises
+    ------
+    ParameterError
+        If a tag names no variable of the program, or its type differs.
     """
 
     def __init__(
@@ -35,6 +40,7 @@ class SoftPlcLink:
     ) -> None:
         config = config or TaskConfig()
         instance = compile_st(st_path).instance(program, cycle_ms=config.cycle_ms)
+        check_against_program(tags, instance.variables(), where=f"tags for {program}")
         self.task = PlcTask(TaggedProgram(instance, tags), config)
 
     def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
