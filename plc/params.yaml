@@ -39,7 +39,9 @@ reference_filter:
 
 controller:
   # PD on north, east and heading errors (earth frame), rotated into the body.
-  kp: [55.0, 70.0, 45000.0]       # kN/m, kN/m, kN·m/rad
+  # Tuned in closed loop (SIL): with the filter's lag, stiffer gains make a calm-water
+  # limit cycle of the azimuths turning; these settle a 20 m step within 2 m overshoot.
+  kp: [30.0, 40.0, 25000.0]       # kN/m, kN/m, kN·m/rad
   kd: [1100.0, 1400.0, 700000.0]  # kN·s/m, kN·s/m, kN·m·s/rad
   # τ̄_PD: the mean, over the window, of the forces the controller asked for less
   # the wind feed-forward, kept in 1 s bins. It estimates the current and wave

@@ -61,6 +61,7 @@ def load_tags(path: str | Path = TAGS_FILE) -> list[Tag]:
     used: dict[int, str] = {}
     for s in root.sections("tags"):
         name = s.text("tag")
+        s.path = f"{s.path} ({name})"
         iec = s.text("type", choices=tuple(IEC_TYPES))
         t = Tag(
             tag=name,

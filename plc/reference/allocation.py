@@ -138,6 +138,10 @@ class ForceAllocation:
             err = self.angle[k] - angle_fb[k]
             self.az_thrust[k] = thrust * max(0.0, math.cos(err)) if az_ok[k] else 0.0
         split = self._split_bow(tau, t_bt, caps, cap_bt, p)
+        over = max(abs(split[k]) / p.bt_max_kn[k] for k in range(2))
+        if over > 1.0:  # tunnels alone: scale both, so that Y and N keep their signs
+            self.saturated = True
+            split = (split[0] / over, split[1] / over)
         for k in range(2):
             t = limit(-p.bt_max_kn[k], split[k], p.bt_max_kn[k])
             self.bt_thrust[k] = t if ready[2 + k] else 0.0

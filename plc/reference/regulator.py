@@ -124,8 +124,12 @@ class Regulator:
             return
         self.hold_n = 0
         self._measure(i)
+        was_auto = o["iModeActive"] == AUTO
         o["iModeActive"] = AUTO if (i["iModeCmd"] == AUTO and self.have_est) else STANDBY
         if o["iModeActive"] == AUTO:
+            if not was_auto:  # entering auto: the reference starts at the vessel
+                x = self.lp
+                self.ref.reset(x[0].x2, x[1].x2, wrap_pi(x[2].x2))
             self._control(i)
         else:
             self._standby()

@@ -6,8 +6,11 @@ t + input delay), runs the program, and publishes the outputs at the scan's
 end plus the output delay. Both delays are a fixed part plus seeded uniform
 jitter, modelling the paper's OPC chain. A scan's execution time is measured,
 or modelled as executed operations × the CPU's per-instruction times, scaled.
-A scan longer than the watchdog time counts; ``sensitivity`` of them in a row
-stop the PLC (AC500 error E2) and its outputs go to their safe values.
+A scan longer than the watchdog time counts; ``sensitivity`` of them in a row,
+or one scan longer than ``sensitivity`` × the watchdog time, stop the PLC (AC500
+error E2) at the moment the watchdog fires, and its outputs go to their safe
+values. Frames travel on one ordered stream (as on TCP): a frame never
+overtakes an earlier one.
 
 The task knows nothing of wall clocks: the caller says what time it is. In
 SIL-ST that is simulation time; on the network it is the wall clock.
@@ -76,6 +79,10 @@ class TaskConfig:
                 raise ValueError(f"{name} must be >= 0")
         if self.watchdog_sensitivity < 1:
             raise ValueError("watchdog_sensitivity must be >= 1")
+        if self.execution_scale < 0:
+            raise ValueError("execution_scale must be >= 0")
+        if self.watchdog_ms is not None and self.watchdog_ms <= 0:
+            raise ValueError("watchdog_ms must be > 0 (or None for the cycle time)")
 
 
 @dataclass
@@ -128,7 +135,9 @@ class PlcTask:
         self._safe.update(safe_outputs or {})
         costs = CPU_US_PER_OP[config.cpu]
         self._cost_us = (costs["binary"], costs["word"], costs["float"])
-        self._watchdog_s = (config.watchdog_ms or config.cycle_ms) / 1000.0
+        wd_ms = config.cycle_ms if config.watchdog_ms is None else config.watchdog_ms
+        self._watchdog_s = wd_ms / 1000.0
+        self._last_arrival_s = -math.inf
 
     def _delay_s(self, fixed_ms: float, jitter_ms: float) -> float:
         jitter = self._rng.uniform(0.0, jitter_ms) if jitter_ms > 0.0 else 0.0
@@ -137,6 +146,8 @@ class PlcTask:
     def write_inputs(self, t_s: float, inputs: dict[str, float]) -> None:
         """The bench sends an input frame at ``t_s``; it arrives after the input delay."""
         arrival = t_s + self._delay_s(self.config.input_delay_ms, self.config.input_jitter_ms)
+        arrival = max(arrival, self._last_arrival_s)  # one stream: frames keep their order
+        self._last_arrival_s = arrival
         self._inputs.append((arrival, dict(inputs)))
 
     def advance(self, t_s: float) -> None:
@@ -172,18 +183,29 @@ class PlcTask:
         self._busy_until_s = end_s
         # the next scan is due at the next whole cycle after this one ends
         self._next_k = max(self._next_k + 1, math.floor(end_s / self.cycle_s + 1e-9) + 1)
-        if exec_s > self._watchdog_s:
+        wd = self._watchdog_s
+        sensitivity = self.config.watchdog_sensitivity
+        if exec_s > wd:
             st.overruns += 1
             self._overruns_in_row += 1
-            if self._overruns_in_row >= self.config.watchdog_sensitivity:
-                st.stopped = True  # AC500 error E2: the CPU stops, outputs go safe
-                self._published.clear()
-                self._outputs = dict(self._safe)
+            # E2: sensitivity overruns in a row, or one scan longer than sensitivity x watchdog;
+            # the watchdog fires while the scan runs, and the outputs go to their safe values
+            if exec_s > sensitivity * wd:
+                self._stop(start_s + sensitivity * wd)
+                return
+            if self._overruns_in_row >= sensitivity:
+                self._stop(start_s + wd)
                 return
         else:
             self._overruns_in_row = 0
         publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
         self._published.append((publish, prog.read()))
+
+    def _stop(self, at_s: float) -> None:
+        """The CPU stops at ``at_s`` (AC500 error E2): from then on, safe outputs only."""
+        self.stats.stopped = True
+        self._published = deque((when, values) for when, values in self._published if when < at_s)
+        self._published.append((at_s, dict(self._safe)))
 
     def read_outputs(self, t_s: float) -> dict[str, float]:
         """The newest outputs the bench has received by ``t_s``."""

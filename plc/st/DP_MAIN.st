@@ -22,6 +22,7 @@ VAR
     diWdN : DINT;
     diHoldN : DINT;
     xStale : BOOL;
+    xWasAuto : BOOL;
     rEstPsi : REAL;
     arGyroDeg : ARRAY[1..2] OF REAL;
     axGyroGood : ARRAY[1..2] OF BOOL;
@@ -137,6 +138,7 @@ END_VAR
     END_IF;
 
     (* ---- mode ---- *)
+    xWasAuto := GVL_IO.iModeActive = AUTO;
     IF GVL_IO.iModeCmd = AUTO AND xHaveEst THEN
         GVL_IO.iModeActive := AUTO;
     ELSE
@@ -144,6 +146,13 @@ END_VAR
     END_IF;
 
     IF GVL_IO.iModeActive = AUTO THEN
+        IF NOT xWasAuto THEN
+            (* entering auto: the reference starts at the vessel *)
+            arStart[1] := afbLp[1].rX2;
+            arStart[2] := afbLp[2].rX2;
+            arStart[3] := FC_WrapPi(afbLp[3].rX2);
+            fbRef(xReset := TRUE, arStart := arStart);
+        END_IF;
         (* ---- controller, Eq. (2) ---- *)
         arSp[1] := GVL_IO.rSpNorth;
         arSp[2] := GVL_IO.rSpEast;

@@ -46,6 +46,7 @@ VAR
     arFy : ARRAY[1..2] OF REAL;
     rTbt : REAL;
     rShare : REAL;
+    rOver : REAL;
     rDbt : REAL;
     rBound : REAL;
     rDx : REAL;
@@ -201,6 +202,13 @@ END_VAR
     ELSE
         arSplit[1] := rTbt * arCap[1] / rCapBt;
         arSplit[2] := rTbt * arCap[2] / rCapBt;
+    END_IF;
+    rOver := MAX(ABS(arSplit[1]) / GVL_PAR.arBtMax[1], ABS(arSplit[2]) / GVL_PAR.arBtMax[2]);
+    IF rOver > 1.0 THEN
+        (* tunnels alone: scale both, so that Y and N keep their signs *)
+        xSaturated := TRUE;
+        arSplit[1] := arSplit[1] / rOver;
+        arSplit[2] := arSplit[2] / rOver;
     END_IF;
     FOR k := 1 TO 2 DO
         IF axReady[2 + k] THEN

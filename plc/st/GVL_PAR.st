@@ -30,7 +30,7 @@ VAR_GLOBAL
     iPosMinQuality : INT := 1; (* GGA quality below: invalid *)
     arAntX : ARRAY[1..2] OF REAL := [10.0, 10.0]; (* DGNSS antenna x (m) *)
     arAntY : ARRAY[1..2] OF REAL := [-2.0, 2.0]; (* DGNSS antenna y (m) *)
-    arKp : ARRAY[1..3] OF REAL := [55.0, 70.0, 45000.0]; (* kN/m, kN/m, kN.m/rad *)
+    arKp : ARRAY[1..3] OF REAL := [30.0, 40.0, 25000.0]; (* kN/m, kN/m, kN.m/rad *)
     arKd : ARRAY[1..3] OF REAL := [1100.0, 1400.0, 700000.0]; (* kN.s/m, kN.s/m, kN.m.s/rad *)
     arAvgLimit : ARRAY[1..3] OF REAL := [1100.0, 1150.0, 60000.0]; (* moving-average limits (kN, kN, kN.m) *)
     arAzX : ARRAY[1..2] OF REAL := [-37.0, -37.0]; (* azimuth x (m) *)
