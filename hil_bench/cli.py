@@ -13,6 +13,7 @@ from rich.table import Table
 from hil_bench.closed_loop import HEADING_LIMIT_DEG, LoopSummary, run_closed_loop
 from hil_bench.scenario import TARGETS, load_scenario
 from hil_bench.simulate import DriftSummary, run_drift
+from plc.softplc import cli as softplc_cli
 from vessel_model.yamlfile import ParameterError
 
 
@@ -120,6 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument("--target", choices=TARGETS, help="override the scenario's target")
     loop.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
     loop.set_defaults(func=_run)
+    plc = sub.add_parser("plc", help="run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
+    softplc_cli.add_arguments(plc)
+    plc.set_defaults(func=lambda args, console: softplc_cli.run(args))
     return parser
 
 

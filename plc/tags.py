@@ -30,6 +30,8 @@ class Tag:
         Bench-side signal it connects to.
     tolerance : float or None
         Absolute agreement required between ST and reference (outputs).
+    runtime : bool
+        A status value of the PLC runtime (scan count, cycle times), not of the program.
     """
 
     tag: str
@@ -40,6 +42,7 @@ class Tag:
     opcua: str
     bench: str | None
     tolerance: float | None
+    runtime: bool = False
 
     @property
     def registers(self) -> int:
@@ -72,6 +75,7 @@ def load_tags(path: str | Path = TAGS_FILE) -> list[Tag]:
             opcua=s.text("opcua", prefix + name),
             bench=s.text("bench") if s.has("bench") else None,
             tolerance=s.number("tolerance", positive=True) if s.has("tolerance") else None,
+            runtime=s.flag("runtime", False),
         )
         s.done()
         if any(x.tag.lower() == name.lower() for x in tags):
@@ -102,6 +106,8 @@ def check_against_program(tags: list[Tag], variables: dict[str, str], where: str
     """
     by_lower = {k.lower(): v for k, v in variables.items()}
     for t in tags:
+        if t.runtime:
+            continue
         st_type = by_lower.get(t.tag.lower())
         if st_type is None:
             raise ParameterError(f"{where}: tag {t.tag}: no such variable in the ST program")

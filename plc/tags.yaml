@@ -8,6 +8,7 @@
 # agreement of ST (float32) and reference (float64) outputs where relative 1e-5 is
 # not the right test: filter rounding of ~3e-5 of tau is multiplied by the
 # allocation's lever arms (x_bt / |y_az| = 3) into the thrusts and set-points.
+# runtime: a status value of the PLC runtime, served beside the program's variables.
 opcua_prefix: "ns=4;s=|var|AC500.Application."
 tags:
   - {tag: GVL_IO.rPosRef1North, type: REAL, dir: to_plc, unit: "m", modbus: 0, bench: pos1_north_m}
@@ -96,3 +97,10 @@ tags:
   - {tag: GVL_IO.rRefHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 266, tolerance: 0.01}
   - {tag: GVL_IO.rPosError, type: REAL, dir: from_plc, unit: "m", modbus: 268, tolerance: 0.001}
   - {tag: GVL_IO.rHeadingError, type: REAL, dir: from_plc, unit: "deg", modbus: 270, tolerance: 0.01}
+  # Status of the PLC runtime (not of the program), as an AC500's system diagnostics show it.
+  - {tag: SYS.udiScans, type: UDINT, dir: from_plc, unit: "count", modbus: 280, runtime: true}
+  - {tag: SYS.rCycleMinMs, type: REAL, dir: from_plc, unit: "ms", modbus: 282, runtime: true}
+  - {tag: SYS.rCycleAvgMs, type: REAL, dir: from_plc, unit: "ms", modbus: 284, runtime: true}
+  - {tag: SYS.rCycleMaxMs, type: REAL, dir: from_plc, unit: "ms", modbus: 286, runtime: true}
+  - {tag: SYS.udiOverruns, type: UDINT, dir: from_plc, unit: "count", modbus: 288, runtime: true}
+  - {tag: SYS.xStopped, type: BOOL, dir: from_plc, unit: "", modbus: 290, runtime: true}

@@ -716,7 +716,7 @@ def _zero_frame(tags, heartbeat: int) -> dict[str, float]:
 
 def test_softplc_link_heartbeat_counts_scans(real_tags):
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
-    outputs = [t.tag for t in real_tags if t.direction == FROM_PLC]
+    outputs = [t.tag for t in real_tags if t.direction == FROM_PLC and not t.runtime]
     # off the scan grid: every scan due by t has published (exec is a few µs)
     for i, t in enumerate([0.02, 0.07, 0.12, 0.37, 0.99, 1.26]):
         out = link.exchange(t, _zero_frame(real_tags, i))

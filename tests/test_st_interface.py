@@ -42,8 +42,9 @@ def test_reference_and_tags_name_the_same_signals():
     """The reference's inputs and outputs are exactly the tag list, with matching directions."""
     ins, outs = Regulator.tags()
     tags = load_tags()
-    assert {t.tag for t in tags if t.direction == "to_plc"} == set(ins)
-    assert {t.tag for t in tags if t.direction == "from_plc"} == set(outs)
+    program = [t for t in tags if not t.runtime]
+    assert {t.tag for t in program if t.direction == "to_plc"} == set(ins)
+    assert {t.tag for t in program if t.direction == "from_plc"} == set(outs)
 
 
 def test_gvl_par_is_generated_from_params_yaml():

@@ -42,7 +42,7 @@ def test_loader_reads_every_entry_of_the_file(tags, raw) -> None:
 
 def test_every_regulator_tag_appears_once_with_its_direction(tags) -> None:
     inputs, outputs = Regulator.tags()
-    names = [t.tag for t in tags]
+    names = [t.tag for t in tags if not t.runtime]
     for name in inputs:
         assert names.count(name) == 1, name
     for name in outputs:
@@ -50,8 +50,9 @@ def test_every_regulator_tag_appears_once_with_its_direction(tags) -> None:
     by_name = {t.tag: t for t in tags}
     assert all(by_name[n].direction == TO_PLC for n in inputs)
     assert all(by_name[n].direction == FROM_PLC for n in outputs)
-    # and the file carries nothing the regulator does not know
+    # and the file carries nothing else but the runtime's status tags
     assert set(names) == set(inputs) | set(outputs)
+    assert all(t.tag.startswith("SYS.") and t.direction == FROM_PLC for t in tags if t.runtime)
 
 
 def test_registers_do_not_overlap(raw) -> None:
@@ -85,8 +86,9 @@ def test_opcua_node_ids_are_prefix_plus_tag(tags, raw) -> None:
 def test_tag_names_follow_the_iec_prefix_convention(tags) -> None:
     prefix = {"REAL": "r", "BOOL": "x", "INT": "i", "UDINT": "udi"}
     for t in tags:
-        assert re.fullmatch(r"GVL_IO\.[A-Za-z][A-Za-z0-9]*", t.tag), t.tag
-        assert t.tag[len("GVL_IO.") :].startswith(prefix[t.iec_type]), t.tag
+        gvl = "SYS" if t.runtime else "GVL_IO"
+        assert re.fullmatch(gvl + r"\.[A-Za-z][A-Za-z0-9]*", t.tag), t.tag
+        assert t.tag[len(gvl) + 1 :].startswith(prefix[t.iec_type]), t.tag
 
 
 # -------------------------------------------------------------- bad files

@@ -27,14 +27,15 @@ class TaggedProgram:
     instance : ProgramInstance
         A compiled program (see :func:`plc.softplc.compile_st`).
     tags : iterable of Tag
-        The interface; inputs are the ``to_plc`` tags, outputs the ``from_plc`` ones.
+        The interface; inputs are the ``to_plc`` tags, outputs the ``from_plc`` ones
+        (runtime status tags are not the program's).
     """
 
     def __init__(self, instance: ProgramInstance, tags: Iterable[Tag]) -> None:
         self.instance = instance
         tags = list(tags)
-        self.inputs = {t.tag: t for t in tags if t.direction == TO_PLC}
-        self.outputs = [t.tag for t in tags if t.direction == FROM_PLC]
+        self.inputs = {t.tag: t for t in tags if t.direction == TO_PLC and not t.runtime}
+        self.outputs = [t.tag for t in tags if t.direction == FROM_PLC and not t.runtime]
         self._put = {name: instance.accessor(name)[1] for name in self.inputs}
         self._get = [(name, instance.accessor(name)[0]) for name in self.outputs]
 

@@ -207,6 +207,25 @@ class PlcTask:
         self._published = deque((when, values) for when, values in self._published if when < at_s)
         self._published.append((at_s, dict(self._safe)))
 
+    def next_event_s(self) -> float:
+        """When something is next due: a scan, or a publication still in flight (s)."""
+        due = max(self._next_k * self.cycle_s, self._busy_until_s)
+        if self._published:
+            due = min(due, self._published[0][0])
+        return due
+
+    def status(self) -> dict[str, float]:
+        """The runtime's status tags (``SYS.*``) with their current values."""
+        st = self.stats
+        return {
+            "SYS.udiScans": st.scans % 4294967296,
+            "SYS.rCycleMinMs": st.exec_min_ms if st.scans else 0.0,
+            "SYS.rCycleAvgMs": st.exec_avg_ms,
+            "SYS.rCycleMaxMs": st.exec_max_ms,
+            "SYS.udiOverruns": st.overruns % 4294967296,
+            "SYS.xStopped": st.stopped,
+        }
+
     def read_outputs(self, t_s: float) -> dict[str, float]:
         """The newest outputs the bench has received by ``t_s``."""
         while self._published and self._published[0][0] <= t_s + 1e-9:

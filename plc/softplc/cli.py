@@ -1,0 +1,153 @@
+"""``python -m plc.softplc`` (also ``hil-bench plc``): the soft-PLC as a network PLC."""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import ipaddress
+import sys
+from pathlib import Path
+from urllib.parse import urlparse
+
+from rich.console import Console
+
+from plc.softplc.errors import StError
+from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
+from plc.softplc.task import TaskConfig
+from plc.tags import TAGS_FILE
+from vessel_model.yamlfile import ParameterError, Section, load_yaml
+
+TASK_KEYS = (
+    "cycle_ms", "execution", "execution_scale", "input_delay_ms", "input_jitter_ms",
+    "output_delay_ms", "output_jitter_ms", "watchdog_ms", "watchdog_sensitivity", "seed",
+)  # fmt: skip
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The soft-PLC's options (shared with ``hil-bench plc``)."""
+    parser.add_argument("--config", type=Path, help="YAML file with any of these options")
+    parser.add_argument("--st", type=Path, default=ST_DIR, help="ST folder or file")
+    parser.add_argument("--tags", type=Path, default=TAGS_FILE, help="tag file")
+    parser.add_argument("--program", default="DP_MAIN", help="the PROGRAM the task runs")
+    parser.add_argument("--modbus", default="127.0.0.1:5020",
+                        help="HOST:PORT for Modbus TCP, or 'off'")  # fmt: skip
+    parser.add_argument("--word-order", choices=("big", "little"), default="big",
+                        help="REAL word order on Modbus (big: high word first)")  # fmt: skip
+    parser.add_argument("--opcua", default="opc.tcp://127.0.0.1:4840/dp",
+                        help="OPC UA endpoint URL, or 'off'")  # fmt: skip
+    parser.add_argument("--secure", action="store_true",
+                        help="OPC UA: offer only encrypted endpoints")  # fmt: skip
+    parser.add_argument("--pki", type=Path, help="OPC UA: folder of the server's certificate")
+    parser.add_argument("--trust", type=Path, help="OPC UA: folder of trusted client certificates")
+    parser.add_argument("--users", type=Path, help="OPC UA: YAML file of user: password")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="PLC time runs this much faster than the wall clock")  # fmt: skip
+    parser.add_argument("--cycle-ms", type=int, default=None, help="task interval (ms, default 50)")
+    parser.add_argument("--report-s", type=float, default=5.0, help="status line interval (s)")
+
+
+def _host_port(text: str) -> tuple[str, int]:
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise ParameterError(f"--modbus: expected HOST:PORT, got {text!r}")
+    return host, int(port)
+
+
+def _is_loopback(host: str) -> bool:
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return host == "localhost"
+
+
+def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfig:
+    """Command line (and ``--config`` file) into a :class:`SoftPlcConfig`."""
+    task: dict = {}
+    if args.config is not None:
+        root = Section(load_yaml(args.config), str(args.config))
+        for key in TASK_KEYS:
+            if root.has(key):
+                raw = root.raw(key)
+                task[key] = raw
+        for key in ("modbus", "opcua", "word_order", "speed"):
+            if root.has(key):
+                setattr(args, key, root.raw(key))
+        root.done()
+    if args.cycle_ms is not None:
+        task["cycle_ms"] = args.cycle_ms
+    try:
+        task_config = TaskConfig(**task)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"task configuration: {exc}") from None
+    modbus = None if str(args.modbus).lower() == "off" else _host_port(str(args.modbus))
+    if modbus is not None and not _is_loopback(modbus[0]):
+        console.print(f"[yellow]warning:[/] Modbus TCP on {modbus[0]} has no authentication; "
+                      "anyone on that network can write the PLC's inputs")  # fmt: skip
+    opcua = None if str(args.opcua).lower() == "off" else str(args.opcua)
+    if opcua is not None and urlparse(opcua).scheme != "opc.tcp":
+        raise ParameterError(f"--opcua: expected opc.tcp://HOST:PORT/PATH, got {opcua!r}")
+    options: dict = {"secure": args.secure}
+    if args.pki is not None:
+        options["pki_dir"] = args.pki
+    if args.trust is not None:
+        options["trust_dir"] = args.trust
+    if args.users is not None:
+        users = load_yaml(args.users)
+        if not isinstance(users, dict) or not all(isinstance(v, str) for v in users.values()):
+            raise ParameterError(f"{args.users}: expected a mapping of user: password")
+        options["users"] = dict(users)
+    if args.speed <= 0:
+        raise ParameterError("--speed must be > 0")
+    return SoftPlcConfig(
+        st_path=args.st, tags_path=args.tags, program=args.program, task=task_config,
+        speed=float(args.speed), modbus=modbus, word_order=args.word_order, opcua=opcua,
+        opcua_options=options, report_s=args.report_s,
+    )  # fmt: skip
+
+
+def report(plc: SoftPlc, console: Console) -> None:
+    """One status line: scans, cycle times, overruns, watchdog."""
+    st = plc.task.stats
+    state = "[red]STOPPED (E2)[/]" if st.stopped else "[green]running[/]"
+    console.print(
+        f"{state} scans {st.scans}  exec min/avg/max "
+        f"{(st.exec_min_ms if st.scans else 0):.3f}/{st.exec_avg_ms:.3f}/{st.exec_max_ms:.3f} ms"
+        f"  overruns {st.overruns}"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Start and serve; 0 on a clean stop, 2 on bad input."""
+    console = Console()
+    err = Console(stderr=True)
+    try:
+        config = config_from_args(args, console)
+        plc = SoftPlc(config)
+    except (ParameterError, StError) as exc:
+        err.print(f"[red]error:[/] {exc}", highlight=False)
+        return 2
+    where = [f"Modbus TCP {config.modbus[0]}:{config.modbus[1]}" if config.modbus else None,
+             f"OPC UA {config.opcua}" if config.opcua else None]  # fmt: skip
+    console.print(
+        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms"
+        f"{f' at {config.speed:g}x' if config.speed != 1 else ''}; serving "
+        + ", ".join(w for w in where if w)
+    )
+    try:
+        asyncio.run(plc.run(report=lambda p: report(p, console)))
+    except OSError as exc:
+        err.print(f"[red]error:[/] cannot serve: {exc}", highlight=False)
+        return 2
+    report(plc, console)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``python -m plc.softplc``."""
+    parser = argparse.ArgumentParser(prog="python -m plc.softplc", description=__doc__)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
