@@ -1,0 +1,130 @@
+"""The soft-PLC process: its task on the wall clock behind an I/O image; its command line."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hil_bench.clock import FastClock, WallClock
+from plc.softplc.pacer import DeadlinePacer
+from plc.softplc.process import SoftPlc, SoftPlcConfig
+from plc.softplc.task import TaskConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _plc(**task) -> SoftPlc:
+    return SoftPlc(SoftPlcConfig(task=TaskConfig(**task), modbus=None, opcua=None))
+
+
+def test_client_writes_reach_the_program_and_outputs_the_image():
+    """A write queued in the image is latched by the next scan; outputs and status come back."""
+    plc = _plc(cycle_ms=50)
+    plc.image.write_inputs({"GVL_IO.udiBenchHeartbeat": 7.0, "GVL_IO.iModeCmd": 0.0})
+    plc.step(0.05)
+    out = plc.image.read(["GVL_IO.udiPlcHeartbeat", "SYS.udiScans", "GVL_IO.iModeActive"])
+    # the scan at 50 ms ran, but its outputs publish a few µs after it started
+    assert out["SYS.udiScans"] == 1
+    plc.step(plc.task.next_event_s())
+    out = plc.image.read(["GVL_IO.udiPlcHeartbeat", "SYS.udiScans"])
+    assert out["GVL_IO.udiPlcHeartbeat"] == 1
+    assert plc.task.program.instance["GVL_IO.udiBenchHeartbeat"] == 7
+
+
+def test_status_tags_follow_the_task_statistics():
+    """SYS.* carry the task's scan count and cycle statistics, in ms."""
+    plc = _plc(cycle_ms=20)
+    for k in range(1, 11):
+        plc.step(k * 0.02 + 0.001)
+    st = plc.task.stats
+    out = plc.image.read(["SYS.udiScans", "SYS.rCycleMaxMs", "SYS.xStopped", "SYS.udiOverruns"])
+    assert out["SYS.udiScans"] == st.scans == 10
+    assert out["SYS.rCycleMaxMs"] == pytest.approx(st.exec_max_ms)
+    assert out["SYS.xStopped"] is False
+    assert out["SYS.udiOverruns"] == 0
+
+
+def test_speed_factor_maps_wall_time_to_plc_time():
+    """At speed k, one wall second is k PLC seconds."""
+    plc = SoftPlc(SoftPlcConfig(speed=5.0, modbus=None, opcua=None))
+    t0 = plc.wall_time(0.0)
+    assert plc.plc_time(t0 + 2.0) == pytest.approx(10.0)
+    assert plc.wall_time(10.0) == pytest.approx(t0 + 2.0)
+
+
+def test_outputs_written_by_a_client_are_refused():
+    """The image takes writes to inputs only, and then writes nothing."""
+    plc = _plc()
+    with pytest.raises(KeyError, match="rAzPsRpmSp"):
+        plc.image.write_inputs({"GVL_IO.rSpNorth": 1.0, "GVL_IO.rAzPsRpmSp": 100.0})
+    assert plc.image.read(["GVL_IO.rSpNorth"])["GVL_IO.rSpNorth"] == 0.0
+
+
+def test_pacer_does_not_drift_after_a_stall():
+    """Tick k is due at t0 + k·period: a 35 ms stall is an overrun, not a shift of later ticks."""
+    pacer = DeadlinePacer(0.01)
+    for k in range(40):
+        if k == 10:
+            time.sleep(0.035)
+        pacer.wait_next()
+    elapsed = time.perf_counter() - pacer.t0
+    assert 0.40 <= elapsed < 0.40 + 0.01
+    assert pacer.overruns >= 1
+    assert len(pacer.lateness_s()) == 40
+
+
+def test_fast_clock_never_waits_and_target_rtf_paces():
+    """FastClock returns at once; at rtf 10 a 0.1 s step takes 10 ms of wall time."""
+    fast = FastClock()
+    fast.start(0.1)
+    assert fast.wait() == 0.0 and fast.pacer is None
+    paced = WallClock(speed=10.0)
+    paced.start(0.1)
+    t = time.perf_counter()
+    for _ in range(5):
+        paced.wait()
+    assert time.perf_counter() - t == pytest.approx(0.05, abs=0.01)
+    assert np.all(paced.pacer.lateness_s() >= 0.0)
+
+
+def test_process_serves_until_sigterm_and_exits_cleanly():
+    """`python -m plc.softplc` with no servers runs its task until SIGTERM, then exits 0."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "plc.softplc", "--modbus", "off", "--opcua", "off",
+         "--report-s", "0.2"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        time.sleep(2.0)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    assert "running" in out and "scans" in out
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--modbus", "nohostport"], "--modbus"),
+        (["--opcua", "http://x"], "--opcua"),
+        (["--cycle-ms", "0"], "cycle_ms"),
+        (["--speed", "0"], "--speed"),
+        (["--tags", "no/such/tags.yaml"], "tags.yaml"),
+    ],
+)
+def test_bad_options_exit_2_naming_them(args, message):
+    """One clear error on stderr, status 2, no traceback."""
+    out = subprocess.run([sys.executable, "-m", "plc.softplc", "--opcua", "off", *args],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert message in out.stderr
+    assert "Traceback" not in out.stderr
