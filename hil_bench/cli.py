@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from hil_bench.closed_loop import HEADING_LIMIT_DEG, LoopSummary, run_closed_loop
-from hil_bench.scenario import TARGETS, load_scenario
+from hil_bench.scenario import TARGETS, URL_SCHEMES, load_scenario
 from hil_bench.simulate import DriftSummary, run_drift
 from plc.softplc import cli as softplc_cli
 from vessel_model.yamlfile import ParameterError
@@ -35,6 +35,10 @@ def _simulate(args: argparse.Namespace, console: Console) -> int:
 def _run(args: argparse.Namespace, console: Console) -> int:
     scenario = load_scenario(args.scenario)
     if args.target is not None:
+        if args.target not in TARGETS and not args.target.startswith(URL_SCHEMES):
+            raise ParameterError(
+                f"--target: expected sil, softplc or a PLC URL, got {args.target!r}"
+            )
         scenario = dataclasses.replace(scenario, target=args.target)
     if args.duration_s is not None:
         if args.duration_s < scenario.dt_s:
@@ -43,9 +47,10 @@ def _run(args: argparse.Namespace, console: Console) -> int:
     regulator = {
         "sil": "Python reference regulator (SIL)",
         "softplc": f"ST program on the soft-PLC, {scenario.plc.cycle_ms} ms task (SIL-ST)",
-    }[scenario.target]
+    }.get(scenario.target, f"the PLC at {scenario.target} (HIL, wall clock "
+          f"x{scenario.link['speed']:g})")  # fmt: skip
     console.print(f"[bold]{scenario.name}[/]: {scenario.description}")
-    console.print(f"vessel {scenario.vessel}, {scenario.duration_s:g} s in fast time; {regulator}")
+    console.print(f"vessel {scenario.vessel}, {scenario.duration_s:g} s; {regulator}")
     summary = run_closed_loop(scenario)
     _print_loop(summary, console)
     return 0 if summary.passed else 1
@@ -118,7 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_simulate)
     loop = sub.add_parser("run", help="run a scenario in closed loop in fast time (SIL or SIL-ST)")
     loop.add_argument("scenario", help="scenario YAML file")
-    loop.add_argument("--target", choices=TARGETS, help="override the scenario's target")
+    loop.add_argument("--target", help="override the scenario's target: sil, softplc, "
+                      "modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")  # fmt: skip
     loop.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
     loop.set_defaults(func=_run)
     plc = sub.add_parser("plc", help="run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")

@@ -14,10 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hil_bench.links import SilLink, SoftPlcLink
+from hil_bench.clock import FastClock, WallClock
+from hil_bench.links import PlcLink, SilLink, SoftPlcLink
 from hil_bench.runner import run
 from hil_bench.scenario import Scenario
-from plc.tags import load_tags
+from plc.tags import TAGS_FILE, load_tags
 from vessel_model import load_vessel
 
 SETTLE_S = 300.0
@@ -50,13 +51,37 @@ class LoopSummary:
         )
 
 
+def open_link(scenario: Scenario, tags: list) -> tuple[PlcLink, FastClock]:
+    """The link the scenario's target names, and the clock it runs on.
+
+    In-process targets run in fast time; a network PLC runs on the wall clock (at
+    the link's speed factor, agreed with a soft-PLC; 1 for a real AC500).
+    """
+    target = scenario.target
+    if target == "sil":
+        return SilLink(), FastClock()
+    if target == "softplc":
+        return SoftPlcLink(tags, scenario.plc), FastClock()
+    options = {k: v for k, v in scenario.link.items() if k not in ("speed", "tags")}
+    period = scenario.dt_s / scenario.link["speed"]
+    if target.startswith("modbus://"):
+        from hil_bench.links.modbus import ModbusLink
+
+        link = ModbusLink.from_url(target, tags, period_s=period, **options)
+    else:
+        from hil_bench.links.opcua import OpcUaLink
+
+        link = OpcUaLink.from_url(target, tags, period_s=period, **options)
+    return link, WallClock(scenario.link["speed"])
+
+
 def run_closed_loop(scenario: Scenario) -> LoopSummary:
     """Run ``scenario`` against its target and summarise it."""
-    tags = load_tags()
+    tags = load_tags(scenario.link.get("tags", TAGS_FILE))
     vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
     vessel.set_state(list(scenario.initial_eta))
     vessel.set_environment(scenario.environment)
-    link = SilLink() if scenario.target == "sil" else SoftPlcLink(tags, scenario.plc)
+    link, clock = open_link(scenario, tags)
     n = max(1, math.ceil(scenario.duration_s / scenario.dt_s - 1e-9))
     rec = np.zeros((n, 7))
     row = [0]
@@ -68,7 +93,11 @@ def run_closed_loop(scenario: Scenario) -> LoopSummary:
         row[0] = k + 1
 
     start = time.perf_counter()
-    run(vessel, link, tags, scenario.duration_s, scenario.dt_s, scenario.setpoint, [observe])
+    try:
+        run(vessel, link, tags, scenario.duration_s, scenario.dt_s, scenario.setpoint, [observe],
+            clock=clock)  # fmt: skip
+    finally:
+        link.close()
     wall = time.perf_counter() - start
     r = rec[: row[0]]
     settle = min(SETTLE_S, 0.5 * scenario.duration_s)

@@ -13,6 +13,8 @@ from vessel_model.params import resolve_vessel_path
 from vessel_model.yamlfile import ParameterError, Section, load_yaml
 
 TARGETS = ("sil", "softplc")
+"""In-process targets; a network PLC is named by URL: modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH."""
+URL_SCHEMES = ("modbus://", "opc.tcp://")
 
 
 def _plc_timing(s: Section) -> TaskConfig:
@@ -35,6 +37,28 @@ def _plc_timing(s: Section) -> TaskConfig:
     return TaskConfig(**fields)
 
 
+def _link_options(s: Section) -> dict:
+    """The ``link`` section; paths are resolved against the scenario's folder."""
+    base = Path(s.where).parent
+    out: dict = {"speed": s.number("speed", 1.0, positive=True, max_value=100.0)}
+    if s.has("tags"):
+        out["tags"] = base / s.text("tags")
+    if s.has("word_order"):
+        out["word_order"] = s.text("word_order", choices=("big", "little"))
+    if s.has("timeout_s"):
+        out["timeout_s"] = s.number("timeout_s", positive=True, max_value=60.0)
+    if s.has("security"):
+        out["security"] = s.text("security")
+    for key in ("certificate", "private_key", "server_certificate"):
+        if s.has(key):
+            out[key] = base / s.text(key)
+    for key in ("username", "password"):
+        if s.has(key):
+            out[key] = s.text(key)
+    s.done()
+    return out
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One run, as its file describes it.
@@ -55,6 +79,10 @@ class Scenario:
         ``sil`` (Python reference) or ``softplc`` (the ST on the soft-PLC, in-process).
     plc : TaskConfig
         Task timing of the emulated PLC (``softplc``).
+    link : dict
+        Options of a network link: ``tags`` (file), ``speed`` (wall-clock factor agreed with
+        a soft-PLC; 1 for a real PLC), ``word_order``, ``timeout_s``, ``security``,
+        ``certificate``, ``private_key``, ``server_certificate``, ``username``, ``password``.
     source, sha256 : str
         File the scenario came from, and the hash of its text.
     """
@@ -69,6 +97,7 @@ class Scenario:
     setpoint: tuple[float, float, float]
     target: str
     plc: TaskConfig
+    link: dict
     source: str
     sha256: str
 
@@ -112,7 +141,10 @@ def load_scenario(path: str | Path) -> Scenario:
         sp.number("heading_deg", math.degrees(eta[2]), min_value=0.0, max_value=360.0),
     )
     sp.done()
-    target = root.text("target", "softplc", choices=TARGETS)
+    target = root.text("target", "softplc")
+    if target not in TARGETS and not target.startswith(URL_SCHEMES):
+        raise root.error("target", "expected sil, softplc, modbus://HOST:PORT or "
+                         f"opc.tcp://HOST:PORT/PATH; got {target!r}")  # fmt: skip
     scenario = Scenario(
         name=root.text("name"),
         description=str(root.raw("description", "")).strip(),
@@ -124,6 +156,7 @@ def load_scenario(path: str | Path) -> Scenario:
         setpoint=setpoint,
         target=target,
         plc=_plc_timing(root.section("plc", {})),
+        link=_link_options(root.section("link", {})),
         source=where,
         sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
     )
