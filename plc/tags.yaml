@@ -13,46 +13,46 @@ opcua_prefix: "ns=4;s=|var|AC500.Application."
 tags:
   - {tag: GVL_IO.rPosRef1North, type: REAL, dir: to_plc, unit: "m", modbus: 0, bench: pos1_north_m}
   - {tag: GVL_IO.rPosRef1East, type: REAL, dir: to_plc, unit: "m", modbus: 2, bench: pos1_east_m}
-  - {tag: GVL_IO.iPosRef1Quality, type: INT, dir: to_plc, unit: "GGA quality", modbus: 4, bench: pos1_quality}
-  - {tag: GVL_IO.rPosRef2North, type: REAL, dir: to_plc, unit: "m", modbus: 6, bench: pos2_north_m}
-  - {tag: GVL_IO.rPosRef2East, type: REAL, dir: to_plc, unit: "m", modbus: 8, bench: pos2_east_m}
-  - {tag: GVL_IO.iPosRef2Quality, type: INT, dir: to_plc, unit: "GGA quality", modbus: 10, bench: pos2_quality}
-  - {tag: GVL_IO.rGyro1Heading, type: REAL, dir: to_plc, unit: "deg", modbus: 12, bench: gyro1_heading_deg}
-  - {tag: GVL_IO.xGyro1Valid, type: BOOL, dir: to_plc, unit: "", modbus: 14, bench: gyro1_valid}
-  - {tag: GVL_IO.rGyro2Heading, type: REAL, dir: to_plc, unit: "deg", modbus: 16, bench: gyro2_heading_deg}
-  - {tag: GVL_IO.xGyro2Valid, type: BOOL, dir: to_plc, unit: "", modbus: 18, bench: gyro2_valid}
-  - {tag: GVL_IO.rWindSpeed, type: REAL, dir: to_plc, unit: "m/s", modbus: 20, bench: wind_speed_m_s}
-  - {tag: GVL_IO.rWindDirRel, type: REAL, dir: to_plc, unit: "deg", modbus: 22, bench: wind_from_rel_deg}
-  - {tag: GVL_IO.xWindValid, type: BOOL, dir: to_plc, unit: "", modbus: 24, bench: wind_valid}
-  - {tag: GVL_IO.rAzPsRpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 26, bench: az_ps_rpm}
-  - {tag: GVL_IO.rAzPsAngle, type: REAL, dir: to_plc, unit: "deg", modbus: 28, bench: az_ps_angle_deg}
-  - {tag: GVL_IO.rAzPsPower, type: REAL, dir: to_plc, unit: "kW", modbus: 30, bench: az_ps_power_kw}
-  - {tag: GVL_IO.xAzPsReady, type: BOOL, dir: to_plc, unit: "", modbus: 32, bench: az_ps_ready}
-  - {tag: GVL_IO.xAzPsRunning, type: BOOL, dir: to_plc, unit: "", modbus: 33, bench: az_ps_running}
-  - {tag: GVL_IO.xAzPsValid, type: BOOL, dir: to_plc, unit: "", modbus: 34, bench: az_ps_valid}
-  - {tag: GVL_IO.rAzSbRpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 36, bench: az_sb_rpm}
-  - {tag: GVL_IO.rAzSbAngle, type: REAL, dir: to_plc, unit: "deg", modbus: 38, bench: az_sb_angle_deg}
-  - {tag: GVL_IO.rAzSbPower, type: REAL, dir: to_plc, unit: "kW", modbus: 40, bench: az_sb_power_kw}
-  - {tag: GVL_IO.xAzSbReady, type: BOOL, dir: to_plc, unit: "", modbus: 42, bench: az_sb_ready}
-  - {tag: GVL_IO.xAzSbRunning, type: BOOL, dir: to_plc, unit: "", modbus: 43, bench: az_sb_running}
-  - {tag: GVL_IO.xAzSbValid, type: BOOL, dir: to_plc, unit: "", modbus: 44, bench: az_sb_valid}
-  - {tag: GVL_IO.rBt1Rpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 46, bench: bt1_rpm}
-  - {tag: GVL_IO.rBt1Pitch, type: REAL, dir: to_plc, unit: "%", modbus: 48, bench: bt1_pitch_pct}
-  - {tag: GVL_IO.rBt1Power, type: REAL, dir: to_plc, unit: "kW", modbus: 50, bench: bt1_power_kw}
-  - {tag: GVL_IO.xBt1Ready, type: BOOL, dir: to_plc, unit: "", modbus: 52, bench: bt1_ready}
-  - {tag: GVL_IO.xBt1Running, type: BOOL, dir: to_plc, unit: "", modbus: 53, bench: bt1_running}
-  - {tag: GVL_IO.xBt1Valid, type: BOOL, dir: to_plc, unit: "", modbus: 54, bench: bt1_valid}
-  - {tag: GVL_IO.rBt2Rpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 56, bench: bt2_rpm}
-  - {tag: GVL_IO.rBt2Pitch, type: REAL, dir: to_plc, unit: "%", modbus: 58, bench: bt2_pitch_pct}
-  - {tag: GVL_IO.rBt2Power, type: REAL, dir: to_plc, unit: "kW", modbus: 60, bench: bt2_power_kw}
+  - {tag: GVL_IO.iPosRef1Quality, type: INT, dir: to_plc, unit: "GGA quality", modbus: 48, bench: pos1_quality}
+  - {tag: GVL_IO.rPosRef2North, type: REAL, dir: to_plc, unit: "m", modbus: 4, bench: pos2_north_m}
+  - {tag: GVL_IO.rPosRef2East, type: REAL, dir: to_plc, unit: "m", modbus: 6, bench: pos2_east_m}
+  - {tag: GVL_IO.iPosRef2Quality, type: INT, dir: to_plc, unit: "GGA quality", modbus: 49, bench: pos2_quality}
+  - {tag: GVL_IO.rGyro1Heading, type: REAL, dir: to_plc, unit: "deg", modbus: 8, bench: gyro1_heading_deg}
+  - {tag: GVL_IO.xGyro1Valid, type: BOOL, dir: to_plc, unit: "", modbus: 50, bench: gyro1_valid}
+  - {tag: GVL_IO.rGyro2Heading, type: REAL, dir: to_plc, unit: "deg", modbus: 10, bench: gyro2_heading_deg}
+  - {tag: GVL_IO.xGyro2Valid, type: BOOL, dir: to_plc, unit: "", modbus: 51, bench: gyro2_valid}
+  - {tag: GVL_IO.rWindSpeed, type: REAL, dir: to_plc, unit: "m/s", modbus: 12, bench: wind_speed_m_s}
+  - {tag: GVL_IO.rWindDirRel, type: REAL, dir: to_plc, unit: "deg", modbus: 14, bench: wind_from_rel_deg}
+  - {tag: GVL_IO.xWindValid, type: BOOL, dir: to_plc, unit: "", modbus: 52, bench: wind_valid}
+  - {tag: GVL_IO.rAzPsRpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 16, bench: az_ps_rpm}
+  - {tag: GVL_IO.rAzPsAngle, type: REAL, dir: to_plc, unit: "deg", modbus: 18, bench: az_ps_angle_deg}
+  - {tag: GVL_IO.rAzPsPower, type: REAL, dir: to_plc, unit: "kW", modbus: 20, bench: az_ps_power_kw}
+  - {tag: GVL_IO.xAzPsReady, type: BOOL, dir: to_plc, unit: "", modbus: 53, bench: az_ps_ready}
+  - {tag: GVL_IO.xAzPsRunning, type: BOOL, dir: to_plc, unit: "", modbus: 54, bench: az_ps_running}
+  - {tag: GVL_IO.xAzPsValid, type: BOOL, dir: to_plc, unit: "", modbus: 55, bench: az_ps_valid}
+  - {tag: GVL_IO.rAzSbRpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 22, bench: az_sb_rpm}
+  - {tag: GVL_IO.rAzSbAngle, type: REAL, dir: to_plc, unit: "deg", modbus: 24, bench: az_sb_angle_deg}
+  - {tag: GVL_IO.rAzSbPower, type: REAL, dir: to_plc, unit: "kW", modbus: 26, bench: az_sb_power_kw}
+  - {tag: GVL_IO.xAzSbReady, type: BOOL, dir: to_plc, unit: "", modbus: 56, bench: az_sb_ready}
+  - {tag: GVL_IO.xAzSbRunning, type: BOOL, dir: to_plc, unit: "", modbus: 57, bench: az_sb_running}
+  - {tag: GVL_IO.xAzSbValid, type: BOOL, dir: to_plc, unit: "", modbus: 58, bench: az_sb_valid}
+  - {tag: GVL_IO.rBt1Rpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 28, bench: bt1_rpm}
+  - {tag: GVL_IO.rBt1Pitch, type: REAL, dir: to_plc, unit: "%", modbus: 30, bench: bt1_pitch_pct}
+  - {tag: GVL_IO.rBt1Power, type: REAL, dir: to_plc, unit: "kW", modbus: 32, bench: bt1_power_kw}
+  - {tag: GVL_IO.xBt1Ready, type: BOOL, dir: to_plc, unit: "", modbus: 59, bench: bt1_ready}
+  - {tag: GVL_IO.xBt1Running, type: BOOL, dir: to_plc, unit: "", modbus: 60, bench: bt1_running}
+  - {tag: GVL_IO.xBt1Valid, type: BOOL, dir: to_plc, unit: "", modbus: 61, bench: bt1_valid}
+  - {tag: GVL_IO.rBt2Rpm, type: REAL, dir: to_plc, unit: "rpm", modbus: 34, bench: bt2_rpm}
+  - {tag: GVL_IO.rBt2Pitch, type: REAL, dir: to_plc, unit: "%", modbus: 36, bench: bt2_pitch_pct}
+  - {tag: GVL_IO.rBt2Power, type: REAL, dir: to_plc, unit: "kW", modbus: 38, bench: bt2_power_kw}
   - {tag: GVL_IO.xBt2Ready, type: BOOL, dir: to_plc, unit: "", modbus: 62, bench: bt2_ready}
   - {tag: GVL_IO.xBt2Running, type: BOOL, dir: to_plc, unit: "", modbus: 63, bench: bt2_running}
   - {tag: GVL_IO.xBt2Valid, type: BOOL, dir: to_plc, unit: "", modbus: 64, bench: bt2_valid}
   - {tag: GVL_IO.iModeCmd, type: INT, dir: to_plc, unit: "0 standby, 1 auto", modbus: 65, bench: operator.mode}
-  - {tag: GVL_IO.rSpNorth, type: REAL, dir: to_plc, unit: "m", modbus: 66, bench: operator.north_m}
-  - {tag: GVL_IO.rSpEast, type: REAL, dir: to_plc, unit: "m", modbus: 68, bench: operator.east_m}
-  - {tag: GVL_IO.rSpHeading, type: REAL, dir: to_plc, unit: "deg", modbus: 70, bench: operator.heading_deg}
-  - {tag: GVL_IO.udiBenchHeartbeat, type: UDINT, dir: to_plc, unit: "count", modbus: 72, bench: bench.heartbeat}
+  - {tag: GVL_IO.rSpNorth, type: REAL, dir: to_plc, unit: "m", modbus: 40, bench: operator.north_m}
+  - {tag: GVL_IO.rSpEast, type: REAL, dir: to_plc, unit: "m", modbus: 42, bench: operator.east_m}
+  - {tag: GVL_IO.rSpHeading, type: REAL, dir: to_plc, unit: "deg", modbus: 44, bench: operator.heading_deg}
+  - {tag: GVL_IO.udiBenchHeartbeat, type: UDINT, dir: to_plc, unit: "count", modbus: 46, bench: bench.heartbeat}
   - {tag: GVL_IO.rAzPsRpmSp, type: REAL, dir: from_plc, unit: "rpm", modbus: 200, bench: az_ps_rpm_sp, tolerance: 0.5}
   - {tag: GVL_IO.rAzPsAngleSp, type: REAL, dir: from_plc, unit: "deg", modbus: 202, bench: az_ps_angle_sp_deg, tolerance: 0.5}
   - {tag: GVL_IO.rAzSbRpmSp, type: REAL, dir: from_plc, unit: "rpm", modbus: 204, bench: az_sb_rpm_sp, tolerance: 0.5}
@@ -64,43 +64,43 @@ tags:
   - {tag: GVL_IO.rBt1ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 216, tolerance: 0.5}
   - {tag: GVL_IO.rBt2ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 218, tolerance: 0.5}
   - {tag: GVL_IO.udiPlcHeartbeat, type: UDINT, dir: from_plc, unit: "count", modbus: 220}
-  - {tag: GVL_IO.iModeActive, type: INT, dir: from_plc, unit: "", modbus: 222}
-  - {tag: GVL_IO.iFalConfig, type: INT, dir: from_plc, unit: "", modbus: 223}
-  - {tag: GVL_IO.xAlmPosition, type: BOOL, dir: from_plc, unit: "", modbus: 224}
-  - {tag: GVL_IO.xAlmHeading, type: BOOL, dir: from_plc, unit: "", modbus: 225}
-  - {tag: GVL_IO.xAlmPosRef1, type: BOOL, dir: from_plc, unit: "", modbus: 226}
-  - {tag: GVL_IO.xAlmPosRef2, type: BOOL, dir: from_plc, unit: "", modbus: 227}
-  - {tag: GVL_IO.xAlmPosRefLost, type: BOOL, dir: from_plc, unit: "", modbus: 228}
-  - {tag: GVL_IO.xAlmPosRefDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 229}
-  - {tag: GVL_IO.xAlmGyro1, type: BOOL, dir: from_plc, unit: "", modbus: 230}
-  - {tag: GVL_IO.xAlmGyro2, type: BOOL, dir: from_plc, unit: "", modbus: 231}
-  - {tag: GVL_IO.xAlmGyroLost, type: BOOL, dir: from_plc, unit: "", modbus: 232}
-  - {tag: GVL_IO.xAlmGyroDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 233}
-  - {tag: GVL_IO.xAlmWind, type: BOOL, dir: from_plc, unit: "", modbus: 234}
-  - {tag: GVL_IO.xAlmThruster, type: BOOL, dir: from_plc, unit: "", modbus: 235}
-  - {tag: GVL_IO.xAlmSaturation, type: BOOL, dir: from_plc, unit: "", modbus: 236}
-  - {tag: GVL_IO.xAlmWatchdog, type: BOOL, dir: from_plc, unit: "", modbus: 237}
-  - {tag: GVL_IO.rTauX, type: REAL, dir: from_plc, unit: "kN", modbus: 238, tolerance: 0.5}
-  - {tag: GVL_IO.rTauY, type: REAL, dir: from_plc, unit: "kN", modbus: 240, tolerance: 0.5}
-  - {tag: GVL_IO.rTauN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 242, tolerance: 20.0}
-  - {tag: GVL_IO.rTauAvgX, type: REAL, dir: from_plc, unit: "kN", modbus: 244, tolerance: 0.5}
-  - {tag: GVL_IO.rTauAvgY, type: REAL, dir: from_plc, unit: "kN", modbus: 246, tolerance: 0.5}
-  - {tag: GVL_IO.rTauAvgN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 248, tolerance: 20.0}
-  - {tag: GVL_IO.rTauWindX, type: REAL, dir: from_plc, unit: "kN", modbus: 250, tolerance: 0.5}
-  - {tag: GVL_IO.rTauWindY, type: REAL, dir: from_plc, unit: "kN", modbus: 252, tolerance: 0.5}
-  - {tag: GVL_IO.rTauWindN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 254, tolerance: 20.0}
-  - {tag: GVL_IO.rEstNorth, type: REAL, dir: from_plc, unit: "m", modbus: 256, tolerance: 0.001}
-  - {tag: GVL_IO.rEstEast, type: REAL, dir: from_plc, unit: "m", modbus: 258, tolerance: 0.001}
-  - {tag: GVL_IO.rEstHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 260, tolerance: 0.01}
-  - {tag: GVL_IO.rRefNorth, type: REAL, dir: from_plc, unit: "m", modbus: 262, tolerance: 0.001}
-  - {tag: GVL_IO.rRefEast, type: REAL, dir: from_plc, unit: "m", modbus: 264, tolerance: 0.001}
-  - {tag: GVL_IO.rRefHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 266, tolerance: 0.01}
-  - {tag: GVL_IO.rPosError, type: REAL, dir: from_plc, unit: "m", modbus: 268, tolerance: 0.001}
-  - {tag: GVL_IO.rHeadingError, type: REAL, dir: from_plc, unit: "deg", modbus: 270, tolerance: 0.01}
+  - {tag: GVL_IO.iModeActive, type: INT, dir: from_plc, unit: "", modbus: 266}
+  - {tag: GVL_IO.iFalConfig, type: INT, dir: from_plc, unit: "", modbus: 267}
+  - {tag: GVL_IO.xAlmPosition, type: BOOL, dir: from_plc, unit: "", modbus: 268}
+  - {tag: GVL_IO.xAlmHeading, type: BOOL, dir: from_plc, unit: "", modbus: 269}
+  - {tag: GVL_IO.xAlmPosRef1, type: BOOL, dir: from_plc, unit: "", modbus: 270}
+  - {tag: GVL_IO.xAlmPosRef2, type: BOOL, dir: from_plc, unit: "", modbus: 271}
+  - {tag: GVL_IO.xAlmPosRefLost, type: BOOL, dir: from_plc, unit: "", modbus: 272}
+  - {tag: GVL_IO.xAlmPosRefDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 273}
+  - {tag: GVL_IO.xAlmGyro1, type: BOOL, dir: from_plc, unit: "", modbus: 274}
+  - {tag: GVL_IO.xAlmGyro2, type: BOOL, dir: from_plc, unit: "", modbus: 275}
+  - {tag: GVL_IO.xAlmGyroLost, type: BOOL, dir: from_plc, unit: "", modbus: 276}
+  - {tag: GVL_IO.xAlmGyroDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 277}
+  - {tag: GVL_IO.xAlmWind, type: BOOL, dir: from_plc, unit: "", modbus: 278}
+  - {tag: GVL_IO.xAlmThruster, type: BOOL, dir: from_plc, unit: "", modbus: 279}
+  - {tag: GVL_IO.xAlmSaturation, type: BOOL, dir: from_plc, unit: "", modbus: 280}
+  - {tag: GVL_IO.xAlmWatchdog, type: BOOL, dir: from_plc, unit: "", modbus: 281}
+  - {tag: GVL_IO.rTauX, type: REAL, dir: from_plc, unit: "kN", modbus: 222, tolerance: 0.5}
+  - {tag: GVL_IO.rTauY, type: REAL, dir: from_plc, unit: "kN", modbus: 224, tolerance: 0.5}
+  - {tag: GVL_IO.rTauN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 226, tolerance: 20.0}
+  - {tag: GVL_IO.rTauAvgX, type: REAL, dir: from_plc, unit: "kN", modbus: 228, tolerance: 0.5}
+  - {tag: GVL_IO.rTauAvgY, type: REAL, dir: from_plc, unit: "kN", modbus: 230, tolerance: 0.5}
+  - {tag: GVL_IO.rTauAvgN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 232, tolerance: 20.0}
+  - {tag: GVL_IO.rTauWindX, type: REAL, dir: from_plc, unit: "kN", modbus: 234, tolerance: 0.5}
+  - {tag: GVL_IO.rTauWindY, type: REAL, dir: from_plc, unit: "kN", modbus: 236, tolerance: 0.5}
+  - {tag: GVL_IO.rTauWindN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 238, tolerance: 20.0}
+  - {tag: GVL_IO.rEstNorth, type: REAL, dir: from_plc, unit: "m", modbus: 240, tolerance: 0.001}
+  - {tag: GVL_IO.rEstEast, type: REAL, dir: from_plc, unit: "m", modbus: 242, tolerance: 0.001}
+  - {tag: GVL_IO.rEstHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 244, tolerance: 0.01}
+  - {tag: GVL_IO.rRefNorth, type: REAL, dir: from_plc, unit: "m", modbus: 246, tolerance: 0.001}
+  - {tag: GVL_IO.rRefEast, type: REAL, dir: from_plc, unit: "m", modbus: 248, tolerance: 0.001}
+  - {tag: GVL_IO.rRefHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 250, tolerance: 0.01}
+  - {tag: GVL_IO.rPosError, type: REAL, dir: from_plc, unit: "m", modbus: 252, tolerance: 0.001}
+  - {tag: GVL_IO.rHeadingError, type: REAL, dir: from_plc, unit: "deg", modbus: 254, tolerance: 0.01}
   # Status of the PLC runtime (not of the program), as an AC500's system diagnostics show it.
-  - {tag: SYS.udiScans, type: UDINT, dir: from_plc, unit: "count", modbus: 280, runtime: true}
-  - {tag: SYS.rCycleMinMs, type: REAL, dir: from_plc, unit: "ms", modbus: 282, runtime: true}
-  - {tag: SYS.rCycleAvgMs, type: REAL, dir: from_plc, unit: "ms", modbus: 284, runtime: true}
-  - {tag: SYS.rCycleMaxMs, type: REAL, dir: from_plc, unit: "ms", modbus: 286, runtime: true}
-  - {tag: SYS.udiOverruns, type: UDINT, dir: from_plc, unit: "count", modbus: 288, runtime: true}
-  - {tag: SYS.xStopped, type: BOOL, dir: from_plc, unit: "", modbus: 290, runtime: true}
+  - {tag: SYS.udiScans, type: UDINT, dir: from_plc, unit: "count", modbus: 256, runtime: true}
+  - {tag: SYS.rCycleMinMs, type: REAL, dir: from_plc, unit: "ms", modbus: 258, runtime: true}
+  - {tag: SYS.rCycleAvgMs, type: REAL, dir: from_plc, unit: "ms", modbus: 260, runtime: true}
+  - {tag: SYS.rCycleMaxMs, type: REAL, dir: from_plc, unit: "ms", modbus: 262, runtime: true}
+  - {tag: SYS.udiOverruns, type: UDINT, dir: from_plc, unit: "count", modbus: 264, runtime: true}
+  - {tag: SYS.xStopped, type: BOOL, dir: from_plc, unit: "", modbus: 282, runtime: true}
