@@ -16,11 +16,16 @@ SPIN_S = 0.0015
 """The last stretch before a deadline is spun, not slept: sleep is late by up to ~1.7 ms here."""
 
 
-def wait_until(deadline: float) -> float:
-    """Sleep, then spin, until ``time.perf_counter() >= deadline``; returns that time."""
+def wait_until(deadline: float, spin_s: float = SPIN_S) -> float:
+    """Sleep, then spin the last ``spin_s``, until ``time.perf_counter() >= deadline``.
+
+    Returns the time it woke. A thread that shares its process with servers should
+    spin little or not at all: a spinning thread holds the interpreter lock.
+    """
     now = time.perf_counter()
-    if deadline - now > SPIN_S:
-        time.sleep(deadline - now - SPIN_S)
+    if deadline - now > spin_s:
+        time.sleep(deadline - now - spin_s)
+        now = time.perf_counter()
     while now < deadline:
         now = time.perf_counter()
     return now

@@ -1,12 +1,14 @@
 """The soft-PLC as a process on the network: its task on the wall clock, its I/O image
 served over Modbus TCP and OPC UA at once.
 
-The task runs in its own thread, paced against absolute deadlines (sleep, then
-spin): it wakes for every scan and for every output publication still in
-flight, takes the input writes the servers queued (each stamped with the time
-it came in), runs the scans due, and publishes outputs and status into the
-I/O image. The servers run in the asyncio loop of the main thread. With a
-speed factor k, PLC time runs k times faster than the wall clock.
+The task runs in its own thread, paced against absolute deadlines (it sleeps
+to each deadline and does not spin: a spinning thread would hold the
+interpreter lock the servers need). It wakes for every scan and for every
+output publication still in flight, takes the input writes the servers queued
+(each stamped with the time it came in), runs the scans due, and publishes
+outputs and status into the I/O image. The servers run in the asyncio loop of
+the main thread. With a speed factor k, PLC time runs k times faster than the
+wall clock.
 """
 
 from __future__ import annotations
@@ -87,7 +89,7 @@ class SoftPlc:
         self._t0 = time.perf_counter()
         while not self._stop.is_set() and not self.task.stats.stopped:
             due = self.task.next_event_s()
-            wait_until(self.wall_time(due))
+            wait_until(self.wall_time(due), spin_s=0.0)  # the servers share the GIL
             self.step(due)
         # after an E2 stop the safe outputs stay published; keep serving them
         if self.task.stats.stopped:
