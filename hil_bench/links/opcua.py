@@ -1,0 +1,628 @@
+"""OPC UA link: the bench's synchronous loop against a PLC's OPC UA server.
+
+asyncua is asynchronous and the bench loop is not, so the link owns an asyncio
+loop in a daemon thread and hands it one coroutine per :meth:`OpcUaLink.exchange`:
+one Write request carrying every input and one Read request for every output,
+sent back to back on the one secure channel (the Read goes out while the Write
+is in flight; the server answers them in order). Requests are built once at
+connect and only their values change, without timestamps (some PLCs refuse
+writes that carry a source timestamp).
+
+Dead peer: an exchange that fails or times out (``timeout_s``), and one whose
+PLC heartbeat output has not moved since the last, is a miss. After
+``miss_limit`` (3) misses in a row :attr:`OpcUaLink.alive` turns False and
+:attr:`OpcUaLink.losses` counts one; each exchange meanwhile returns the last
+good outputs. A broken transport is dropped at once and a background task
+reconnects with capped exponential backoff, so an exchange while the link is
+down costs no network time at all. A heartbeat that freezes on a live
+connection leaves the connection alone: the link turns alive again when the
+heartbeat moves. The PLC's heartbeat must therefore advance at least once per
+exchange period.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures
+import contextlib
+import logging
+import threading
+import time
+from collections import deque
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+from urllib.parse import parse_qsl, unquote, urlparse
+
+from asyncua import Client, ua
+from asyncua.crypto import security_policies
+from asyncua.crypto.uacrypto import CertProperties
+from cryptography.hazmat.primitives.serialization import Encoding
+
+from hil_bench.certs import AppCertificate, ensure_client_certificate
+from plc.softplc.certs import load_certificate
+from plc.softplc.opcua_server import VARIANT_TYPES, node_id, ua_value
+from plc.tags import FROM_PLC, TO_PLC, Tag
+
+_log = logging.getLogger(__name__)
+
+HEARTBEAT_TAG = "GVL_IO.udiPlcHeartbeat"
+MODES = {
+    "sign": ua.MessageSecurityMode.Sign,
+    "signandencrypt": ua.MessageSecurityMode.SignAndEncrypt,
+}
+POLICIES = {
+    "basic256sha256": security_policies.SecurityPolicyBasic256Sha256,
+    "aes128sha256rsaoaep": security_policies.SecurityPolicyAes128Sha256RsaOaep,
+    "aes256sha256rsapss": security_policies.SecurityPolicyAes256Sha256RsaPss,
+}
+_GRACE_S = 0.05
+"""Beyond ``timeout_s``, how long the caller waits for the loop thread itself."""
+_HINTS = {
+    "BadCertificateUntrusted": "the server does not trust this client's certificate {cert}; "
+    "add it to the server's trust list",
+    "BadCertificateUriInvalid": "the certificate's URI differs from the client's application URI",
+    "BadCertificateTimeInvalid": "a certificate is expired or not yet valid",
+    "BadUserAccessDenied": "user name or password refused",
+    "BadIdentityTokenRejected": "the server wants another kind of login (user name and password?)",
+    "BadIdentityTokenInvalid": "the server could not read the login",
+    "BadSecurityPolicyRejected": "the server does not offer this security ({security})",
+    "BadSecurityChecksFailed": "the secure channel was refused ({security})",
+}
+
+
+class OpcUaLinkError(RuntimeError):
+    """The link could not be set up: nothing listening, refused, or the server disagrees."""
+
+
+class OpcUaNodeError(OpcUaLinkError):
+    """Tags whose node ids the server lacks, or whose nodes do not fit the tag."""
+
+
+def parse_security(security: str | None) -> tuple[type, ua.MessageSecurityMode] | None:
+    """``"Basic256Sha256,SignAndEncrypt"`` (or ``...,Sign``) to asyncua's policy and mode.
+
+    ``None``, ``""`` and ``"None"`` mean no security.
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
+    if security is None or security.strip().lower() in ("", "none"):
+        return None
+    parts = [p.strip().lower() for p in security.replace("_", ",").split(",")]
+    if len(parts) != 2 or parts[0] not in POLICIES or parts[1] not in MODES:
+        raise ValueError(
+            f"OPC UA security {security!r}: expected Policy,Mode with Policy one of "
+            "Basic256Sha256, Aes128Sha256RsaOaep, Aes256Sha256RsaPss "
+            "and Mode Sign or SignAndEncrypt"
+        )
+    return POLICIES[parts[0]], MODES[parts[1]]
+
+
+class OpcUaLink:
+    """A :class:`~hil_bench.links.base.PlcLink` over OPC UA, for a synchronous caller.
+
+    Parameters
+    ----------
+    tags : iterable of Tag
+        ``to_plc`` tags are written, ``from_plc`` ones read, at their ``opcua`` node ids.
+    url : str
+        ``opc.tcp://host:port/path``.
+    security : str, optional
+        ``"Basic256Sha256,SignAndEncrypt"``, ``"Basic256Sha256,Sign"`` (or an Aes
+        policy); None for none.
+    cert_path, key_path : path, optional
+        Client certificate (DER or PEM) and key (PEM), made there if missing;
+        default under ``pki_dir``.
+    pki_dir : path, optional
+        Default :func:`hil_bench.certs.client_pki_dir`.
+    username, password : str, optional
+        User login; anonymous without.
+    server_cert : path, optional
+        Pin the server's certificate; without it the one the server shows is taken.
+    timeout_s : float, optional
+        Budget of one exchange; default ``period_s``.
+    period_s : float
+        The caller's exchange period.
+    heartbeat_tag : str or None
+        Output that the PLC advances every scan; None to go without.
+    miss_limit : int
+        Misses in a row that make the peer dead.
+    connect_timeout_s : float
+        Budget of each request while connecting.
+    backoff_s : (float, float)
+        First and longest pause between reconnect attempts.
+    application_uri : str, optional
+        For a new client certificate (an existing one keeps its URI).
+
+    Raises
+    ------
+    OpcUaLinkError
+        If the first connection fails, saying why.
+    OpcUaNodeError
+        Naming each tag whose node is missing, of another data type, or (inputs) not writable.
+    ValueError
+        For a bad URL, security string or heartbeat tag.
+    """
+
+    def __init__(
+        self,
+        tags: Iterable[Tag],
+        url: str,
+        *,
+        security: str | None = None,
+        cert_path: str | Path | None = None,
+        key_path: str | Path | None = None,
+        pki_dir: str | Path | None = None,
+        username: str | None = None,
+        password: str | None = None,
+        server_cert: str | Path | None = None,
+        timeout_s: float | None = None,
+        period_s: float = 0.05,
+        heartbeat_tag: str | None = HEARTBEAT_TAG,
+        miss_limit: int = 3,
+        connect_timeout_s: float = 5.0,
+        backoff_s: tuple[float, float] = (0.05, 2.0),
+        application_uri: str | None = None,
+    ) -> None:
+        parts = urlparse(url)
+        if parts.scheme != "opc.tcp" or not parts.hostname:
+            raise ValueError(f"OPC UA link: {url!r} is not opc.tcp://host:port/path")
+        self.url = f"opc.tcp://{parts.hostname}:{parts.port or 4840}{parts.path}"
+        self.tags = list(tags)
+        ins = [t for t in self.tags if t.direction == TO_PLC]
+        outs = [t for t in self.tags if t.direction == FROM_PLC]
+        self._ins = [(t, node_id(t), VARIANT_TYPES[t.iec_type], ua_value(t.iec_type)) for t in ins]
+        self._outs = [(t, node_id(t)) for t in outs]
+        self._out_names = [t.tag for t in outs]
+        if heartbeat_tag is not None and heartbeat_tag not in self._out_names:
+            raise ValueError(
+                f"OPC UA link: heartbeat tag {heartbeat_tag} is not an output tag "
+                "(pass heartbeat_tag=None to go without)"
+            )
+        self.heartbeat_tag = heartbeat_tag
+        if miss_limit < 1:
+            raise ValueError("miss_limit must be >= 1")
+        self.miss_limit = miss_limit
+        self.period_s = period_s
+        self.timeout_s = timeout_s if timeout_s is not None else period_s
+        self.connect_timeout_s = connect_timeout_s
+        self.backoff_s = backoff_s
+        self.security = security
+        self._security = parse_security(security)
+        self.username, self._password = username, password
+        self.certificate: AppCertificate | None = None
+        self._server_der: bytes | None = None
+        self._app_uri = application_uri
+        if self._security is not None:
+            self.certificate = ensure_client_certificate(
+                cert_path, key_path, pki_dir, application_uri
+            )
+            self._app_uri = self.certificate.application_uri
+            if server_cert is not None:
+                self._server_der = load_certificate(server_cert).public_bytes(Encoding.DER)
+
+        # statistics and health, read by the caller
+        self.alive = False
+        self.rtt_s = float("nan")
+        """Round trip of the last exchange that reached the server (s)."""
+        self.rtts: deque[float] = deque(maxlen=100_000)
+        """Round trips of the recent exchanges that reached the server (s)."""
+        self.exchanges = 0
+        self.failures = 0
+        """Exchanges that failed or timed out, or skipped while disconnected."""
+        self.stale = 0
+        """Exchanges whose heartbeat had not moved."""
+        self.losses = 0
+        """Times the peer was declared dead."""
+        self.reconnects = 0
+        self.refused_writes = 0
+        """Input items the server refused (each exchange counts each)."""
+        self.bad_reads = 0
+        """Output items read with a bad status (the last good value stands)."""
+        self.last_error: str | None = None
+
+        self._misses = 0
+        self._in_values: dict[str, float] = {t.tag: 0.0 for t, *_ in self._ins}
+        self._outputs: dict[str, float] = dict.fromkeys(self._out_names, 0.0)
+        self._good: dict[str, float] = dict(self._outputs)
+        self._heartbeat: float | None = None
+        self._write = ua.WriteParameters()
+        self._write.NodesToWrite = [
+            ua.WriteValue(NodeId=nid, AttributeId=ua.AttributeIds.Value)
+            for _, nid, _, _ in self._ins
+        ]
+        self._read = ua.ReadParameters()
+        self._read.TimestampsToReturn = ua.TimestampsToReturn.Neither
+        self._read.NodesToRead = [
+            ua.ReadValueId(NodeId=nid, AttributeId=ua.AttributeIds.Value) for _, nid in self._outs
+        ]
+        self._client: Client | None = None
+        self._connected = False
+        self._closed = False
+        self._reconnect_task: asyncio.Task | None = None
+
+        self._loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(
+            target=self._loop.run_forever, name="opcua-link", daemon=True
+        )
+        self._thread.start()
+        try:
+            client, values = self._call(self._open(), 4 * connect_timeout_s + 1.0)
+        except BaseException as exc:
+            self._closed = True
+            self._stop_loop()
+            if isinstance(exc, OpcUaLinkError | ValueError):
+                raise
+            raise OpcUaLinkError(self._explain(exc)) from exc
+        for name in self._in_values:  # inputs not given yet keep the PLC's values
+            self._in_values[name] = values.get(name, 0.0)
+        self._take_outputs(values)
+        self._good = dict(self._outputs)
+        self._client = client
+        self._connected = True
+        self.alive = True
+
+    def _take_outputs(self, values: dict[str, float]) -> None:
+        """Outputs as read at connect; the heartbeat's value there is the baseline."""
+        for name in self._out_names:
+            if name in values:
+                self._outputs[name] = values[name]
+        if self.heartbeat_tag is not None:
+            self._heartbeat = self._outputs[self.heartbeat_tag]
+
+    # -- the exchange
+
+    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
+        """Write every input, read every output: one request each; return outputs by tag.
+
+        ``inputs`` may hold any subset of the input tags; the others keep their last
+        values. While the peer is dead, returns the last good outputs at once.
+
+        Raises
+        ------
+        KeyError
+            For a name that is not an input tag of this link.
+        """
+        if self._closed:
+            raise RuntimeError("OPC UA link is closed")
+        values = self._in_values
+        for name, v in inputs.items():
+            if name not in values:
+                raise KeyError(f"{name} is not an input tag of this OPC UA link")
+            values[name] = v
+        self.exchanges += 1
+        if not self._connected:
+            self.failures += 1
+            return self._miss(None, transport=False)
+        for (tag, _, vt, conv), item in zip(self._ins, self._write.NodesToWrite, strict=True):
+            item.Value = ua.DataValue(ua.Variant(conv(values[tag.tag]), vt))
+        t0 = time.perf_counter()
+        fut = asyncio.run_coroutine_threadsafe(self._roundtrip(), self._loop)
+        try:
+            written, results = fut.result(self.timeout_s + _GRACE_S)
+        except concurrent.futures.TimeoutError:
+            fut.cancel()
+            return self._miss(f"no answer within {self.timeout_s:g} s", transport=False)
+        except (ConnectionError, OSError) as exc:
+            return self._miss(f"connection lost: {exc!r}", transport=True)
+        except Exception as exc:
+            return self._miss(self._explain(exc), transport=False)
+        rtt = time.perf_counter() - t0
+        self.rtt_s = rtt
+        self.rtts.append(rtt)
+        for status in written:
+            if status.value and status.is_bad():
+                self.refused_writes += 1
+                self.last_error = f"write refused: {status.name}"
+        outputs = self._outputs
+        for name, dv in zip(self._out_names, results, strict=True):
+            if dv.StatusCode.is_bad() or dv.Value is None or dv.Value.Value is None:
+                self.bad_reads += 1
+            else:
+                outputs[name] = float(dv.Value.Value)
+        if self.heartbeat_tag is not None:
+            beat = outputs[self.heartbeat_tag]
+            if beat == self._heartbeat:
+                self.stale += 1
+                return self._miss(None, transport=False)
+            self._heartbeat = beat
+        self._misses = 0
+        if not self.alive:
+            _log.info("OPC UA link %s alive again", self.url)
+            self.alive = True
+        self._good = dict(outputs)
+        return dict(outputs)
+
+    def _miss(self, error: str | None, transport: bool) -> dict[str, float]:
+        """One exchange without fresh outputs: count it, maybe declare the peer dead.
+
+        ``error`` is None for a frozen heartbeat (or no connection, counted by the
+        caller); ``transport`` says the connection is gone and must be replaced now.
+        """
+        self._misses += 1
+        if error is not None:
+            self.failures += 1
+            self.last_error = error
+        if transport:
+            self._drop_and_reconnect()
+        if self._misses >= self.miss_limit and self.alive:
+            self.alive = False
+            self.losses += 1
+            frozen = error is None and self._connected
+            _log.warning(
+                "OPC UA link %s: peer dead after %d misses (%s)",
+                self.url,
+                self._misses,
+                "heartbeat frozen" if frozen else self.last_error,
+            )
+            if not frozen:
+                self._drop_and_reconnect()
+        return dict(self._good)
+
+    def _drop_and_reconnect(self) -> None:
+        if not self._connected:
+            return
+        self._connected = False
+        self._loop.call_soon_threadsafe(self._start_reconnect)
+
+    async def _roundtrip(self) -> tuple[list[ua.StatusCode], list[ua.DataValue]]:
+        client = self._client
+        if client is None:
+            raise ConnectionError("not connected")
+        uaclient = client.uaclient
+        async with asyncio.timeout(self.timeout_s):
+            read = asyncio.ensure_future(uaclient.read(self._read))
+            try:
+                written = await uaclient.write(self._write)
+            except BaseException:
+                read.cancel()
+                read.add_done_callback(_swallow)
+                raise
+            return written, await read
+
+    # -- connecting
+
+    async def _open(self) -> tuple[Client, dict[str, float]]:
+        """Connect, log in, check every tag's node: the client, and the values read."""
+        client = Client(self.url, timeout=self.connect_timeout_s)
+        client.name = client.description = "DP HIL bench"
+        client.product_uri = "urn:dp-hil-bench:bench"
+        client.session_timeout = 60_000  # ms: a vanished bench's session goes within a minute
+        if self._app_uri:
+            client.application_uri = self._app_uri
+        if self.username is not None:
+            client.set_user(self.username)
+            client.set_password(self._password or "")
+        if self._security is not None:
+            policy, mode = self._security
+            cert = self.certificate
+            await client.set_security(
+                policy,
+                cert.certificate.public_bytes(Encoding.DER),
+                CertProperties(cert.key_path.read_bytes(), extension="pem"),
+                server_certificate=self._server_der,
+                mode=mode,
+            )
+        await client.connect()
+        try:
+            values = await self._check_nodes(client)
+        except BaseException:
+            await _close_client(client, polite=True)
+            raise
+        return client, values
+
+    async def _check_nodes(self, client: Client) -> dict[str, float]:
+        """One Read of every node's data type, value and (inputs) user access level.
+
+        Raises
+        ------
+        OpcUaNodeError
+            Naming every tag that does not fit.
+        """
+        entries: list[tuple[Tag, ua.NodeId, ua.VariantType | None]] = [
+            (t, nid, vt) for t, nid, vt, _ in self._ins
+        ] + [(t, nid, VARIANT_TYPES[t.iec_type]) for t, nid in self._outs]
+        params = ua.ReadParameters()
+        params.TimestampsToReturn = ua.TimestampsToReturn.Neither
+        attrs = (ua.AttributeIds.DataType, ua.AttributeIds.Value, ua.AttributeIds.UserAccessLevel)
+        for _, nid, _ in entries:
+            for attr in attrs:
+                params.NodesToRead.append(ua.ReadValueId(NodeId=nid, AttributeId=attr))
+        res = await client.uaclient.read(params)
+        problems = []
+        n_in = len(self._ins)
+        values: dict[str, float] = {}
+        for k, (tag, _, vt) in enumerate(entries):
+            dtype, value, access = res[3 * k : 3 * k + 3]
+            where = f"tag {tag.tag} (node {tag.opcua})"
+            if dtype.StatusCode.is_bad():
+                unknown = dtype.StatusCode.value == ua.StatusCodes.BadNodeIdUnknown
+                why = "the server has no such node" if unknown else dtype.StatusCode.name
+                problems.append(f"{where}: {why}")
+                continue
+            dt = dtype.Value.Value if dtype.Value is not None else None
+            if (
+                isinstance(dt, ua.NodeId)
+                and dt.NamespaceIndex == 0
+                and isinstance(dt.Identifier, int)
+                and dt.Identifier <= 25
+                and dt.Identifier != vt.value
+            ):
+                problems.append(
+                    f"{where}: data type {ua.VariantType(dt.Identifier).name} on the server, "
+                    f"{tag.iec_type} ({vt.name}) in the tag file"
+                )
+                continue
+            if k < n_in:
+                level = access.Value.Value if access.Value is not None else None
+                if not isinstance(level, int) or not level & ua.AccessLevel.CurrentWrite.mask:
+                    problems.append(f"{where}: not writable for this user")
+                    continue
+            if (
+                not value.StatusCode.is_bad()
+                and value.Value is not None
+                and value.Value.Value is not None
+            ):
+                with contextlib.suppress(TypeError, ValueError):
+                    values[tag.tag] = float(value.Value.Value)
+        if problems:
+            raise OpcUaNodeError(f"OPC UA {self.url}: " + "; ".join(problems))
+        return values
+
+    def _start_reconnect(self) -> None:
+        """In the loop: unless already at it, drop the client and reconnect in the background."""
+        if self._closed or (self._reconnect_task is not None and not self._reconnect_task.done()):
+            return
+        self._reconnect_task = self._loop.create_task(self._reconnect())
+
+    async def _reconnect(self) -> None:
+        old, self._client = self._client, None
+        if old is not None:
+            await _close_client(old, polite=False)
+        delay, longest = self.backoff_s
+        while not self._closed:
+            try:
+                client, values = await asyncio.wait_for(self._open(), 4 * self.connect_timeout_s)
+            except asyncio.CancelledError:
+                raise
+            except Exception as exc:
+                self.last_error = f"reconnect: {self._explain(exc)}"
+                _log.debug(
+                    "OPC UA link %s: %s; next try in %.2f s", self.url, self.last_error, delay
+                )
+                await asyncio.sleep(delay)
+                delay = min(2 * delay, longest)
+                continue
+            self._take_outputs(values)
+            self._misses = 0
+            self._client = client
+            self.reconnects += 1
+            self._connected = True
+            _log.info("OPC UA link %s reconnected", self.url)
+            return
+
+    def _explain(self, exc: BaseException) -> str:
+        if isinstance(exc, ua.UaStatusCodeError):
+            name = ua.StatusCode(exc.code).name
+            hint = _HINTS.get(name, "")
+            cert = self.certificate.cert_path if self.certificate else None
+            hint = hint.format(cert=cert, security=self.security)
+            return f"OPC UA {self.url}: refused with {name}" + (f": {hint}" if hint else "")
+        if isinstance(exc, ConnectionRefusedError):
+            return f"OPC UA {self.url}: nothing listening there"
+        if isinstance(exc, TimeoutError | asyncio.TimeoutError):
+            return f"OPC UA {self.url}: no answer in time"
+        if isinstance(exc, ua.UaError) and "No matching endpoints" in str(exc):
+            return f"OPC UA {self.url}: the server offers no endpoint with security {self.security}"
+        return f"OPC UA {self.url}: {exc!r}"
+
+    # -- statistics
+
+    def rtt_stats(self) -> dict[str, float]:
+        """Count, median, 99th percentile and maximum of the recorded round trips (s)."""
+        xs = sorted(self.rtts)
+        if not xs:
+            return {"n": 0, "p50": float("nan"), "p99": float("nan"), "max": float("nan")}
+        return {
+            "n": len(xs),
+            "p50": xs[len(xs) // 2],
+            "p99": xs[min(len(xs) - 1, int(0.99 * len(xs)))],
+            "max": xs[-1],
+        }
+
+    # -- life cycle
+
+    def _call(self, coro, timeout: float):
+        return asyncio.run_coroutine_threadsafe(coro, self._loop).result(timeout)
+
+    def close(self) -> None:
+        """Close the session and stop the loop thread (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        self._connected = False
+        with contextlib.suppress(Exception):
+            self._call(self._shutdown(), 2.0)
+        self._stop_loop()
+
+    async def _shutdown(self) -> None:
+        task = self._reconnect_task
+        if task is not None and not task.done():
+            task.cancel()
+            with contextlib.suppress(BaseException):
+                await task
+        client, self._client = self._client, None
+        if client is not None:
+            await _close_client(client, polite=True)
+
+    def _stop_loop(self) -> None:
+        self._loop.call_soon_threadsafe(self._loop.stop)
+        self._thread.join(timeout=2.0)
+        if not self._thread.is_alive():
+            self._loop.close()
+
+    def __enter__(self) -> OpcUaLink:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            if not self._closed:
+                self.close()
+
+
+def _swallow(fut: asyncio.Future) -> None:
+    if not fut.cancelled():
+        fut.exception()
+
+
+async def _close_client(client: Client, polite: bool) -> None:
+    """End a client: its background tasks, then (``polite``) its session and channel, its socket."""
+    with contextlib.suppress(Exception):
+        await asyncio.wait_for(client.close_session(), 1.0 if polite else 0.2)
+    if polite:
+        with contextlib.suppress(Exception):
+            await asyncio.wait_for(client.close_secure_channel(), 1.0)
+    with contextlib.suppress(Exception):
+        client.disconnect_socket()
+
+
+def from_url(url: str, tags: Iterable[Tag], **options: Any) -> OpcUaLink:
+    """An :class:`OpcUaLink` for ``opc.tcp://[user[:password]@]host:port/path[?option=value&...]``.
+
+    Query options: ``security``, ``cert_path``, ``key_path``, ``pki_dir``,
+    ``server_cert``, ``heartbeat_tag`` (empty for none), ``timeout_s``,
+    ``period_s``, ``connect_timeout_s``, ``miss_limit``. Keyword options win over
+    the URL's.
+    """
+    parts = urlparse(url)
+    if parts.scheme != "opc.tcp":
+        raise ValueError(f"not an OPC UA URL: {url!r}")
+    opts: dict[str, Any] = {}
+    floats = {"timeout_s", "period_s", "connect_timeout_s"}
+    known = floats | {"security", "cert_path", "key_path", "pki_dir", "server_cert",
+                      "heartbeat_tag", "miss_limit"}  # fmt: skip
+    for key, value in parse_qsl(parts.query, keep_blank_values=True):
+        if key not in known:
+            raise ValueError(f"OPC UA URL {url!r}: unknown option {key!r}")
+        if key in floats:
+            opts[key] = float(value)
+        elif key == "miss_limit":
+            opts[key] = int(value)
+        elif key == "heartbeat_tag":
+            opts[key] = value or None
+        else:
+            opts[key] = value
+    if parts.username:
+        opts["username"] = unquote(parts.username)
+        if parts.password is not None:
+            opts["password"] = unquote(parts.password)
+    opts.update(options)
+    host = parts.hostname or ""
+    clean = f"opc.tcp://{host}:{parts.port or 4840}{parts.path}"
+    return OpcUaLink(tags, clean, **opts)
