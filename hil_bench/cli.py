@@ -5,12 +5,15 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import signal
 import sys
 
 from rich.console import Console
 from rich.table import Table
 
 from hil_bench.closed_loop import HEADING_LIMIT_DEG, LoopSummary, run_closed_loop
+from hil_bench.links.modbus import ModbusLinkError
+from hil_bench.links.opcua import OpcUaLinkError
 from hil_bench.scenario import TARGETS, URL_SCHEMES, load_scenario
 from hil_bench.simulate import DriftSummary, run_drift
 from plc.softplc import cli as softplc_cli
@@ -135,13 +138,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status: 0 pass, 1 criteria failed, 2 bad input."""
+    softplc_cli.quiet_protocol_libraries()
     args = build_parser().parse_args(argv)
     console = Console()
+    previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return args.func(args, console)
     except ParameterError as exc:
         Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
         return 2
+    except (ConnectionError, OSError, ModbusLinkError, OpcUaLinkError) as exc:
+        # no PLC at the address, or its map disagrees with the tag file
+        Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
+        return 2
+    except KeyboardInterrupt:
+        # the links were closed on the way out (run_closed_loop's finally)
+        Console(stderr=True).print("[yellow]interrupted:[/] run stopped, links closed")
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame) -> None:
+    """SIGTERM stops a run the way Ctrl-C does."""
+    raise KeyboardInterrupt
 
 
 if __name__ == "__main__":

@@ -62,16 +62,22 @@ def open_link(scenario: Scenario, tags: list) -> tuple[PlcLink, FastClock]:
         return SilLink(), FastClock()
     if target == "softplc":
         return SoftPlcLink(tags, scenario.plc), FastClock()
-    options = {k: v for k, v in scenario.link.items() if k not in ("speed", "tags")}
-    period = scenario.dt_s / scenario.link["speed"]
+    opts = scenario.link
+    period = scenario.dt_s / opts["speed"]
+    timeout = {"timeout_s": opts["timeout_s"]} if "timeout_s" in opts else {}
     if target.startswith("modbus://"):
         from hil_bench.links.modbus import ModbusLink
 
-        link = ModbusLink.from_url(target, tags, period_s=period, **options)
+        extra = {"word_order": opts["word_order"]} if "word_order" in opts else {}
+        link = ModbusLink.from_url(target, tags, period_s=period, **timeout, **extra)
     else:
         from hil_bench.links.opcua import OpcUaLink
 
-        link = OpcUaLink.from_url(target, tags, period_s=period, **options)
+        names = {"security": "security", "certificate": "cert_path", "private_key": "key_path",
+                 "server_certificate": "server_cert", "username": "username",
+                 "password": "password"}  # fmt: skip
+        extra = {names[k]: v for k, v in opts.items() if k in names}
+        link = OpcUaLink.from_url(target, tags, period_s=period, **timeout, **extra)
     return link, WallClock(scenario.link["speed"])
 
 

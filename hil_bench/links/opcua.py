@@ -521,6 +521,11 @@ class OpcUaLink:
 
     # -- statistics
 
+    @classmethod
+    def from_url(cls, url: str, tags: Iterable[Tag], **options: Any) -> OpcUaLink:
+        """See the module's :func:`from_url`."""
+        return from_url(url, tags, **options)
+
     def rtt_stats(self) -> dict[str, float]:
         """Count, median, 99th percentile and maximum of the recorded round trips (s)."""
         xs = sorted(self.rtts)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import ipaddress
+import logging
 import sys
 from pathlib import Path
 from urllib.parse import urlparse
@@ -142,8 +143,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def quiet_protocol_libraries() -> None:
+    """pymodbus and asyncua log every timeout and dump raw frames; the links and servers
+    already count and report those, so only the libraries' critical messages are shown."""
+    logging.getLogger("pymodbus").setLevel(logging.CRITICAL)
+    logging.getLogger("asyncua").setLevel(logging.CRITICAL)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m plc.softplc``."""
+    quiet_protocol_libraries()
     parser = argparse.ArgumentParser(prog="python -m plc.softplc", description=__doc__)
     add_arguments(parser)
     return run(parser.parse_args(argv))
