@@ -31,7 +31,9 @@ Observer = Callable[[float, Vessel, dict[str, float], dict[str, float]], None]
 
 @dataclass(frozen=True)
 class RunStats:
-    """Timing of a run (s): per-step lateness and compute time, and the factor achieved."""
+    """Timing of a run (s): per-step lateness and compute time, exchange round trips, the
+    PLC's own cycle statistics (its ``SYS.*`` status tags, last read), and the factor
+    achieved."""
 
     steps: int
     lateness_s: np.ndarray
@@ -39,6 +41,8 @@ class RunStats:
     wall_s: float
     simulated_s: float
     overruns: int
+    rtt_s: np.ndarray
+    plc_status: dict[str, float]
 
     @property
     def rtf(self) -> float:
@@ -76,6 +80,7 @@ def run(
     start = time.perf_counter()
     clock.start(dt_s)
     done = 0
+    outputs: dict[str, float] = {}
     try:
         for k in range(steps):
             t_work = time.perf_counter()
@@ -100,4 +105,14 @@ def run(
         wall_s=wall,
         simulated_s=done * dt_s,
         overruns=pacer.overruns if pacer is not None else 0,
+        rtt_s=_round_trips(link),
+        plc_status={k: v for k, v in outputs.items() if k.startswith("SYS.")},
     )
+
+
+def _round_trips(link: PlcLink) -> np.ndarray:
+    """The link's recorded exchange round trips (s); empty for in-process links."""
+    history = getattr(link, "rtts", None)  # OPC UA keeps its history here, rtt_s is the last
+    if history is None:
+        history = getattr(link, "rtt_s", ())
+    return np.asarray(list(history), dtype=float)
