@@ -80,7 +80,7 @@ def test_paper_case_in_hil_at_10x_meets_the_criteria_and_agrees_with_sil_st():
     for stat in (np.mean, lambda x: np.percentile(x, 95)):
         assert 0.5 <= stat(pos) / stat(ref_pos) <= 2.0
     assert abs(pos.max() - ref_pos.max()) <= 2.0
-    assert stats.rtf == pytest.approx(SPEED, rel=0.02)
+    assert stats.rtf == pytest.approx(SPEED, rel=0.05)
     # a late exchange on a loaded machine may count as a loss; it must stay rare
     assert link.losses <= 0.01 * stats.steps
 

@@ -66,31 +66,63 @@ def test_outputs_written_by_a_client_are_refused():
     assert plc.image.read(["GVL_IO.rSpNorth"])["GVL_IO.rSpNorth"] == 0.0
 
 
+class FakeClock:
+    """Simulated time: reading it costs 1 µs, sleeping moves it on exactly."""
+
+    def __init__(self) -> None:
+        self.t = 100.0
+        self.sleeps: list[float] = []
+
+    def clock(self) -> float:
+        self.t += 1e-6
+        return self.t
+
+    def sleep(self, seconds: float) -> None:
+        self.sleeps.append(seconds)
+        self.t += seconds
+
+
 def test_pacer_does_not_drift_after_a_stall():
-    """Tick k is due at t0 + k·period: a 35 ms stall is an overrun, not a shift of later ticks."""
-    pacer = DeadlinePacer(0.01)
+    """Tick k is due at t0 + k·period: a 35 ms stall is an overrun, not a shift of later ticks.
+
+    On a simulated clock: after the stall the late ticks are taken at once, and tick 40
+    still comes at t0 + 0.40 s (to the spin's 1 µs resolution).
+    """
+    fake = FakeClock()
+    pacer = DeadlinePacer(0.01, clock=fake.clock, sleep=fake.sleep)
     for k in range(40):
         if k == 10:
-            time.sleep(0.035)
+            fake.t += 0.035  # the work before tick 11 took 35 ms
         pacer.wait_next()
-    elapsed = time.perf_counter() - pacer.t0
-    assert 0.40 <= elapsed < 0.40 + 0.01
-    assert pacer.overruns >= 1
-    assert len(pacer.lateness_s()) == 40
+    assert fake.t - pacer.t0 == pytest.approx(0.40, abs=2e-5)
+    assert pacer.overruns == 3  # ticks 11, 12 and 13 were already past
+    late = pacer.lateness_s()
+    assert len(late) == 40
+    assert late[10] == pytest.approx(0.025, abs=1e-5)  # tick 11: 35 ms of work, due 10 ms on
+    assert np.all(late[14:] < 1e-5)
 
 
-def test_fast_clock_never_waits_and_target_rtf_paces():
-    """FastClock returns at once; at rtf 10 a 0.1 s step takes 10 ms of wall time."""
+def test_pacer_sleeps_then_spins_the_last_stretch():
+    """Each wait sleeps to 1.5 ms before the deadline and spins the rest (simulated clock)."""
+    fake = FakeClock()
+    pacer = DeadlinePacer(0.01, clock=fake.clock, sleep=fake.sleep)
+    pacer.wait_next()
+    assert fake.sleeps == [pytest.approx(0.01 - 0.0015, abs=1e-5)]
+    assert pacer.lateness_s()[0] < 2e-6
+
+
+def test_fast_clock_never_waits():
+    """FastClock returns at once, with no pacer."""
     fast = FastClock()
     fast.start(0.1)
     assert fast.wait() == 0.0 and fast.pacer is None
+
+
+def test_wall_clock_period_is_dt_over_speed():
+    """At speed 10 a 0.1 s step is due every 10 ms of wall time."""
     paced = WallClock(speed=10.0)
     paced.start(0.1)
-    t = time.perf_counter()
-    for _ in range(5):
-        paced.wait()
-    assert time.perf_counter() - t == pytest.approx(0.05, abs=0.01)
-    assert np.all(paced.pacer.lateness_s() >= 0.0)
+    assert paced.pacer.period_s == pytest.approx(0.01)
 
 
 def test_process_serves_until_sigterm_and_exits_cleanly():

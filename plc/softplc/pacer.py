@@ -16,18 +16,20 @@ SPIN_S = 0.0015
 """The last stretch before a deadline is spun, not slept: sleep is late by up to ~1.7 ms here."""
 
 
-def wait_until(deadline: float, spin_s: float = SPIN_S) -> float:
-    """Sleep, then spin the last ``spin_s``, until ``time.perf_counter() >= deadline``.
+def wait_until(
+    deadline: float, spin_s: float = SPIN_S, clock=time.perf_counter, sleep=time.sleep
+) -> float:
+    """Sleep, then spin the last ``spin_s``, until ``clock() >= deadline``.
 
     Returns the time it woke. A thread that shares its process with servers should
     spin little or not at all: a spinning thread holds the interpreter lock.
     """
-    now = time.perf_counter()
+    now = clock()
     if deadline - now > spin_s:
-        time.sleep(deadline - now - spin_s)
-        now = time.perf_counter()
+        sleep(deadline - now - spin_s)
+        now = clock()
     while now < deadline:
-        now = time.perf_counter()
+        now = clock()
     return now
 
 
@@ -40,13 +42,19 @@ class DeadlinePacer:
         Wall-clock period of a tick.
     capacity : int
         Ticks whose lateness is kept (a ring); statistics cover the kept ones.
+    clock, sleep : callable
+        Time source (s) and sleep; the wall clock unless a test gives others.
     """
 
-    def __init__(self, period_s: float, capacity: int = 1 << 16) -> None:
+    def __init__(
+        self, period_s: float, capacity: int = 1 << 16, clock=time.perf_counter, sleep=time.sleep
+    ) -> None:
         if period_s <= 0.0:
             raise ValueError("period_s must be > 0")
         self.period_s = period_s
-        self.t0 = time.perf_counter()
+        self._clock = clock
+        self._sleep = sleep
+        self.t0 = clock()
         self.k = 0
         self.overruns = 0
         self._lateness = np.zeros(capacity)
@@ -54,7 +62,7 @@ class DeadlinePacer:
 
     def restart(self) -> None:
         """Tick 0 is now."""
-        self.t0 = time.perf_counter()
+        self.t0 = self._clock()
         self.k = 0
 
     def deadline(self, k: int) -> float:
@@ -65,11 +73,11 @@ class DeadlinePacer:
         """Wait for the next tick; returns its lateness (s). No allocation."""
         self.k += 1
         due = self.t0 + self.k * self.period_s
-        now = time.perf_counter()
+        now = self._clock()
         if now > due:
             self.overruns += 1  # the work since the last tick did not fit in the period
         else:
-            now = wait_until(due)
+            now = wait_until(due, SPIN_S, self._clock, self._sleep)
         late = now - due
         self._lateness[self._n % self._lateness.size] = late
         self._n += 1
