@@ -7,6 +7,7 @@ import dataclasses
 import math
 import signal
 import sys
+from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
@@ -14,9 +15,11 @@ from rich.table import Table
 from hil_bench.closed_loop import HEADING_LIMIT_DEG, LoopSummary, run_closed_loop
 from hil_bench.links.modbus import ModbusLinkError
 from hil_bench.links.opcua import OpcUaLinkError
+from hil_bench.probe import probe_modbus, probe_opcua
 from hil_bench.scenario import TARGETS, URL_SCHEMES, load_scenario
 from hil_bench.simulate import DriftSummary, run_drift
 from plc.softplc import cli as softplc_cli
+from plc.tags import TAGS_FILE, load_tags
 from vessel_model.yamlfile import ParameterError
 
 
@@ -57,6 +60,25 @@ def _run(args: argparse.Namespace, console: Console) -> int:
     summary = run_closed_loop(scenario)
     _print_loop(summary, console)
     return 0 if summary.passed else 1
+
+
+def _probe(args: argparse.Namespace, console: Console) -> int:
+    tags = load_tags(args.tags)
+    if args.url.startswith("modbus://"):
+        values, rtt = probe_modbus(args.url, tags, word_order=args.word_order)
+    elif args.url.startswith("opc.tcp://"):
+        values, rtt = probe_opcua(args.url, tags)
+    else:
+        raise ParameterError(f"probe: expected modbus://HOST:PORT or opc.tcp://..., got {args.url}")
+    table = Table(title=f"{args.url}: {len(values)} tags read in {rtt * 1e3:.2f} ms")
+    for column in ("tag", "type", "dir", "value", "unit"):
+        table.add_column(column, justify="right" if column == "value" else "left")
+    for t in tags:
+        v = values[t.tag]
+        shown = f"{v:.4g}" if t.iec_type == "REAL" else f"{int(v)}"
+        table.add_row(t.tag, t.iec_type, t.direction, shown, t.unit)
+    console.print(table)
+    return 0
 
 
 def _print_loop(s: LoopSummary, console: Console) -> None:
@@ -130,6 +152,11 @@ def build_parser() -> argparse.ArgumentParser:
                       "modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")  # fmt: skip
     loop.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
     loop.set_defaults(func=_run)
+    probe = sub.add_parser("probe", help="read every tag of a PLC once (reads only)")
+    probe.add_argument("url", help="modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")
+    probe.add_argument("--tags", type=Path, default=TAGS_FILE, help="tag file")
+    probe.add_argument("--word-order", choices=("big", "little"), default="big")
+    probe.set_defaults(func=_probe)
     plc = sub.add_parser("plc", help="run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)
     plc.set_defaults(func=lambda args, console: softplc_cli.run(args))

@@ -1,0 +1,44 @@
+"""`hil-bench probe`: every tag read once over each protocol, nothing written."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from pymodbus.client import ModbusTcpClient
+
+from hil_bench.local_plc import softplc
+from hil_bench.probe import probe_modbus, probe_opcua
+from plc.modbus_codec import to_registers
+from plc.tags import load_tags
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_probe_reads_every_tag_on_both_protocols_and_writes_nothing():
+    """A set-point a client wrote is still there after probing; the heartbeat counts on."""
+    tags = load_tags()
+    sp = next(t for t in tags if t.tag == "GVL_IO.rSpNorth")
+    with softplc("--cycle-ms", "20") as plc:
+        writer = ModbusTcpClient("127.0.0.1", port=plc["modbus"])
+        writer.connect()
+        writer.write_registers(sp.modbus, to_registers("REAL", 12.5, "big"), device_id=1)
+        writer.close()
+        first, rtt = probe_modbus(f"modbus://127.0.0.1:{plc['modbus']}", tags)
+        time.sleep(0.2)
+        second, _ = probe_opcua(f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", tags)
+    assert set(first) == set(second) == {t.tag for t in tags}
+    assert first["GVL_IO.rSpNorth"] == second["GVL_IO.rSpNorth"] == 12.5
+    assert second["GVL_IO.udiPlcHeartbeat"] > first["GVL_IO.udiPlcHeartbeat"] > 0
+    assert rtt > 0
+
+
+def test_probe_of_nothing_exits_2_naming_the_address():
+    """No PLC at the address: one error line, status 2."""
+    out = subprocess.run([sys.executable, "-m", "hil_bench.cli", "probe", "modbus://127.0.0.1:9"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert out.returncode == 2
+    assert "127.0.0.1:9" in out.stderr
+    assert "Traceback" not in out.stderr
