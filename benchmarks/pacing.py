@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import numpy as np
 
@@ -17,15 +18,14 @@ from hil_bench.clock import WallClock
 from hil_bench.links.modbus import ModbusLink
 from hil_bench.local_plc import softplc
 from hil_bench.runner import run
+from hil_bench.scenario import load_scenario
 from plc.tags import load_tags
-from vessel_model import Environment, load_vessel
+from vessel_model import load_vessel
 
-PAPER_CASE = {
-    "wind": {"speed_kn": 20, "from_deg": 90},
-    "current": {"speed_kn": 1.5, "from_deg": 90},
-    "waves": {"hs_m": 6.2, "tp_s": 10.4, "from_deg": 90, "gamma": 3.3, "slow_drift": False},
-    "seed": 1,
-}
+PAPER_CASE = load_scenario(
+    Path(__file__).resolve().parents[1] / "scenarios" / "paper_beam_sea.yaml"
+).environment
+"""The paper's Section 5 environment, as its scenario file gives it."""
 
 
 def main() -> None:
@@ -38,7 +38,7 @@ def main() -> None:
     with softplc("--cycle-ms", "10", opcua=False) as ports:
         link = ModbusLink(tags, "127.0.0.1", ports["modbus"], period_s=dt, connect_wait_s=10.0)
         vessel = load_vessel("psv", seed=1)
-        vessel.set_environment(Environment.from_dict(PAPER_CASE))
+        vessel.set_environment(PAPER_CASE)
         vessel.step(dt)  # compile the kernels before the clock starts
         try:
             stats = run(vessel, link, tags, args.seconds, dt, (0.0, 0.0, 0.0), clock=WallClock())

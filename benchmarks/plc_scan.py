@@ -12,30 +12,30 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 
 from hil_bench.links import SilLink
 from hil_bench.runner import run
+from hil_bench.scenario import load_scenario
 from plc.reference import Regulator
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.tags import load_tags
-from vessel_model import Environment, load_vessel
+from vessel_model import load_vessel
 
-PAPER_CASE = {
-    "wind": {"speed_kn": 20, "from_deg": 90},
-    "current": {"speed_kn": 1.5, "from_deg": 90},
-    "waves": {"hs_m": 6.2, "tp_s": 10.4, "from_deg": 90, "gamma": 3.3, "slow_drift": False},
-    "seed": 1,
-}
+PAPER_CASE = load_scenario(
+    Path(__file__).resolve().parents[1] / "scenarios" / "paper_beam_sea.yaml"
+).environment
+"""The paper's Section 5 environment, as its scenario file gives it."""
 
 
 def record_inputs(seconds: float) -> list[dict[str, float]]:
     """PLC input frames of a SIL closed loop of the paper's case, one per scan."""
     tags = load_tags()
     vessel = load_vessel("psv", seed=1)
-    vessel.set_environment(Environment.from_dict(PAPER_CASE))
+    vessel.set_environment(PAPER_CASE)
     frames: list[dict[str, float]] = []
     run(vessel, SilLink(), tags, seconds, 0.05, (0.0, 0.0, 0.0),
         [lambda t, v, i, o: frames.append(dict(i))])  # fmt: skip

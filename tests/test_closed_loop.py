@@ -10,22 +10,22 @@ position error within 10 %.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from hil_bench.links import SilLink, SoftPlcLink
 from hil_bench.runner import run
+from hil_bench.scenario import load_scenario
 from plc.softplc.task import TaskConfig
 from plc.tags import load_tags
-from vessel_model import Environment, load_vessel
+from vessel_model import load_vessel
 
-PAPER_CASE = {
-    "wind": {"speed_kn": 20, "from_deg": 90},
-    "current": {"speed_kn": 1.5, "from_deg": 90},
-    "waves": {"hs_m": 6.2, "tp_s": 10.4, "from_deg": 90, "gamma": 3.3, "slow_drift": False},
-    "seed": 1,
-}
+PAPER_CASE = load_scenario(
+    Path(__file__).resolve().parents[1] / "scenarios" / "paper_beam_sea.yaml"
+).environment
+"""The paper's Section 5 environment, as its scenario file gives it."""
 LPP_M = 82.8
 DURATION_S = 1800.0
 SETTLE_S = 300.0
@@ -34,7 +34,7 @@ SETTLE_S = 300.0
 def _errors(link) -> tuple[np.ndarray, np.ndarray]:
     """Position error (m) and heading error (deg) of the true low-frequency pose, after settling."""
     vessel = load_vessel("psv", seed=1)
-    vessel.set_environment(Environment.from_dict(PAPER_CASE))
+    vessel.set_environment(PAPER_CASE)
     rec: list[tuple[float, float, float, float]] = []
     run(vessel, link, load_tags(), DURATION_S, 0.05, (0.0, 0.0, 0.0),
         [lambda t, v, i, o: rec.append((t, v.eta[0], v.eta[1], v.eta[2]))])  # fmt: skip

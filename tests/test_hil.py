@@ -20,16 +20,15 @@ from hil_bench.links.modbus import ModbusLink
 from hil_bench.links.opcua import OpcUaLink
 from hil_bench.local_plc import softplc
 from hil_bench.runner import run
+from hil_bench.scenario import load_scenario
 from plc.softplc.task import TaskConfig
 from plc.tags import load_tags
-from vessel_model import Environment, load_vessel
+from vessel_model import load_vessel
 
-PAPER_CASE = {
-    "wind": {"speed_kn": 20, "from_deg": 90},
-    "current": {"speed_kn": 1.5, "from_deg": 90},
-    "waves": {"hs_m": 6.2, "tp_s": 10.4, "from_deg": 90, "gamma": 3.3, "slow_drift": False},
-    "seed": 1,
-}
+PAPER_CASE = load_scenario(
+    Path(__file__).resolve().parents[1] / "scenarios" / "paper_beam_sea.yaml"
+).environment
+"""The paper's Section 5 environment, as its scenario file gives it."""
 SPEED = 10.0
 DT_S = 0.05
 
@@ -52,7 +51,7 @@ def test_paper_case_in_hil_at_10x_meets_the_criteria_and_agrees_with_sil_st():
     """
     tags = load_tags()
     vessel = load_vessel("psv", seed=1)
-    vessel.set_environment(Environment.from_dict(PAPER_CASE))
+    vessel.set_environment(PAPER_CASE)
     sil_st: list[tuple[float, float, float, float]] = []
     # SIL-ST with the delays the network brings: the exchange (~0.6 ms of wall time is
     # ~6 ms of PLC time at x10) and outputs that a bench step meets anywhere in a cycle
@@ -60,7 +59,7 @@ def test_paper_case_in_hil_at_10x_meets_the_criteria_and_agrees_with_sil_st():
     run(vessel, SoftPlcLink(tags, timing), tags, 600.0, DT_S, (0.0, 0.0, 0.0),
         [lambda t, v, i, o: sil_st.append((t, *v.eta))])  # fmt: skip
     vessel = load_vessel("psv", seed=1)
-    vessel.set_environment(Environment.from_dict(PAPER_CASE))
+    vessel.set_environment(PAPER_CASE)
     rec: list[tuple[float, float, float, float]] = []
     with softplc("--speed", str(SPEED), opcua=False) as plc:
         period = DT_S / SPEED

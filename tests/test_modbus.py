@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import math
 import socket
@@ -63,28 +62,9 @@ SMALL = [
 ]
 
 
-class LoopThread:
-    """An asyncio loop in a thread, as the soft-PLC process owns one."""
-
-    def __init__(self) -> None:
-        self.loop = asyncio.new_event_loop()
-        self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
-        self.thread.start()
-
-    def run(self, coro, timeout: float = 5.0):
-        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(timeout)
-
-    def close(self) -> None:
-        self.loop.call_soon_threadsafe(self.loop.stop)
-        self.thread.join(5.0)
-        self.loop.close()
-
-
 @pytest.fixture(scope="module")
-def aloop():
-    lt = LoopThread()
-    yield lt
-    lt.close()
+def aloop(loop_thread):
+    return loop_thread
 
 
 @pytest.fixture

@@ -7,11 +7,9 @@ test's thread, as from the bench loop. RSA keys are made once per module.
 
 from __future__ import annotations
 
-import asyncio
 import shutil
 import socket
 import struct
-import threading
 import time
 
 import pytest
@@ -51,28 +49,9 @@ YAML_TAGS = load_tags()
 HB_TAG = next(t for t in YAML_TAGS if t.tag == HB)
 
 
-class LoopThread:
-    """An asyncio loop in a thread of its own, where the servers (and raw clients) run."""
-
-    def __init__(self) -> None:
-        self.loop = asyncio.new_event_loop()
-        self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
-        self.thread.start()
-
-    def run(self, coro, timeout: float = 30.0):
-        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(timeout)
-
-    def close(self) -> None:
-        self.loop.call_soon_threadsafe(self.loop.stop)
-        self.thread.join(5.0)
-        self.loop.close()
-
-
 @pytest.fixture(scope="module")
-def loop():
-    lt = LoopThread()
-    yield lt
-    lt.close()
+def loop(loop_thread):
+    return loop_thread
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +69,7 @@ def pki(tmp_path_factory):
 class Plc:
     """A server over an image, with helpers to publish outputs as a task would."""
 
-    def __init__(self, loop: LoopThread, tags, pki_dir, port=None, **options) -> None:
+    def __init__(self, loop, tags, pki_dir, port=None, **options) -> None:
         self.loop = loop
         self.image = IoImage(tags)
         self.port = port or free_port()

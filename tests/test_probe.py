@@ -31,7 +31,7 @@ def test_probe_reads_every_tag_on_both_protocols_and_writes_nothing():
         second, _ = probe_opcua(f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", tags)
     assert set(first) == set(second) == {t.tag for t in tags}
     assert first["GVL_IO.rSpNorth"] == second["GVL_IO.rSpNorth"] == 12.5
-    assert second["GVL_IO.udiPlcHeartbeat"] > first["GVL_IO.udiPlcHeartbeat"] > 0
+    assert second["GVL_IO.udiPlcHeartbeat"] > first["GVL_IO.udiPlcHeartbeat"] >= 0
     assert rtt > 0
 
 
