@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from plc.softplc.task import TaskConfig
+from plc.softplc.task import TaskConfig, read_task_config
 from vessel_model import Environment
 from vessel_model.params import resolve_vessel_path
 from vessel_model.yamlfile import ParameterError, Section, load_yaml
@@ -19,22 +19,9 @@ URL_SCHEMES = ("modbus://", "opc.tcp://")
 
 def _plc_timing(s: Section) -> TaskConfig:
     """The ``plc`` section: task cycle, execution-time model and delays."""
-    cycle = s.integer("cycle_ms", 50, min_value=1)
-    fields = {
-        "cycle_ms": cycle,
-        "execution": s.text("execution", "modelled", choices=("modelled", "measured")),
-        "execution_scale": s.number("execution_scale", 1.0, positive=True),
-        "input_delay_ms": s.number("input_delay_ms", 0.0, min_value=0.0, max_value=10_000.0),
-        "input_jitter_ms": s.number("input_jitter_ms", 0.0, min_value=0.0, max_value=10_000.0),
-        "output_delay_ms": s.number("output_delay_ms", 0.0, min_value=0.0, max_value=10_000.0),
-        "output_jitter_ms": s.number("output_jitter_ms", 0.0, min_value=0.0, max_value=10_000.0),
-        "watchdog_sensitivity": s.integer("watchdog_sensitivity", 3, min_value=1),
-        "seed": s.integer("seed", 0),
-    }
-    if s.has("watchdog_ms"):
-        fields["watchdog_ms"] = s.number("watchdog_ms", positive=True)
+    config = read_task_config(s)
     s.done()
-    return TaskConfig(**fields)
+    return config
 
 
 def _link_options(s: Section) -> dict:

@@ -222,10 +222,11 @@ def wave_kernel(
         d1i += q1 * asn
         d2r += q2 * ac
         d2i += q2 * asn
-        a2 = amp[i] * amp[i]
-        mean0 += q0 * a2
-        mean1 += q1 * a2
-        mean2 += q2 * a2
+        if not slow:
+            a2 = amp[i] * amp[i]
+            mean0 += q0 * a2
+            mean1 += q1 * a2
+            mean2 += q2 * a2
     motion_out[0] = m0
     motion_out[1] = m1
     motion_out[2] = m2

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import dataclasses
 import ipaddress
 import logging
 import sys
@@ -14,14 +15,9 @@ from rich.console import Console
 
 from plc.softplc.errors import StError
 from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
-from plc.softplc.task import TaskConfig
+from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE
 from vessel_model.yamlfile import ParameterError, Section, load_yaml
-
-TASK_KEYS = (
-    "cycle_ms", "execution", "execution_scale", "input_delay_ms", "input_jitter_ms",
-    "output_delay_ms", "output_jitter_ms", "watchdog_ms", "watchdog_sensitivity", "seed",
-)  # fmt: skip
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -63,23 +59,19 @@ def _is_loopback(host: str) -> bool:
 
 def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfig:
     """Command line (and ``--config`` file) into a :class:`SoftPlcConfig`."""
-    task: dict = {}
+    task_config = TaskConfig()
     if args.config is not None:
         root = Section(load_yaml(args.config), str(args.config))
-        for key in TASK_KEYS:
-            if root.has(key):
-                raw = root.raw(key)
-                task[key] = raw
+        task_config = read_task_config(root)
         for key in ("modbus", "opcua", "word_order", "speed"):
             if root.has(key):
                 setattr(args, key, root.raw(key))
         root.done()
     if args.cycle_ms is not None:
-        task["cycle_ms"] = args.cycle_ms
-    try:
-        task_config = TaskConfig(**task)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(f"task configuration: {exc}") from None
+        try:
+            task_config = dataclasses.replace(task_config, cycle_ms=args.cycle_ms)
+        except ValueError as exc:
+            raise ParameterError(f"--cycle-ms: {exc}") from None
     modbus = None if str(args.modbus).lower() == "off" else _host_port(str(args.modbus))
     if modbus is not None and not _is_loopback(modbus[0]):
         console.print(f"[yellow]warning:[/] Modbus TCP on {modbus[0]} has no authentication; "

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from plc.softplc.tagged import TaggedProgram
+from vessel_model.yamlfile import Section
 
 CPU_US_PER_OP = {"PM591": {"binary": 0.002, "word": 0.004, "float": 0.004}}
 """Processing time per instruction (µs), AC500 PM59x (the paper's PM591)."""
@@ -83,6 +84,31 @@ class TaskConfig:
             raise ValueError("execution_scale must be >= 0")
         if self.watchdog_ms is not None and self.watchdog_ms <= 0:
             raise ValueError("watchdog_ms must be > 0 (or None for the cycle time)")
+
+
+def read_task_config(s: Section) -> TaskConfig:
+    """A :class:`TaskConfig` from the task keys of a YAML mapping (other keys are the caller's).
+
+    Raises
+    ------
+    ParameterError
+        Naming the file, line and key of a bad value.
+    """
+    limit = {"min_value": 0.0, "max_value": 10_000.0}
+    fields = {
+        "cycle_ms": s.integer("cycle_ms", 50, min_value=1),
+        "execution": s.text("execution", "modelled", choices=("modelled", "measured")),
+        "execution_scale": s.number("execution_scale", 1.0, positive=True),
+        "input_delay_ms": s.number("input_delay_ms", 0.0, **limit),
+        "input_jitter_ms": s.number("input_jitter_ms", 0.0, **limit),
+        "output_delay_ms": s.number("output_delay_ms", 0.0, **limit),
+        "output_jitter_ms": s.number("output_jitter_ms", 0.0, **limit),
+        "watchdog_sensitivity": s.integer("watchdog_sensitivity", 3, min_value=1),
+        "seed": s.integer("seed", 0),
+    }
+    if s.has("watchdog_ms"):
+        fields["watchdog_ms"] = s.number("watchdog_ms", positive=True)
+    return TaskConfig(**fields)
 
 
 @dataclass
