@@ -240,7 +240,7 @@ class Regulator:
         o["rAzPsThrustSp"], o["rAzSbThrustSp"] = self.fal.az_thrust
         o["rBt1ThrustSp"], o["rBt2ThrustSp"] = self.fal.bt_thrust
         o["iFalConfig"] = self.fal.config
-        o["xAlmThruster"] = self.fal.degraded
+        o["xAlmThruster"] = self.fal.degraded or not all(ready)  # any thruster not ready
         o["xAlmSaturation"] = self.fal.saturated
         o["rTauX"], o["rTauY"], o["rTauN"] = tau
         o["rTauWindX"], o["rTauWindY"], o["rTauWindN"] = tw

@@ -201,7 +201,9 @@ END_VAR
         GVL_IO.rBt1ThrustSp := fbFal.arBtThrust[1];
         GVL_IO.rBt2ThrustSp := fbFal.arBtThrust[2];
         GVL_IO.iFalConfig := fbFal.iConfig;
-        GVL_IO.xAlmThruster := fbFal.xDegraded;
+        (* any thruster not ready, or an allocation without yaw or surge control *)
+        GVL_IO.xAlmThruster := fbFal.xDegraded
+            OR NOT (axReady[1] AND axReady[2] AND axReady[3] AND axReady[4]);
         GVL_IO.xAlmSaturation := fbFal.xSaturated;
         GVL_IO.rTauX := arTau[1];
         GVL_IO.rTauY := arTau[2];
