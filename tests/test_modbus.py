@@ -366,7 +366,7 @@ def test_link_round_trips_every_type(serve, raw, word_order):
             link.exchange(0.1, {"out.r": 1.0})
         with pytest.raises(ValueError):
             link.exchange(0.1, {"in.i": 1e6})
-        assert len(link.rtt_s) == 2 and all(0 < r < 1 for r in link.rtt_s)
+        assert len(link.rtts) == 2 and all(0 < r < 1 for r in link.rtts)
     with pytest.raises(RuntimeError, match="closed"):
         link.exchange(0.2, {})
 
@@ -517,7 +517,7 @@ def test_silent_peer_times_out_within_the_budget():
             t0 = time.perf_counter()
             link.exchange(0.0, {})
             assert time.perf_counter() - t0 < 1.0
-        assert not link.alive and link.losses == 0 and len(link.rtt_s) == 0  # never alive
+        assert not link.alive and link.losses == 0 and len(link.rtts) == 0  # never alive
         assert "TimeoutError" in link.last_error or "No response" in link.last_error
         link.close()
     finally:
@@ -548,7 +548,7 @@ def test_hung_server_times_out_then_recovers(serve, aloop):
         link.exchange(0.05, {})
         took = time.perf_counter() - t0
         assert 0.1 < took < 0.2 + 0.5
-        assert not link.alive and link.losses == 1 and len(link.rtt_s) == 1
+        assert not link.alive and link.losses == 1 and len(link.rtts) == 1
         t0 = time.perf_counter()
         while not link.alive and time.perf_counter() - t0 < 5.0:
             tick()

@@ -99,7 +99,9 @@ class ModbusLink:
         Calls of :meth:`exchange`.
     stale : int
         Exchanges that returned the last good outputs instead of fresh ones.
-    rtt_s : array of float
+    rtt_s : float
+        Round-trip time of the last exchange that completed its requests (s); NaN before one.
+    rtts : array of float
         Round-trip time of every exchange that completed its requests (s).
     last_error : str or None
         What the last failure was.
@@ -171,7 +173,8 @@ class ModbusLink:
         self.losses = 0
         self.stale = 0
         self.exchanges = 0
-        self.rtt_s = array("d")
+        self.rtt_s = math.nan
+        self.rtts = array("d")
         self.last_error: str | None = None
         self.connections = 0
         self._closed = False
@@ -259,7 +262,8 @@ class ModbusLink:
         except (ModbusException, OSError, _DeadlineError, ValueError) as exc:
             self._fail(exc)
             return self._stale()
-        self.rtt_s.append(time.perf_counter() - t0)
+        self.rtt_s = time.perf_counter() - t0
+        self.rtts.append(self.rtt_s)
 
         hb = self.heartbeat_tag
         if hb is not None:
@@ -368,8 +372,8 @@ class ModbusLink:
         return self._outputs
 
     def rtt_percentiles(self, *q: float) -> list[float]:
-        """Percentiles (0..100) of :attr:`rtt_s`; NaN when empty."""
-        data = sorted(self.rtt_s)
+        """Percentiles (0..100) of :attr:`rtts`; NaN when empty."""
+        data = sorted(self.rtts)
         if not data:
             return [math.nan for _ in q]
         out = []
