@@ -17,9 +17,13 @@ class ParameterError(ValueError):
 
 
 class LineDict(dict):
-    """A ``dict`` whose ``lines`` maps each key to its 1-based line in the file."""
+    """A ``dict`` whose ``lines`` maps each key to its 1-based line in the file.
+
+    A mapping merged from several files also has ``origins``: the file of each key.
+    """
 
     lines: dict[str, int]
+    origins: dict[str, str]
 
 
 class _LineLoader(yaml.SafeLoader):
@@ -67,6 +71,15 @@ def load_yaml(path: str | Path) -> Any:
         raise ParameterError(f"{where}: invalid YAML ({problem})") from None
 
 
+def plain(d: Any) -> Any:
+    """``d`` with plain dicts and lists all the way down (line numbers dropped)."""
+    if isinstance(d, dict):
+        return {k: plain(v) for k, v in d.items()}
+    if isinstance(d, list):
+        return [plain(v) for v in d]
+    return d
+
+
 class Section:
     """Typed, path-aware access to one mapping of a parameter file.
 
@@ -91,11 +104,16 @@ class Section:
         self.path = path
         self._used: set[str] = set()
 
+    def where_of(self, key: str) -> str:
+        """The file ``key`` came from."""
+        return getattr(self.data, "origins", {}).get(key, self.where)
+
     def _loc(self, key: str) -> str:
         line = getattr(self.data, "lines", {}).get(key)
         if line is None:
             line = min(getattr(self.data, "lines", {}).values(), default=None)
-        place = f"{self.where}:{line}" if line is not None else self.where
+        where = self.where_of(key)
+        place = f"{where}:{line}" if line is not None else where
         return f"{place}: {self.path + '.' if self.path else ''}{key}"
 
     def error(self, key: str, message: str) -> ParameterError:
@@ -185,7 +203,7 @@ class Section:
         child = f"{self.path}.{key}" if self.path else key
         if not isinstance(value, dict):
             raise self.error(key, "expected a mapping")
-        return Section(value, self.where, child)
+        return Section(value, self.where_of(key), child)
 
     def sections(self, key: str) -> list[Section]:
         """The list of mappings at ``key``."""
@@ -197,7 +215,7 @@ class Section:
         for i, item in enumerate(value):
             if not isinstance(item, dict):
                 raise self.error(key, f"item {i} is not a mapping")
-            out.append(Section(item, self.where, f"{child}[{i}]"))
+            out.append(Section(item, self.where_of(key), f"{child}[{i}]"))
         return out
 
     def done(self) -> None:
