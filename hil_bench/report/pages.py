@@ -1,0 +1,209 @@
+"""The two pages: ``report.html`` for one run and ``compare.html`` with runs overlaid.
+
+Both draw the same figures with the same functions; only the styles differ (one run
+solid, an overlay dotted for SIL and solid for HIL).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
+from html import escape
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+from hil_bench.report import figures
+from hil_bench.report.html import figure_section, page, table
+from hil_bench.report.metrics import metric_differences
+from hil_bench.report.style import Styled, overlay_styles, run_label, single_style
+from hil_bench.report.timing import rtt_notes, timing_panel
+from hil_bench.report.verdict import banners, simulated_s, verdict_table, verdict_word
+from hil_bench.runlog import RunData
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure of a page: its anchor, its caption, the function that draws it and the
+    one that writes notes under it."""
+
+    anchor: str
+    caption: str
+    draw: Callable[[Styled], Figure]
+    notes: Callable[[Styled], list[str]] = lambda runs: []
+
+
+FIGURES: tuple[FigureSpec, ...] = (
+    FigureSpec(
+        "fig3-trajectory",
+        "Fig. 3 (paper): trajectory, east against north, with the Lpp/4 circle around the "
+        "set-point.",
+        figures.trajectory,
+    ),
+    FigureSpec(
+        "fig4-errors",
+        "Fig. 4 (paper): position and heading errors, with their limits (green dotted); "
+        "the shaded start is the settling time, not graded.",
+        figures.errors,
+    ),
+    FigureSpec(
+        "fig5-azimuth-rpm",
+        "Fig. 5 (paper): azimuth RPM, set-point (light) and feedback.",
+        partial(figures.setpoint_feedback, kind="azimuth"),
+    ),
+    FigureSpec(
+        "fig6-bow-pitch",
+        "Fig. 6 (paper): bow thruster pitch, set-point (light) and feedback.",
+        partial(figures.setpoint_feedback, kind="tunnel"),
+    ),
+    FigureSpec(
+        "fig7-azimuth-thrust",
+        "Fig. 7 (paper): azimuth thrust, the PLC's demand (light) and the thruster's "
+        "thrust, with the rated thrust (dash-dot).",
+        partial(figures.thrust, kind="azimuth"),
+    ),
+    FigureSpec(
+        "fig8-bow-thrust",
+        "Fig. 8 (paper): bow thruster thrust, the PLC's demand (light) and the "
+        "thruster's thrust, with the rated thrust (dash-dot).",
+        partial(figures.thrust, kind="tunnel"),
+    ),
+    FigureSpec(
+        "power",
+        "Power per bus section: load, and available (light).",
+        figures.power,
+    ),
+    FigureSpec(
+        "timing",
+        "Timing: step lateness histogram, exchange round trip, PLC task cycle (mean light, max).",
+        timing_panel,
+        rtt_notes,
+    ),
+)
+
+
+def write_report(run: RunData, path: str | Path) -> Path:
+    """Write ``report.html`` for ``run``: verdict, run details, events and every figure.
+
+    Parameters
+    ----------
+    run : RunData
+        The run, from :func:`hil_bench.runlog.read_run`.
+    path : str or Path
+        The file to write, or a folder to write ``report.html`` into.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    body = (
+        banners(run)
+        + _nav()
+        + "<h2>Verdict</h2>"
+        + verdict_table(run)
+        + "<h2>Run</h2>"
+        + _run_table([run])
+        + _events_table(run)
+        + _figures(single_style(run))
+    )
+    return _write(path, "report.html", page(f"DP-HIL bench: {run_label(run)}", body))
+
+
+def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
+    """Write ``compare.html``: every run overlaid on each figure, and the metric differences.
+
+    Runs in SIL or SIL-ST mode are drawn dotted, HIL runs solid, as in the paper.
+
+    Parameters
+    ----------
+    runs : sequence of RunData
+        The runs; differences are taken against the first.
+    path : str or Path
+        The file to write, or a folder to write ``compare.html`` into.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    if not runs:
+        raise ValueError("write_comparison needs at least one run")
+    rows = metric_differences(runs)
+    header = ["metric"] + [f"run {i + 1}" for i in range(len(runs))]
+    header += [f"run {i + 1} − run 1" for i in range(1, len(runs))]
+    metrics = table(header, ([r.name, *r.values, *r.differences[1:]] for r in rows))
+    body = (
+        _nav()
+        + "<h2>Runs</h2>"
+        + _run_table(runs)
+        + "<h2>Metrics against run 1</h2>"
+        + metrics
+        + _figures(overlay_styles(runs))
+    )
+    return _write(path, "compare.html", page("DP-HIL bench: comparison", body))
+
+
+def _write(path: str | Path, default_name: str, text: str) -> Path:
+    path = Path(path)
+    if path.is_dir():
+        path = path / default_name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _nav() -> str:
+    links = "".join(
+        f'<a href="#{spec.anchor}">{spec.caption.split(":")[0]}</a>' for spec in FIGURES
+    )
+    return f"<nav>{links}</nav>"
+
+
+def _figures(runs: Styled) -> str:
+    sections = (
+        figure_section(spec.anchor, spec.caption, spec.draw(runs), spec.notes(runs))
+        for spec in FIGURES
+    )
+    return "<h2>Figures</h2>" + "".join(sections)
+
+
+def _run_table(runs: Sequence[RunData]) -> str:
+    rows = []
+    for i, run in enumerate(runs, start=1):
+        meta = run.meta
+        rows.append(
+            (
+                i,
+                run.name,
+                meta.get("scenario"),
+                meta.get("mode"),
+                meta.get("target"),
+                meta.get("started_utc"),
+                simulated_s(run),
+                verdict_word(run) + ("" if run.complete else ", incomplete"),
+            )
+        )
+    header = [
+        "run",
+        "folder",
+        "scenario",
+        "mode",
+        "target",
+        "started (UTC)",
+        "simulated",
+        "verdict",
+    ]
+    details = "".join(
+        f"<p>{escape(run_label(run))}: {escape(str(run.meta.get('description', '')))}; "
+        f"dt {run.meta.get('dt_s')} s, logged every {run.meta.get('log_interval_s')} s; "
+        f"overrides {escape(str(run.meta.get('overrides', {})))}; "
+        f"versions {escape(str(run.meta.get('versions', {})))}.</p>"
+        for run in runs
+    )
+    return table(header, rows) + details
+
+
+def _events_table(run: RunData) -> str:
+    rows = [(t_s, kind, detail) for t_s, kind, detail in run.events]
+    return f"<h2>Events ({len(rows)})</h2>" + table(["t (s)", "event", "detail"], rows)
