@@ -7,14 +7,27 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from hil_bench.criteria import Criteria, alarm_tags, read_criteria
+from hil_bench.faults import Event, read_timeline
 from plc.softplc.task import TaskConfig, read_task_config
+from plc.tags import TAGS_FILE, load_tags
 from vessel_model import Environment
-from vessel_model.params import resolve_vessel_path
-from vessel_model.yamlfile import ParameterError, Section, load_yaml
+from vessel_model.params import read_vessel_file
+from vessel_model.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 
-TARGETS = ("sil", "softplc")
-"""In-process targets; a network PLC is named by URL: modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH."""
+TARGETS = ("embedded", "sil", "softplc")
+"""Targets by name: the soft-PLC as a child process over OPC UA (the default), the Python
+reference in-process (SIL), the ST on the soft-PLC engine in-process (SIL-ST). A network
+PLC is named by URL: modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH."""
 URL_SCHEMES = ("modbus://", "opc.tcp://")
+
+
+def check_target(target: str) -> str | None:
+    """Why ``target`` names no target, or None if it does."""
+    if target in TARGETS or target.startswith(URL_SCHEMES):
+        return None
+    return (f"expected {', '.join(TARGETS)}, modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH; "
+            f"got {target!r}")  # fmt: skip
 
 
 def _plc_timing(s: Section) -> TaskConfig:
@@ -57,21 +70,30 @@ class Scenario:
         Bundled vessel name or path to a vessel file (resolved against the scenario's folder).
     duration_s, dt_s : float
         Simulated duration and fixed step.
+    log_interval_s : float
+        Simulated time between rows of the run's log.
     environment : Environment
     initial_eta : tuple of float
         Start position and heading (m, m, rad).
     setpoint : tuple of float
         Operator set-point north (m), east (m), heading (deg); auto-position from the start.
     target : str
-        ``sil`` (Python reference) or ``softplc`` (the ST on the soft-PLC, in-process).
+        One of :data:`TARGETS` or a PLC's URL.
     plc : TaskConfig
-        Task timing of the emulated PLC (``softplc``).
+        Task timing of the emulated PLC (``softplc`` and ``embedded``).
     link : dict
         Options of a network link: ``tags`` (file), ``speed`` (wall-clock factor agreed with
         a soft-PLC; 1 for a real PLC), ``word_order``, ``timeout_s``, ``security``,
         ``certificate``, ``private_key``, ``server_certificate``, ``username``, ``password``.
+    timeline : tuple of Event
+        Timed events, sorted.
+    criteria : Criteria
     source, sha256 : str
-        File the scenario came from, and the hash of its text.
+        File the scenario came from, and the hash of its text and of the files it extends.
+    sources : tuple of str
+        That file, then each file it extends, in order.
+    data : dict
+        The scenario as run: its mapping with the ``extends`` chain merged.
     """
 
     name: str
@@ -79,14 +101,49 @@ class Scenario:
     vessel: str
     duration_s: float
     dt_s: float
+    log_interval_s: float
     environment: Environment
     initial_eta: tuple[float, float, float]
     setpoint: tuple[float, float, float]
     target: str
     plc: TaskConfig
     link: dict
+    timeline: tuple[Event, ...]
+    criteria: Criteria
     source: str
     sha256: str
+    sources: tuple[str, ...]
+    data: dict
+
+
+def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[Path, ...]]:
+    """The mapping of ``path`` over the files it ``extends``, and the files read.
+
+    Each top-level key of a file replaces the same key of the file it extends; every
+    key keeps the file and line it came from, for messages.
+    """
+    data = load_yaml(path)
+    if not isinstance(data, dict):
+        raise ParameterError(f"{path}: expected a mapping of scenario keys")
+    data.origins = dict.fromkeys(data, str(path))
+    if "extends" not in data:
+        return data, (*chain, path)
+    root = Section(data, str(path))
+    base = path.parent / root.text("extends")
+    if base.resolve() in {p.resolve() for p in (*chain, path)}:
+        raise root.error("extends", f"{base} extends itself (a cycle)")
+    if not base.exists():
+        raise root.error("extends", f"no scenario file {base}")
+    merged, files = _resolve(base, (*chain, path))
+    out = LineDict(merged)
+    out.lines = dict(merged.lines)
+    out.origins = dict(merged.origins)
+    for key, value in data.items():
+        if key != "extends":
+            out[key] = value
+            out.lines[key] = data.lines[key]
+            out.origins[key] = str(path)
+    return out, files
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -99,21 +156,25 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     where = str(path)
-    root = Section(load_yaml(path), where)
+    data, files = _resolve(path)
+    root = Section(data, where)
     vessel = root.text("vessel", "psv")
-    local = path.parent / vessel
+    local = Path(root.where_of("vessel")).parent / vessel
     if local.suffix in (".yaml", ".yml") and local.exists():
         vessel = str(local)
     try:
-        resolve_vessel_path(vessel)
+        params = read_vessel_file(vessel)
     except ParameterError as exc:
         raise root.error("vessel", str(exc)) from None
     dt = root.number("dt_s", 0.05, positive=True, max_value=1.0)
     duration = root.number("duration_s", positive=True)
     if duration < dt:
         raise root.error("duration_s", f"shorter than one step ({dt:g} s)")
+    log_interval = root.number("log_interval_s", max(dt, 0.1), positive=True, max_value=60.0)
+    if abs(log_interval / dt - round(log_interval / dt)) > 1e-6:
+        raise root.error("log_interval_s", f"must be a whole number of steps ({dt:g} s)")
     env_section = root.section("environment", {})
-    environment = Environment.from_dict(env_section.data, where=where, path="environment")
+    environment = Environment.from_dict(env_section.data, env_section.where, "environment")
     init = root.section("initial", {})
     eta = (
         init.number("north_m", 0.0),
@@ -128,24 +189,31 @@ def load_scenario(path: str | Path) -> Scenario:
         sp.number("heading_deg", math.degrees(eta[2]), min_value=0.0, max_value=360.0),
     )
     sp.done()
-    target = root.text("target", "softplc")
-    if target not in TARGETS and not target.startswith(URL_SCHEMES):
-        raise root.error("target", "expected sil, softplc, modbus://HOST:PORT or "
-                         f"opc.tcp://HOST:PORT/PATH; got {target!r}")  # fmt: skip
+    target = root.text("target", "embedded")
+    if (problem := check_target(target)) is not None:
+        raise root.error("target", problem)
+    link = _link_options(root.section("link", {}))
+    alarms = alarm_tags(load_tags(link.get("tags", TAGS_FILE)))
+    criteria = read_criteria(root.section("criteria", {}), duration, params.tables.lpp_m, alarms)
     scenario = Scenario(
         name=root.text("name"),
         description=str(root.raw("description", "")).strip(),
         vessel=vessel,
         duration_s=duration,
         dt_s=dt,
+        log_interval_s=log_interval,
         environment=environment,
         initial_eta=eta,
         setpoint=setpoint,
         target=target,
         plc=_plc_timing(root.section("plc", {})),
-        link=_link_options(root.section("link", {})),
+        link=link,
+        timeline=read_timeline(root, duration, params, env_section.data),
+        criteria=criteria,
         source=where,
-        sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
+        sha256=hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest(),
+        sources=tuple(str(f) for f in files),
+        data=plain({k: v for k, v in data.items() if k != "extends"}),
     )
     root.done()
     return scenario

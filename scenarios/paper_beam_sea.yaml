@@ -4,7 +4,6 @@ description: >
   Wind 20 kn, current 1.5 kn, Hs 6.2 m and Tp 10.4 s, all coming from 90° true, on the
   case-study PSV heading north, so that the weather is on the starboard beam.
 vessel: psv
-target: softplc                  # the ST regulator on the soft-PLC; sil for the Python reference
 duration_s: 1200
 dt_s: 0.05
 environment:
@@ -17,6 +16,11 @@ environment:
   seed: 1
 initial: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
+# No target: the embedded soft-PLC, started as a child process and run over OPC UA
+# (HIL on loopback). `--target softplc` runs the same ST in process in fast time (SIL-ST),
+# `--target sil` the Python reference (SIL).
+link:
+  speed: 10                      # the embedded soft-PLC runs 10x faster than the wall clock
 plc:                             # the emulated AC500 task
   cycle_ms: 50
   execution: modelled            # operations x PM591 instruction times
