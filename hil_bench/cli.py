@@ -1,65 +1,218 @@
-"""The ``hil-bench`` command line."""
+"""The ``hil-bench`` command line.
+
+Exit status: 0 the run passed (or failed as its scenario predicts), 1 it failed its
+criteria, 2 a usage or configuration error, 3 the run broke (no PLC at the address),
+130 interrupted.
+"""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import signal
 import sys
 from pathlib import Path
 
 from rich.console import Console
-from rich.table import Table
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from hil_bench.closed_loop import HEADING_LIMIT_DEG, LoopSummary, run_closed_loop
-from hil_bench.links.modbus import ModbusLinkError
-from hil_bench.links.opcua import OpcUaLinkError
+from hil_bench.junit import CaseResult, write_junit
+from hil_bench.live import LiveView
 from hil_bench.probe import probe_modbus, probe_opcua
-from hil_bench.scenario import TARGETS, URL_SCHEMES, load_scenario
-from hil_bench.simulate import DriftSummary, run_drift
+from hil_bench.scenario import Scenario, check_target, load_scenario
+from hil_bench.session import RunInterrupted, RunResult, finish, run_scenario
+from hil_bench.simulate import run_drift
+from hil_bench.suite import iter_cases, load_all, run_suite, scenario_files
+from hil_bench.targets import BrokenRunError, mode_of
+from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE, load_tags
 from vessel_model.yamlfile import ParameterError
 
+PASSED, FAILED, BAD_INPUT, BROKEN, INTERRUPTED = 0, 1, 2, 3, 130
 
-def _simulate(args: argparse.Namespace, console: Console) -> int:
-    scenario = load_scenario(args.scenario)
-    if args.duration_s is not None:
+
+def _overrides(args: argparse.Namespace, scenario: Scenario) -> tuple[Scenario, dict]:
+    """The scenario with ``--target`` and ``--duration-s`` applied, and what changed."""
+    changed: dict = {}
+    if getattr(args, "target", None) is not None:
+        if (problem := check_target(args.target)) is not None:
+            raise ParameterError(f"--target: {problem}")
+        scenario = dataclasses.replace(scenario, target=args.target)
+        changed["target"] = args.target
+    if getattr(args, "duration_s", None) is not None:
         if args.duration_s < scenario.dt_s:
             raise ParameterError(f"--duration-s must be at least one step ({scenario.dt_s:g} s)")
-        scenario = dataclasses.replace(scenario, duration_s=args.duration_s)
-    console.print(f"[bold]{scenario.name}[/]: {scenario.description}")
-    console.print(
-        f"vessel {scenario.vessel}, {scenario.duration_s:g} s at dt {scenario.dt_s:g} s, "
-        "fast time, thrusters idle (free drift)"
-    )
-    _print_summary(run_drift(scenario), console)
-    return 0
+        late = [e for e in scenario.timeline if e.at_s >= args.duration_s]
+        if late:
+            raise ParameterError(
+                f"--duration-s {args.duration_s:g}: the {late[0].kind} event "
+                f"at {late[0].at_s:g} s would fall outside the run"
+            )
+        criteria = scenario.criteria
+        if criteria.settle_s >= args.duration_s:
+            criteria = dataclasses.replace(criteria, settle_s=0.5 * args.duration_s)
+        scenario = dataclasses.replace(scenario, duration_s=args.duration_s, criteria=criteria)
+        changed["duration_s"] = args.duration_s
+    return scenario, changed
+
+
+def _speed(args: argparse.Namespace) -> float | None:
+    if args.speed is not None and not 0 < args.speed <= 1000:
+        raise ParameterError(f"--speed must be in (0, 1000], got {args.speed:g}")
+    return args.speed
+
+
+def _show(result: RunResult, console: Console) -> None:
+    console.print(verdict_table(result.summary))
+    console.print(f"verdict: {verdict_text(result.verdict)}")
+    console.print(f"run folder: {result.folder}")
+    if result.report.exists():
+        console.print(f"report: {result.report}")
+
+
+def _describe(scenario: Scenario) -> str:
+    mode = mode_of(scenario.target)
+    if mode == "SIL":
+        how = "Python reference regulator in process, fast time"
+    elif mode == "SIL-ST":
+        how = f"ST program on the soft-PLC engine in process, {scenario.plc.cycle_ms} ms task"
+    elif scenario.target == "embedded":
+        how = (
+            f"ST program on the embedded soft-PLC over OPC UA, wall clock "
+            f"×{scenario.link['speed']:g}"
+        )
+    else:
+        how = f"the PLC at {scenario.target}, wall clock ×{scenario.link['speed']:g}"
+    return f"vessel {scenario.vessel}, {scenario.duration_s:g} s, {mode}: {how}"
 
 
 def _run(args: argparse.Namespace, console: Console) -> int:
-    scenario = load_scenario(args.scenario)
-    if args.target is not None:
-        if args.target not in TARGETS and not args.target.startswith(URL_SCHEMES):
-            raise ParameterError(
-                f"--target: expected sil, softplc or a PLC URL, got {args.target!r}"
-            )
-        scenario = dataclasses.replace(scenario, target=args.target)
-    if args.duration_s is not None:
-        if args.duration_s < scenario.dt_s:
-            raise ParameterError(f"--duration-s must be at least one step ({scenario.dt_s:g} s)")
-        scenario = dataclasses.replace(scenario, duration_s=args.duration_s)
-    regulator = {
-        "sil": "Python reference regulator (SIL)",
-        "softplc": f"ST program on the soft-PLC, {scenario.plc.cycle_ms} ms task (SIL-ST)",
-    }.get(scenario.target, f"the PLC at {scenario.target} (HIL, wall clock "
-          f"x{scenario.link['speed']:g})")  # fmt: skip
-    console.print(f"[bold]{scenario.name}[/]: {scenario.description}")
-    console.print(f"vessel {scenario.vessel}, {scenario.duration_s:g} s; {regulator}")
-    summary = run_closed_loop(scenario)
-    _print_loop(summary, console)
-    return 0 if summary.passed else 1
+    scenario, changed = _overrides(args, load_scenario(args.scenario))
+    speed = _speed(args)
+    if speed is not None:
+        changed["speed"] = speed
+        if mode_of(scenario.target) == "HIL":
+            scenario = dataclasses.replace(scenario, link={**scenario.link, "speed": speed})
+    console.print(f"[bold]{scenario.name}[/]: {scenario.description}", highlight=False)
+    console.print(_describe(scenario), highlight=False)
+    try:
+        result = run_scenario(
+            scenario,
+            args.out,
+            speed=speed,
+            overrides=changed,
+            view=lambda bench: LiveView(console, scenario.duration_s, bench),
+        )
+    except RunInterrupted as stop:
+        _show(stop.result, console)
+        Console(stderr=True).print("[yellow]interrupted:[/] run stopped; graded as far as it got")
+        return INTERRUPTED
+    if args.junit is not None:
+        s = result.summary
+        bad = ", ".join(r["name"] for r in s["criteria"] if not r["passed"])
+        write_junit(
+            [
+                CaseResult(
+                    scenario.name,
+                    scenario.source,
+                    scenario.target,
+                    s["verdict"],
+                    s["wall_s"] or 0.0,
+                    bad,
+                    str(result.folder),
+                )
+            ],
+            args.junit,
+        )
+    _show(result, console)
+    return PASSED if result.passed else FAILED
+
+
+def _suite(args: argparse.Namespace, console: Console) -> int:
+    scenarios = load_all(scenario_files(args.scenarios), args.target)
+    speed = _speed(args)
+    out = args.out or Path("runs") / "suite"
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+    ) as progress:
+        task = progress.add_task(f"{len(scenarios)} scenarios", total=len(scenarios))
+
+        def done(case: CaseResult) -> None:
+            progress.advance(task)
+            progress.console.print(f"{case.name}: {verdict_text(case.verdict)}", highlight=False)
+
+        results = run_suite(scenarios, out, speed, args.workers, done)
+    console.print(suite_table(list(iter_cases(results))))
+    if args.junit is not None:
+        console.print(f"JUnit: {write_junit(results, args.junit)}")
+    if any(c.verdict == "BROKEN" for c in results):
+        return BROKEN
+    return PASSED if all(c.verdict in ("PASS", "XFAIL") for c in results) else FAILED
+
+
+def _validate(args: argparse.Namespace, console: Console) -> int:
+    status = PASSED
+    for path in args.scenarios:
+        try:
+            s = load_scenario(path)
+        except ParameterError as exc:
+            Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
+            status = BAD_INPUT
+            continue
+        events = f", {len(s.timeline)} events" if s.timeline else ""
+        console.print(
+            f"[green]ok[/] {path}: {s.name}, {s.duration_s:g} s on {s.target}{events}",
+            highlight=False,
+        )
+    return status
+
+
+def _report(args: argparse.Namespace, console: Console) -> int:
+    result = finish(args.run_dir)
+    _show(result, console)
+    return PASSED
+
+
+def _compare(args: argparse.Namespace, console: Console) -> int:
+    from rich.table import Table
+
+    from hil_bench.report import metric_differences, write_comparison
+    from hil_bench.runlog import read_run
+
+    runs = [read_run(d) for d in args.runs]
+    for d, run in zip(args.runs, runs, strict=True):
+        if run.summary is None:
+            run.summary = finish(d, report=False).summary
+    path = write_comparison(runs, args.out or Path(args.runs[0]) / "compare.html")
+    rows = metric_differences(runs)
+    table = Table(title="Metrics against the first run")
+    table.add_column("criterion")
+    names = [f"{r.meta['scenario']} {r.meta['mode']}" for r in runs]
+    for name in names:
+        table.add_column(name, justify="right")
+    for name in names[1:]:
+        table.add_column(f"Δ {name}", justify="right")
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+    console.print(f"comparison: {path}")
+    return PASSED
+
+
+def _simulate(args: argparse.Namespace, console: Console) -> int:
+    scenario, _ = _overrides(args, load_scenario(args.scenario))
+    console.print(f"[bold]{scenario.name}[/]: {scenario.description}", highlight=False)
+    console.print(
+        f"vessel {scenario.vessel}, {scenario.duration_s:g} s at dt {scenario.dt_s:g} s,"
+        " fast time, thrusters idle (free drift)"
+    )
+    console.print(drift_table(run_drift(scenario)))
+    return PASSED
 
 
 def _probe(args: argparse.Namespace, console: Console) -> int:
@@ -70,93 +223,67 @@ def _probe(args: argparse.Namespace, console: Console) -> int:
         values, rtt = probe_opcua(args.url, tags)
     else:
         raise ParameterError(f"probe: expected modbus://HOST:PORT or opc.tcp://..., got {args.url}")
-    table = Table(title=f"{args.url}: {len(values)} tags read in {rtt * 1e3:.2f} ms")
-    for column in ("tag", "type", "dir", "value", "unit"):
-        table.add_column(column, justify="right" if column == "value" else "left")
-    for t in tags:
-        v = values[t.tag]
-        shown = f"{v:.4g}" if t.iec_type == "REAL" else f"{int(v)}"
-        table.add_row(t.tag, t.iec_type, t.direction, shown, t.unit)
-    console.print(table)
-    return 0
-
-
-def _print_loop(s: LoopSummary, console: Console) -> None:
-    table = Table(title=f"Station keeping after {s.settle_s:g} s of settling")
-    table.add_column("criterion")
-    table.add_column("limit", justify="right")
-    table.add_column("measured", justify="right")
-    table.add_column("verdict")
-
-    def verdict(ok: bool) -> str:
-        return "[green]pass[/]" if ok else "[red]FAIL[/]"
-
-    table.add_row("position error, max", f"{s.position_limit_m:.1f} m", f"{s.position_max_m:.2f} m",
-                  verdict(s.position_max_m <= s.position_limit_m))  # fmt: skip
-    table.add_row("heading error, max", f"{HEADING_LIMIT_DEG:g}°", f"{s.heading_max_deg:.2f}°",
-                  verdict(s.heading_max_deg <= HEADING_LIMIT_DEG))  # fmt: skip
-    table.add_row("position error, mean / p95", "", f"{s.position_mean_m:.2f} / "
-                  f"{s.position_p95_m:.2f} m", "")  # fmt: skip
-    shares = ", ".join(f"{c}: {100 * f:.0f} %" for c, f in sorted(s.configs.items()))
-    table.add_row("allocation configurations", "", shares, "")
-    table.add_row("thrusters saturated", "", f"{100 * s.saturated_fraction:.1f} % of scans", "")
-    table.add_row("electrical load, max", "", f"{s.power_max_kw:.0f} kW", "")
-    table.add_row("real-time factor", "", f"{s.simulated_s / s.wall_s:.0f}×", "")
-    console.print(table)
-    console.print("verdict: " + ("[green]PASS[/]" if s.passed else "[red]FAIL[/]"))
-
-
-def _print_summary(s: DriftSummary, console: Console) -> None:
-    x, y, n = s.mean_loads_n
-    table = Table(title="Free drift in the scenario's environment")
-    table.add_column("quantity")
-    table.add_column("value", justify="right")
-    rows = [
-        ("mean environment load X / Y", f"{x / 1e3:.1f} kN / {y / 1e3:.1f} kN"),
-        ("mean environment load N", f"{n / 1e3:.0f} kN·m"),
-        ("sway capacity (tunnels + one azimuth)", f"{s.sway_capacity_n / 1e3:.0f} kN"),
-        ("sway load / capacity", f"{100 * abs(y) / s.sway_capacity_n:.0f} %"),
-        ("offset after the run", f"{s.offset_m:.1f} m"),
-        ("drift speed at the end", f"{s.drift_speed_m_s:.2f} m/s"),
-        ("heading change", f"{s.heading_change_deg:.1f}°"),
-        (
-            "wave motion significant amplitude (2σ) surge / sway / yaw",
-            f"{s.wave_motion_sig_amp[0]:.2f} m / {s.wave_motion_sig_amp[1]:.2f} m / "
-            f"{math.degrees(s.wave_motion_sig_amp[2]):.2f}°",
-        ),
-        (
-            "wave drift Y mean ± std",
-            f"{s.drift_force_y_mean_n / 1e3:.0f} ± {s.drift_force_y_std_n / 1e3:.0f} kN",
-        ),
-        ("relative wind mean", f"{s.relative_wind_mean_m_s:.1f} m/s"),
-        ("electrical load at the end", f"{s.electrical_load_w / 1e3:.0f} kW"),
-        ("steps", f"{s.steps}"),
-        ("real-time factor", f"{s.rtf:.0f}×"),
-    ]
-    for row in rows:
-        table.add_row(*row)
-    console.print(table)
+    console.print(probe_table(args.url, tags, values, rtt))
+    return PASSED
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``hil-bench``."""
-    parser = argparse.ArgumentParser(prog="hil-bench", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="hil-bench", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="run the vessel alone in a scenario, in fast time")
-    sim.add_argument("scenario", help="scenario YAML file")
-    sim.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
-    sim.set_defaults(func=_simulate)
-    loop = sub.add_parser("run", help="run a scenario in closed loop in fast time (SIL or SIL-ST)")
-    loop.add_argument("scenario", help="scenario YAML file")
-    loop.add_argument("--target", help="override the scenario's target: sil, softplc, "
-                      "modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")  # fmt: skip
-    loop.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
-    loop.set_defaults(func=_run)
+    target_help = (
+        "run against this instead of the scenario's target: embedded, sil, softplc, "
+        "modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH"
+    )
+    speed_help = (
+        "real-time factor: of the wall clock for a PLC (a soft-PLC must be started "
+        "with the same --speed), or a pace for in-process targets"
+    )
+
+    run = sub.add_parser("run", help="run one scenario, record, grade and report it")
+    run.add_argument("scenario", help="scenario YAML file")
+    run.add_argument("--target", help=target_help)
+    run.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<UTC time>)")
+    run.add_argument("--speed", type=float, help=speed_help)
+    run.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
+    run.add_argument("--junit", type=Path, help="also write the verdict as JUnit XML")
+    run.set_defaults(func=_run)
+
+    suite = sub.add_parser("suite", help="run many scenarios, in parallel where in fast time")
+    suite.add_argument("scenarios", help="folder of scenario files, or a glob ('dp2/*.yaml')")
+    suite.add_argument("--target", help=target_help)
+    suite.add_argument("--out", type=Path, help="folder of the run folders (default runs/suite)")
+    suite.add_argument("--speed", type=float, help=speed_help)
+    suite.add_argument("--workers", type=int, help="processes for fast-time runs (default: cores)")
+    suite.add_argument("--junit", type=Path, help="write JUnit XML for CI")
+    suite.set_defaults(func=_suite)
+
+    validate = sub.add_parser("validate", help="check scenario files without running them")
+    validate.add_argument("scenarios", nargs="+", help="scenario YAML files")
+    validate.set_defaults(func=_validate)
+
+    report = sub.add_parser("report", help="grade a run folder again and draw its report")
+    report.add_argument("run_dir", type=Path, help="a run folder (also of a killed run)")
+    report.set_defaults(func=_report)
+
+    compare = sub.add_parser("compare", help="overlay runs on the paper's figures")
+    compare.add_argument("runs", nargs="+", type=Path, help="run folders; the first is the base")
+    compare.add_argument("--out", type=Path, help="HTML file (default RUN_A/compare.html)")
+    compare.set_defaults(func=_compare)
+
     probe = sub.add_parser("probe", help="read every tag of a PLC once (reads only)")
     probe.add_argument("url", help="modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")
     probe.add_argument("--tags", type=Path, default=TAGS_FILE, help="tag file")
     probe.add_argument("--word-order", choices=("big", "little"), default="big")
     probe.set_defaults(func=_probe)
+
+    sim = sub.add_parser("simulate", help="run the vessel alone in a scenario, in fast time")
+    sim.add_argument("scenario", help="scenario YAML file")
+    sim.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
+    sim.set_defaults(func=_simulate)
+
     plc = sub.add_parser("plc", help="run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)
     plc.set_defaults(func=lambda args, console: softplc_cli.run(args))
@@ -164,24 +291,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status: 0 pass, 1 criteria failed, 2 bad input."""
+    """Entry point; returns the exit status (see the module's description)."""
     softplc_cli.quiet_protocol_libraries()
     args = build_parser().parse_args(argv)
     console = Console()
+    errors = Console(stderr=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return args.func(args, console)
     except ParameterError as exc:
-        Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
-        return 2
-    except (ConnectionError, OSError, ModbusLinkError, OpcUaLinkError) as exc:
-        # no PLC at the address, or its map disagrees with the tag file
-        Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
-        return 2
+        errors.print(f"[red]error:[/] {exc}", highlight=False)
+        return BAD_INPUT
+    except BrokenRunError as exc:
+        errors.print(f"[red]run broken:[/] {exc}", highlight=False)
+        return BROKEN
+    except (ConnectionError, OSError) as exc:  # probe: no PLC there; plc: port taken
+        errors.print(f"[red]error:[/] {exc}", highlight=False)
+        return BAD_INPUT
     except KeyboardInterrupt:
-        # the links were closed on the way out (run_closed_loop's finally)
-        Console(stderr=True).print("[yellow]interrupted:[/] run stopped, links closed")
-        return 130
+        errors.print("[yellow]interrupted[/]")
+        return INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)
 

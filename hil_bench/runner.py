@@ -1,13 +1,20 @@
-"""The fixed-step execution loop: vessel, link, clock and observers, nothing about files
-or plots.
+"""The fixed-step execution loop: vessel, link, clock, manipulators and observers, nothing
+about files or plots.
 
-One step: sensors are sampled (the vessel keeps its frame current), the PLC
-link exchanges inputs for the latest outputs, the outputs become thruster
-set-points (or, while the link is down, the thrusters do what the vessel file
-says on command loss), the vessel integrates one step, observers see the
-result, and the clock waits for the next step: at once in fast time, or until
-its absolute deadline on the wall clock. The runner measures each step's
-lateness and compute time, and the real-time factor it achieved.
+One step: manipulators apply what is due (faults, set-point changes), sensors
+are sampled (the vessel keeps its frame current), the PLC link exchanges
+inputs for the latest outputs, the outputs become thruster set-points (or,
+while the link is down, the thrusters do what the vessel file says on command
+loss), the vessel integrates one step, observers see the result, and the
+clock waits for the next step: at once in fast time, or until its absolute
+deadline on the wall clock. The runner measures each step's lateness and
+compute time, and the real-time factor it achieved.
+
+During a comms loss the control path is cut both ways: the PLC's inputs stand
+at their last values (its bench heartbeat too, so its watchdog trips) and its
+commands no longer reach the thrusters, which act as on any command loss. The
+bench goes on reading the PLC's outputs for the log, as a FAT engineer's HMI
+would, so the alarms the PLC raises during the loss are on record.
 """
 
 from __future__ import annotations
@@ -27,6 +34,45 @@ from vessel_model import Vessel
 
 Observer = Callable[[float, Vessel, dict[str, float], dict[str, float]], None]
 """Called after each step with (t_s, vessel, PLC inputs, PLC outputs)."""
+
+
+@dataclass
+class Bench:
+    """What manipulators change and observers read besides the vessel.
+
+    Attributes
+    ----------
+    vessel : Vessel
+    operator : dict
+        The operator's panel: ``mode`` (1 auto, 0 standby), ``north_m``, ``east_m``,
+        ``heading_deg``.
+    link : PlcLink or None
+        The run's link, set by the runner.
+    link_down_until_s : float
+        Simulated time until which the bench does not exchange with the PLC (s).
+    lateness_s, compute_s : float
+        Lateness and compute time of the step before the current one (s).
+    """
+
+    vessel: Vessel
+    operator: dict[str, float]
+    link: PlcLink | None = None
+    link_down_until_s: float = -math.inf
+    lateness_s: float = 0.0
+    compute_s: float = 0.0
+
+    @property
+    def rtt_s(self) -> float:
+        """The link's last exchange round trip (s); NaN in process or before one."""
+        return getattr(self.link, "rtt_s", math.nan)
+
+    def link_up(self, t_s: float) -> bool:
+        """Whether the bench exchanges with the PLC at ``t_s``."""
+        return t_s >= self.link_down_until_s - 1e-9
+
+
+Manipulator = Callable[[float, Bench], None]
+"""Called before each step with (t_s, bench); applies what is due by ``t_s``."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +105,8 @@ def run(
     setpoint: tuple[float, float, float],
     observers: Sequence[Observer] = (),
     clock: FastClock | None = None,
+    manipulators: Sequence[Manipulator] = (),
+    bench: Bench | None = None,
 ) -> RunStats:
     """Run the closed loop for ``duration_s`` simulated seconds.
 
@@ -69,9 +117,18 @@ def run(
         selects auto-position at the start.
     clock : FastClock or WallClock, optional
         Fast time, as fast as possible, by default.
+    manipulators : sequence of Manipulator
+        Applied in order before each step.
+    bench : Bench, optional
+        Shared with the manipulators and observers; made here if not given.
     """
     io = BenchIO(tags, vessel)
     io.operator.update(mode=1.0, north_m=setpoint[0], east_m=setpoint[1], heading_deg=setpoint[2])
+    if bench is None:
+        bench = Bench(vessel, io.operator)
+    else:
+        bench.operator = io.operator  # one panel: what manipulators set is what the PLC reads
+    bench.link = link
     clock = clock or FastClock()
     steps = max(1, math.ceil(duration_s / dt_s - 1e-9))
     lateness = np.zeros(steps)
@@ -81,20 +138,32 @@ def run(
     clock.start(dt_s)
     done = 0
     outputs: dict[str, float] = {}
+    inputs: dict[str, float] = {}
+    held: dict[str, float] | None = None
     try:
         for k in range(steps):
             t_work = time.perf_counter()
-            inputs = io.read_inputs()
-            outputs = link.exchange(vessel.t, inputs)
-            if watches_peer:
-                vessel.set_command_loss(not link.alive)
-            io.apply_outputs(outputs)
+            t = vessel.t
+            for manipulate in manipulators:
+                manipulate(t, bench)
+            if bench.link_up(t):
+                held = None
+                inputs = io.read_inputs()
+                outputs = link.exchange(t, inputs)
+                vessel.set_command_loss(watches_peer and not link.alive)
+                io.apply_outputs(outputs)
+            else:
+                if held is None:  # the PLC keeps the last inputs it got, heartbeat included
+                    held = dict(inputs)
+                inputs = held
+                outputs = link.exchange(t, held)  # read for the log only
+                vessel.set_command_loss(True)
             vessel.step(dt_s)
             for obs in observers:
                 obs(vessel.t, vessel, inputs, outputs)
-            compute[k] = time.perf_counter() - t_work
+            compute[k] = bench.compute_s = time.perf_counter() - t_work
             done = k + 1
-            lateness[k] = clock.wait()
+            lateness[k] = bench.lateness_s = clock.wait()
     finally:
         wall = time.perf_counter() - start
     pacer = clock.pacer
@@ -112,7 +181,4 @@ def run(
 
 def _round_trips(link: PlcLink) -> np.ndarray:
     """The link's recorded exchange round trips (s); empty for in-process links."""
-    history = getattr(link, "rtts", None)  # OPC UA keeps its history here, rtt_s is the last
-    if history is None:
-        history = getattr(link, "rtt_s", ())
-    return np.asarray(list(history), dtype=float)
+    return np.asarray(list(getattr(link, "rtts", ())), dtype=float)

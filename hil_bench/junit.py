@@ -1,0 +1,84 @@
+"""JUnit XML for CI systems: one test case per scenario run."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """One scenario's outcome in a suite.
+
+    Attributes
+    ----------
+    name : str
+        Scenario name.
+    source : str
+        Scenario file.
+    target : str
+        What it ran against.
+    verdict : str
+        PASS, XFAIL, FAIL, XPASS, INCOMPLETE, or BROKEN when the run could not go on.
+    wall_s : float
+        Wall time of the run (s).
+    message : str
+        The failed criteria, or what broke.
+    folder : str
+        The run folder (empty if none was made).
+    """
+
+    name: str
+    source: str
+    target: str
+    verdict: str
+    wall_s: float
+    message: str = ""
+    folder: str = ""
+
+
+def write_junit(cases: Sequence[CaseResult], path: str | Path, suite: str = "hil-bench") -> Path:
+    """Write ``cases`` as a JUnit ``<testsuites>`` document.
+
+    FAIL, XPASS and INCOMPLETE become ``<failure>``, BROKEN an ``<error>``; XFAIL
+    passes, with the prediction in its ``system-out``.
+    """
+    failures = sum(c.verdict in ("FAIL", "XPASS", "INCOMPLETE") for c in cases)
+    errors = sum(c.verdict == "BROKEN" for c in cases)
+    total = sum(c.wall_s for c in cases)
+    counts = {
+        "tests": str(len(cases)),
+        "failures": str(failures),
+        "errors": str(errors),
+        "skipped": "0",
+        "time": f"{total:.3f}",
+    }
+    root = ET.Element("testsuites", counts)
+    node = ET.SubElement(root, "testsuite", {"name": suite, **counts})
+    for c in cases:
+        case = ET.SubElement(
+            node,
+            "testcase",
+            {
+                "classname": suite,
+                "name": f"{c.name} [{c.target}]",
+                "file": c.source,
+                "time": f"{c.wall_s:.3f}",
+            },
+        )
+        if c.verdict in ("FAIL", "XPASS", "INCOMPLETE"):
+            ET.SubElement(
+                case, "failure", {"message": f"{c.verdict}: {c.message}", "type": c.verdict}
+            ).text = c.message
+        elif c.verdict == "BROKEN":
+            ET.SubElement(case, "error", {"message": c.message, "type": "BROKEN"}).text = c.message
+        out = f"verdict {c.verdict}" + (f"; run folder {c.folder}" if c.folder else "")
+        if c.verdict == "XFAIL":
+            out += "; station keeping lost, as the scenario predicts"
+        ET.SubElement(case, "system-out").text = out
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    return path

@@ -1,0 +1,205 @@
+"""The run's streaming log: an observer writing ``log.csv`` and ``events.csv``.
+
+Rows are gathered into a preallocated block and written out at least every
+``flush_s`` of wall time, so a run killed outright loses at most that much.
+Column names and units are described in ``docs/run-folder.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import TextIO
+
+import numpy as np
+
+from hil_bench.grading import Grader
+from hil_bench.runner import Bench
+from plc.tags import FROM_PLC, Tag
+from vessel_model import Vessel
+
+VESSEL_FIELDS = ("north_m", "east_m", "heading_deg", "total_north_m", "total_east_m",
+                 "total_heading_deg", "u_m_s", "v_m_s", "r_deg_s")  # fmt: skip
+LOADS = ("wind", "waves", "thrust")
+THRUSTER_FIELDS = ("rpm", "angle_deg", "pitch_pct", "thrust_kn", "power_kw")
+_THRUSTER_SCALE = np.array([60.0, math.degrees(1.0), 100.0, 1e-3, 1e-3])
+"""From the thruster state columns (rev/s, rad, pitch fraction, N, W) to the log's units."""
+_LOAD_SCALE = np.array([1e-3, 1e-3, 1e-3])
+_BLOCK_ROWS = 1024
+
+
+def _wrap_deg(a: float) -> float:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def log_columns(vessel: Vessel, tags: list[Tag]) -> list[str]:
+    """The log's column names for ``vessel`` and the PLC outputs among ``tags``, in order."""
+    v = vessel
+    cols = ["t_s", "sp.north_m", "sp.east_m", "sp.heading_deg", "sp.mode"]
+    cols += [f"vessel.{n}" for n in VESSEL_FIELDS]
+    cols += ["error.position_m", "error.heading_deg"]
+    cols += [f"load.{src}_{ax}" for src in LOADS for ax in ("x_kn", "y_kn", "n_knm")]
+    cols += [f"thr.{name}.{f}" for name in v.thrusters.names for f in THRUSTER_FIELDS]
+    cols += [f"cmd.{name}" for name in v.commands.names]
+    cols += [f"sensor.{name}" for name in v.sensors.frame.names]
+    buses = v.plant.params.buses
+    cols += [f"power.bus_{b}_load_kw" for b in buses]
+    cols += [f"power.bus_{b}_available_kw" for b in buses]
+    cols += [f"power.{g}_load_kw" for g in v.plant.gen_names]
+    cols += [f"plc.{t.tag}" for t in tags if t.direction == FROM_PLC]
+    cols += ["timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up"]
+    return cols
+
+
+class Recorder:
+    """Observer writing one row every ``every_steps`` steps, and the events as they come.
+
+    Parameters
+    ----------
+    folder : path
+        The run folder; ``log.csv`` and ``events.csv`` are created in it.
+    vessel : Vessel
+    tags : list of Tag
+        Every output tag of the PLC gets a ``plc.{tag}`` column.
+    bench : Bench
+        Source of the set-point, link state and step timing.
+    every_steps : int
+        Steps per row.
+    flush_s : float
+        Longest wall time between writes (s).
+    grader : Grader, optional
+        Also given each block of rows as it is written.
+    """
+
+    def __init__(
+        self,
+        folder: str | Path,
+        vessel: Vessel,
+        tags: list[Tag],
+        bench: Bench,
+        every_steps: int = 1,
+        flush_s: float = 0.5,
+        grader: Grader | None = None,
+    ) -> None:
+        self.folder = Path(folder)
+        self.vessel = vessel
+        self.bench = bench
+        self.every_steps = max(1, int(every_steps))
+        self.flush_s = flush_s
+        self.grader = grader
+        self.plc_tags = [t.tag for t in tags if t.direction == FROM_PLC]
+        self.columns = log_columns(vessel, tags)
+        n = len(self.columns)
+        self._block = np.zeros((_BLOCK_ROWS, n))
+        self._rows = 0
+        self._row_format = ",".join(["%.6g"] * n) + "\n"
+        self._step = 0
+        self._late_max_s = 0.0
+        self._compute_sum_s = 0.0
+        self._last_write = time.perf_counter()
+        self._log: TextIO = open(self.folder / "log.csv", "w", encoding="utf-8", newline="")  # noqa: SIM115
+        self._log.write(",".join(self.columns) + "\n")
+        self._events: TextIO = open(self.folder / "events.csv", "w", encoding="utf-8", newline="")  # noqa: SIM115
+        self._events.write("t_s,event,detail\n")
+        self._flush()
+        self.rows_written = 0
+
+    # ------------------------------------------------------------ observer
+    def __call__(self, t_s: float, vessel: Vessel, inputs: dict, outputs: dict) -> None:
+        """Account the step's timing; every ``every_steps`` steps, add a row."""
+        bench = self.bench
+        if bench.lateness_s > self._late_max_s:
+            self._late_max_s = bench.lateness_s
+        self._compute_sum_s += bench.compute_s
+        self._step += 1
+        if self._step % self.every_steps:
+            return
+        if self._rows == _BLOCK_ROWS:
+            self._write()
+        self._fill(self._block[self._rows], t_s, outputs)
+        self._rows += 1
+        if time.perf_counter() - self._last_write >= self.flush_s:
+            self._write()
+
+    def _fill(self, row: np.ndarray, t_s: float, outputs: dict) -> None:
+        v, bench = self.vessel, self.bench
+        op = bench.operator
+        eta, et, nu = v.eta, v.eta_total, v.nu
+        sp_n, sp_e, sp_h = op["north_m"], op["east_m"], op["heading_deg"]
+        heading = math.degrees(eta[2])
+        row[0:14] = (
+            t_s,
+            sp_n,
+            sp_e,
+            sp_h,
+            op["mode"],
+            eta[0],
+            eta[1],
+            heading,
+            et[0],
+            et[1],
+            math.degrees(et[2]),
+            nu[0],
+            nu[1],
+            math.degrees(nu[2]),
+        )
+        row[14] = math.hypot(eta[0] - sp_n, eta[1] - sp_e)
+        row[15] = _wrap_deg(heading - sp_h)
+        k = 16
+        for name in ("wind", "waves"):
+            np.multiply(v.loads[name], _LOAD_SCALE, out=row[k : k + 3])
+            k += 3
+        np.multiply(v.thrusters.force, _LOAD_SCALE, out=row[k : k + 3])
+        k += 3
+        th = v.thrusters.s
+        n_thr = th.shape[0]
+        np.multiply(th[:, :5], _THRUSTER_SCALE, out=row[k : k + 5 * n_thr].reshape(n_thr, 5))
+        k += 5 * n_thr
+        for values in (v.commands.values, v.sensors.frame.values):
+            row[k : k + len(values)] = values
+            k += len(values)
+        pl = v.plant
+        for values in (pl.bus_load_w, pl.bus_available_w, pl.gen_load_w):
+            np.multiply(values, 1e-3, out=row[k : k + len(values)])
+            k += len(values)
+        nan = math.nan
+        for tag in self.plc_tags:
+            row[k] = outputs.get(tag, nan)
+            k += 1
+        row[k : k + 4] = (
+            1e3 * self._late_max_s,
+            1e3 * self._compute_sum_s / self.every_steps,
+            1e3 * bench.rtt_s,
+            float(bench.link_up(t_s)),
+        )
+        self._late_max_s = 0.0
+        self._compute_sum_s = 0.0
+
+    # --------------------------------------------------------------- files
+    def event(self, t_s: float, kind: str, detail: str) -> None:
+        """Log an event now (written through at once)."""
+        self._events.write(f"{t_s:.6g},{kind},{detail.replace(',', ';')}\n")
+        self._events.flush()
+
+    def _write(self) -> None:
+        n = self._rows
+        if n:
+            if self.grader is not None:
+                self.grader.feed(self._block[:n])
+            text = (self._row_format * n) % tuple(self._block[:n].ravel().tolist())
+            self._log.write(text.replace("nan", ""))
+            self.rows_written += n
+            self._rows = 0
+        self._flush()
+
+    def _flush(self) -> None:
+        self._log.flush()
+        self._last_write = time.perf_counter()
+
+    def close(self) -> None:
+        """Write what is pending and close both files."""
+        if not self._log.closed:
+            self._write()
+            self._log.close()
+            self._events.close()

@@ -1,0 +1,328 @@
+"""One scenario run end to end: the run folder, the target, the recorded run, the grade and
+the report.
+
+The folder's ``scenario.yaml`` and ``run.json`` are written before the first step
+and the log streams while the run goes, so whatever stops the run, what was
+recorded stays. Grading and the report are drawn from the folder alone
+(:func:`finish`), the same way for a finished run and for one that was killed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import platform
+import re
+import time
+from collections.abc import Callable
+from contextlib import nullcontext
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+
+import yaml
+
+from hil_bench.criteria import Criteria, alarm_tags
+from hil_bench.faults import Timeline
+from hil_bench.grading import Grader, first_fault_s
+from hil_bench.live import LiveView
+from hil_bench.recorder import Recorder, log_columns
+from hil_bench.runner import Bench, Observer, RunStats, run
+from hil_bench.scenario import Scenario
+from hil_bench.targets import mode_of, open_target
+from plc.tags import TAGS_FILE, load_tags
+from vessel_model import Vessel, load_vessel
+
+RUNS_DIR = Path("runs")
+PACKAGES = ("dp-hil-bench", "numpy", "scipy", "numba", "lark", "asyncua", "pymodbus", "matplotlib")
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """The run was stopped (Ctrl-C, SIGTERM); ``result`` is graded from what was recorded."""
+
+    def __init__(self, result: RunResult) -> None:
+        super().__init__("run stopped")
+        self.result = result
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A graded run: its folder, its summary (``summary.json``) and where the report is."""
+
+    folder: Path
+    summary: dict
+    report: Path
+
+    @property
+    def verdict(self) -> str:
+        """PASS, FAIL, XFAIL or XPASS."""
+        return self.summary["verdict"]
+
+    @property
+    def passed(self) -> bool:
+        """The run met its criteria, or failed them as the scenario predicts."""
+        return self.verdict in ("PASS", "XFAIL")
+
+
+def new_run_folder(scenario: Scenario, out: Path | None = None) -> Path:
+    """A fresh folder for a run: ``out`` itself if given, else ``runs/<name>-<UTC time>``."""
+    if out is None:
+        stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+        out = RUNS_DIR / f"{re.sub(r'[^A-Za-z0-9_.-]', '_', scenario.name)}-{stamp}"
+        k = 1
+        base = out
+        while out.exists():
+            k += 1
+            out = base.with_name(f"{base.name}-{k}")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
+    p = vessel.params
+    return {
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "source": scenario.source,
+        "sources": list(scenario.sources),
+        "sha256": scenario.sha256,
+        "target": scenario.target,
+        "mode": mode_of(scenario.target),
+        "overrides": overrides,
+        "started_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "duration_s": scenario.duration_s,
+        "dt_s": scenario.dt_s,
+        "log_interval_s": scenario.log_interval_s,
+        "link_speed": scenario.link["speed"],
+        "plc": dataclasses.asdict(scenario.plc),
+        "versions": _versions(),
+        "vessel": {
+            "name": p.name,
+            "lpp_m": float(p.tables.lpp_m),
+            "thrusters": [
+                {
+                    "name": t.name,
+                    "kind": t.kind,
+                    "bus": t.bus,
+                    "max_rpm": 60.0 * t.max_speed_rps,
+                    "max_thrust_kn": t.bollard_thrust_n(p.tables.rho_kg_m3) / 1e3,
+                    "rated_power_kw": t.rated_power_w / 1e3,
+                }
+                for t in p.thrusters
+            ],
+            "buses": list(p.power_plant.buses),
+            "generators": [
+                {"name": g.name, "bus": g.bus, "rated_kw": g.rated_kw}
+                for g in p.power_plant.generators
+            ],
+        },
+        "criteria": scenario.criteria.to_dict(),
+        "alarms": alarm_tags(load_tags(scenario.link.get("tags", TAGS_FILE))),
+        "timeline": [
+            {"at_s": e.at_s, "event": e.kind, "detail": e.describe()} for e in scenario.timeline
+        ],
+    }
+
+
+def _write_scenario(path: Path, scenario: Scenario, overrides: dict) -> None:
+    """The scenario as run: its files merged, the command line's overrides applied."""
+    data = {
+        **scenario.data,
+        **{
+            k: v
+            for k, v in overrides.items()
+            if k in scenario.data or k in ("target", "duration_s")
+        },
+    }
+    head = (
+        f"# {scenario.name} as run, from {', '.join(scenario.sources)} (sha256 {scenario.sha256})"
+    )
+    if overrides:
+        head += f"\n# overridden on the command line: {overrides}"
+    text = yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+    path.write_text(head + "\n" + text, encoding="utf-8")
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    tmp.replace(path)
+
+
+def run_scenario(
+    scenario: Scenario,
+    out: Path | None = None,
+    *,
+    speed: float | None = None,
+    overrides: dict | None = None,
+    view: Callable[[Bench], LiveView] | None = None,
+    report: bool = True,
+) -> RunResult:
+    """Run ``scenario`` into a run folder, grade it and draw its report.
+
+    Parameters
+    ----------
+    out : path, optional
+        The run folder (made if missing); a fresh one under ``runs/`` by default.
+    speed : float, optional
+        Real-time factor: the wall-clock factor of a network target, or a pace for an
+        in-process one (which otherwise runs as fast as it can).
+    overrides : dict, optional
+        What the command line changed, recorded in ``run.json``.
+    view : callable, optional
+        Makes the live view from the run's bench; it observes every step and is told
+        of each event.
+    report : bool
+        Draw ``report.html`` (``summary.json`` is always written).
+
+    Raises
+    ------
+    BrokenRunError
+        If the target cannot be reached at the start.
+    """
+    overrides = dict(overrides or {})
+    if speed is not None and mode_of(scenario.target) == "HIL":
+        scenario = dataclasses.replace(scenario, link={**scenario.link, "speed": speed})
+        speed = None
+    folder = new_run_folder(scenario, out)
+    _write_scenario(folder / "scenario.yaml", scenario, overrides)
+    tags = load_tags(scenario.link.get("tags", TAGS_FILE))
+    vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
+    vessel.set_state(list(scenario.initial_eta))
+    vessel.set_environment(scenario.environment)
+    meta = _meta(scenario, vessel, overrides)
+    _write_json(folder / "run.json", meta)
+    faults = [(e.at_s, e.kind, "") for e in scenario.timeline]
+    grader = Grader(log_columns(vessel, tags), scenario.criteria, meta["vessel"], meta["alarms"],
+                    first_fault_s(faults))  # fmt: skip
+    bench = Bench(vessel, {})
+    every = max(1, round(scenario.log_interval_s / scenario.dt_s))
+    start = time.perf_counter()
+    stats: RunStats | None = None
+    interrupted = False
+    live = view(bench) if view is not None else None
+    with open_target(scenario, tags, folder, speed) as (link, clock), live or nullcontext():
+        recorder = Recorder(folder, vessel, tags, bench, every, grader=grader)
+        observers: list[Observer] = [recorder] if live is None else [recorder, live]
+
+        def log(t_s: float, kind: str, detail: str) -> None:
+            recorder.event(t_s, kind, detail)
+            if live is not None:
+                live.event(t_s, kind, detail)
+
+        log(0.0, "run_start", f"target {scenario.target}")
+        try:
+            stats = run(
+                vessel,
+                link,
+                tags,
+                scenario.duration_s,
+                scenario.dt_s,
+                scenario.setpoint,
+                observers,
+                clock=clock,
+                manipulators=[Timeline(scenario.timeline, log)],
+                bench=bench,
+            )
+            log(vessel.t, "run_end", "")
+        except KeyboardInterrupt:
+            interrupted = True
+            log(vessel.t, "run_stopped", "interrupted")
+        finally:
+            recorder.close()
+    wall = time.perf_counter() - start
+    result = finish(folder, grader=grader, wall_s=wall, stats=stats, report=report)
+    if interrupted:
+        raise RunInterrupted(result)
+    return result
+
+
+def criteria_of(meta: dict) -> Criteria:
+    """The criteria a run's ``run.json`` recorded."""
+    c = meta["criteria"]
+    return Criteria(**{**c, "expected_alarms": tuple(c["expected_alarms"])})
+
+
+def finish(
+    folder: Path,
+    *,
+    grader: Grader | None = None,
+    wall_s: float | None = None,
+    stats: RunStats | None = None,
+    report: bool = True,
+) -> RunResult:
+    """Write ``summary.json`` and the report of the run in ``folder``.
+
+    Parameters
+    ----------
+    grader : Grader, optional
+        The one that saw the rows as they were recorded; without it the log is read
+        back from the folder, block by block.
+
+    A run without a ``run_end`` event (killed, or stopped) is graded as far as it got
+    and marked incomplete.
+    """
+    from hil_bench.runlog import iter_log, read_events, read_meta
+
+    meta = read_meta(folder)
+    events = read_events(folder)
+    if grader is None:
+        names, blocks = iter_log(folder)
+        grader = Grader(names, criteria_of(meta), meta["vessel"], meta["alarms"],
+                        first_fault_s(events))  # fmt: skip
+        for block in blocks:
+            grader.feed(block)
+    verdict, rows = grader.result() if grader.rows else ("FAIL", [])
+    complete = any(kind == "run_end" for _, kind, _ in events)
+    simulated = grader.last_t_s if grader.rows else 0.0
+    summary = {
+        "scenario": meta["scenario"],
+        "target": meta["target"],
+        "mode": meta["mode"],
+        "complete": complete,
+        "verdict": verdict if complete else "INCOMPLETE",
+        "graded_verdict": verdict,
+        "passed": complete and verdict in ("PASS", "XFAIL"),
+        "expect": meta["criteria"]["expect"],
+        "simulated_s": simulated,
+        "wall_s": wall_s,
+        "rtf": simulated / wall_s if wall_s else None,
+        "criteria": rows,
+        "timing": grader.timing(),
+        "events": [{"t_s": t, "event": kind, "detail": detail} for t, kind, detail in events],
+    }
+    if stats is not None:
+        summary["timing"]["overruns"] = stats.overruns
+    _write_json(folder / "summary.json", _finite(summary))
+    path = folder / "report.html"
+    if report:
+        from hil_bench.report import write_report
+        from hil_bench.runlog import read_run
+
+        data = read_run(folder)
+        data.summary = summary
+        write_report(data, path)
+    return RunResult(folder, summary, path)
+
+
+def _finite(x):
+    """``x`` with NaN and infinities as None, for strict JSON."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_finite(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

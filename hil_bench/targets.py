@@ -1,0 +1,115 @@
+"""Opening a scenario's target: the link to its regulator, and the clock it runs on.
+
+In-process targets (``sil``, ``softplc``) run in fast time, or paced to ``speed``
+if one is given. A network PLC runs on the wall clock at the link's speed
+factor (agreed with a soft-PLC; 1 for a real AC500). The ``embedded`` target
+starts the soft-PLC as a child process on loopback and talks OPC UA to it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+from collections.abc import Iterator
+from pathlib import Path
+
+import yaml
+
+from hil_bench.clock import FastClock, WallClock
+from hil_bench.links import PlcLink, SilLink, SoftPlcLink
+from hil_bench.local_plc import softplc
+from hil_bench.scenario import Scenario
+from plc.tags import Tag
+
+MODES = {"sil": "SIL", "softplc": "SIL-ST"}
+"""Target to the paper's name of the test; any other target is HIL."""
+
+
+class BrokenRunError(RuntimeError):
+    """The run could not start or go on: no PLC at the address, a child that died."""
+
+
+def mode_of(target: str) -> str:
+    """``SIL``, ``SIL-ST`` or ``HIL``."""
+    return MODES.get(target, "HIL")
+
+
+def _network_link(url: str, scenario: Scenario, tags: list[Tag]) -> PlcLink:
+    opts = scenario.link
+    period = scenario.dt_s / opts["speed"]
+    timeout = {"timeout_s": opts["timeout_s"]} if "timeout_s" in opts else {}
+    if url.startswith("modbus://"):
+        from hil_bench.links.modbus import ModbusLink
+
+        extra = {"word_order": opts["word_order"]} if "word_order" in opts else {}
+        return ModbusLink.from_url(url, tags, period_s=period, **timeout, **extra)
+    from hil_bench.links.opcua import OpcUaLink
+
+    names = {
+        "security": "security",
+        "certificate": "cert_path",
+        "private_key": "key_path",
+        "server_certificate": "server_cert",
+        "username": "username",
+        "password": "password",
+    }
+    extra = {names[k]: v for k, v in opts.items() if k in names}
+    return OpcUaLink.from_url(url, tags, period_s=period, **timeout, **extra)
+
+
+def _plc_config(scenario: Scenario, folder: Path) -> Path:
+    """The scenario's task timing and speed as a soft-PLC ``--config`` file in ``folder``."""
+    task = {k: v for k, v in dataclasses.asdict(scenario.plc).items() if v is not None}
+    task.pop("cpu", None)
+    path = folder / "softplc.yaml"
+    path.write_text(yaml.safe_dump({**task, "speed": scenario.link["speed"]}, sort_keys=False))
+    return path
+
+
+@contextlib.contextmanager
+def open_target(
+    scenario: Scenario, tags: list[Tag], folder: Path, speed: float | None = None
+) -> Iterator[tuple[PlcLink, FastClock]]:
+    """The link to the scenario's target and its clock, closed when the block ends.
+
+    Parameters
+    ----------
+    folder : path
+        The run folder (the embedded soft-PLC's configuration is written there).
+    speed : float, optional
+        Pace in-process targets to this real-time factor instead of running flat out.
+
+    Raises
+    ------
+    BrokenRunError
+        If the PLC cannot be reached, or the soft-PLC does not start.
+    """
+    target = scenario.target
+    fast = FastClock(speed)
+    if target in MODES:
+        link = SilLink() if target == "sil" else SoftPlcLink(tags, scenario.plc)
+        try:
+            yield link, fast
+        finally:
+            link.close()
+        return
+    from hil_bench.links.modbus import ModbusLinkError  # the protocol stacks only for HIL
+    from hil_bench.links.opcua import OpcUaLinkError
+
+    with contextlib.ExitStack() as stack:
+        url = target
+        if target == "embedded":
+            args = ["--config", str(_plc_config(scenario, folder))]
+            if "tags" in scenario.link:
+                args += ["--tags", str(scenario.link["tags"])]
+            try:
+                plc = stack.enter_context(softplc(*args, modbus=False))
+            except TimeoutError as exc:
+                raise BrokenRunError(f"the embedded soft-PLC did not start: {exc}") from None
+            url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
+        try:
+            link = _network_link(url, scenario, tags)
+        except (ConnectionError, OSError, ModbusLinkError, OpcUaLinkError) as exc:
+            raise BrokenRunError(f"no PLC at {url}: {exc}") from None
+        stack.callback(link.close)
+        yield link, WallClock(scenario.link["speed"])

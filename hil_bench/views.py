@@ -1,0 +1,127 @@
+"""The rich tables the command line prints: verdicts, suites, free drift and probes."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from rich.table import Table
+
+from hil_bench.simulate import DriftSummary
+from plc.tags import Tag
+
+VERDICT_STYLE = {
+    "PASS": "green",
+    "XFAIL": "green",
+    "FAIL": "red",
+    "XPASS": "red",
+    "INCOMPLETE": "yellow",
+    "BROKEN": "red",
+    "INVALID": "red",
+}
+VERDICT_MEANING = {
+    "XFAIL": "station keeping lost, as the scenario predicts",
+    "XPASS": "held, though the scenario predicts it is lost",
+    "INCOMPLETE": "graded as far as the run got",
+}
+_UNITS = {"_m": " m", "_deg": "°"}
+
+
+def verdict_text(verdict: str) -> str:
+    """The verdict in its colour, with what it means if it is not plain."""
+    meaning = VERDICT_MEANING.get(verdict)
+    text = f"[bold {VERDICT_STYLE.get(verdict, 'white')}]{verdict}[/]"
+    return f"{text} ({meaning})" if meaning else text
+
+
+def _number(name: str, x) -> str:
+    if x is None:
+        return ""
+    if (isinstance(x, float) and not x.is_integer()) or name.endswith(("_m", "_deg")):
+        unit = next((u for s, u in _UNITS.items() if name.endswith(s)), "")
+        return f"{x:.2f}{unit}"
+    return f"{x:g}"
+
+
+def verdict_table(summary: dict) -> Table:
+    """One run's criteria: limit, measured value, when the worst came, pass or fail."""
+    done = "" if summary["complete"] else " (incomplete run)"
+    table = Table(
+        title=f"{summary['scenario']} on {summary['target']} ({summary['mode']}), "
+        f"{summary['simulated_s']:g} s{done}"
+    )
+    for column in ("criterion", "limit", "measured", "worst at", "verdict"):
+        table.add_column(column, justify="left" if column in ("criterion", "verdict") else "right")
+    for row in summary["criteria"]:
+        name = row["name"]
+        at = f"{row['at_s']:.1f} s" if row["at_s"] is not None else ""
+        ok = "[green]pass[/]" if row["passed"] else "[red]FAIL[/]"
+        table.add_row(name, _number(name, row["limit"]), _number(name, row["value"]), at, ok)
+    timing = summary["timing"]
+    if summary.get("rtf"):
+        table.add_row("real-time factor", "", f"{summary['rtf']:.1f}×", "", "")
+    for key, label in (
+        ("lateness_p99_ms", "step lateness p99"),
+        ("rtt_p50_ms", "link RTT p50"),
+        ("plc_cycle_max_ms", "PLC cycle max"),
+    ):
+        if timing.get(key) is not None:
+            table.add_row(label, "", f"{timing[key]:.3f} ms", "", "")
+    return table
+
+
+def suite_table(rows: Sequence[tuple[str, str, str, float | None, str]]) -> Table:
+    """Scenario, target, verdict, wall time and run folder (or error) of each suite run."""
+    table = Table(title="Suite")
+    for column in ("scenario", "target", "verdict", "wall", "folder"):
+        table.add_column(column, justify="right" if column == "wall" else "left")
+    for name, target, verdict, wall, folder in rows:
+        style = VERDICT_STYLE.get(verdict, "white")
+        shown = f"{wall:.1f} s" if wall is not None else ""
+        table.add_row(name, target, f"[{style}]{verdict}[/]", shown, folder)
+    return table
+
+
+def probe_table(url: str, tags: Sequence[Tag], values: dict, rtt_s: float) -> Table:
+    """Every tag's value as read once from a PLC."""
+    table = Table(title=f"{url}: {len(values)} tags read in {rtt_s * 1e3:.2f} ms")
+    for column in ("tag", "type", "dir", "value", "unit"):
+        table.add_column(column, justify="right" if column == "value" else "left")
+    for t in tags:
+        v = values[t.tag]
+        shown = f"{v:.4g}" if t.iec_type == "REAL" else f"{int(v)}"
+        table.add_row(t.tag, t.iec_type, t.direction, shown, t.unit)
+    return table
+
+
+def drift_table(s: DriftSummary) -> Table:
+    """What a free drift in the scenario's environment shows."""
+    x, y, n = s.mean_loads_n
+    table = Table(title="Free drift in the scenario's environment")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    amp = s.wave_motion_sig_amp
+    rows = [
+        ("mean environment load X / Y", f"{x / 1e3:.1f} kN / {y / 1e3:.1f} kN"),
+        ("mean environment load N", f"{n / 1e3:.0f} kN·m"),
+        ("sway capacity (tunnels + one azimuth)", f"{s.sway_capacity_n / 1e3:.0f} kN"),
+        ("sway load / capacity", f"{100 * abs(y) / s.sway_capacity_n:.0f} %"),
+        ("offset after the run", f"{s.offset_m:.1f} m"),
+        ("drift speed at the end", f"{s.drift_speed_m_s:.2f} m/s"),
+        ("heading change", f"{s.heading_change_deg:.1f}°"),
+        (
+            "wave motion significant amplitude (2σ) surge / sway / yaw",
+            f"{amp[0]:.2f} m / {amp[1]:.2f} m / {math.degrees(amp[2]):.2f}°",
+        ),
+        (
+            "wave drift Y mean ± std",
+            f"{s.drift_force_y_mean_n / 1e3:.0f} ± {s.drift_force_y_std_n / 1e3:.0f} kN",
+        ),
+        ("relative wind mean", f"{s.relative_wind_mean_m_s:.1f} m/s"),
+        ("electrical load at the end", f"{s.electrical_load_w / 1e3:.0f} kW"),
+        ("steps", f"{s.steps}"),
+        ("real-time factor", f"{s.rtf:.0f}×"),
+    ]
+    for row in rows:
+        table.add_row(*row)
+    return table
