@@ -161,7 +161,7 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
         try:
             s = load_scenario(path)
         except ParameterError as exc:
-            Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False)
+            Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
             status = BAD_INPUT
             continue
         events = f", {len(s.timeline)} events" if s.timeline else ""
@@ -300,13 +300,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args, console)
     except ParameterError as exc:
-        errors.print(f"[red]error:[/] {exc}", highlight=False)
+        errors.print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
         return BAD_INPUT
     except BrokenRunError as exc:
-        errors.print(f"[red]run broken:[/] {exc}", highlight=False)
+        errors.print(f"[red]run broken:[/] {exc}", highlight=False, soft_wrap=True)
         return BROKEN
     except (ConnectionError, OSError) as exc:  # probe: no PLC there; plc: port taken
-        errors.print(f"[red]error:[/] {exc}", highlight=False)
+        errors.print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
         return BAD_INPUT
     except KeyboardInterrupt:
         errors.print("[yellow]interrupted[/]")

@@ -17,7 +17,7 @@ from hil_bench.runner import Bench
 from vessel_model import Environment
 from vessel_model.params import VesselParameters
 from vessel_model.sensors import channels_of
-from vessel_model.yamlfile import Section, plain
+from vessel_model.yamlfile import LineDict, Section, plain
 
 SENSOR_FAULTS = ("freeze", "drift", "jump", "dropout", "restore")
 MODES = {"auto": 1.0, "standby": 0.0}
@@ -249,17 +249,24 @@ _READERS: dict[str, Callable[[Section, VesselParameters], dict]] = {
 
 
 def _environment_change(s: Section, env: dict) -> tuple[dict, dict]:
-    """Merge the event's wind, current, waves or seed into the environment so far."""
+    """Merge the event's wind, current, waves or seed into the environment so far.
+
+    The merged mapping keeps the event's line numbers, so a bad value is reported
+    where the event wrote it.
+    """
     changes = {k: v for k, v in s.data.items() if k not in ("at_s", "event")}
     if not changes:
         raise s.error("event", "an environment change needs wind, current or waves")
-    merged = {k: dict(v) if isinstance(v, dict) else v for k, v in env.items()}
+    merged = LineDict(env)
+    merged.lines = {k: s.data.lines[k] for k in changes}
     for key, value in changes.items():
         s.raw(key)
-        if isinstance(value, dict) and isinstance(merged.get(key), dict):
-            merged[key].update(value)
+        base = env.get(key)
+        if isinstance(value, dict) and isinstance(base, dict):
+            both = LineDict({**base, **value})
+            both.lines = dict(getattr(value, "lines", {}))
+            merged[key] = both
         else:
             merged[key] = value
-    line = s.data.lines.get("event")
-    environment = Environment.from_dict(merged, where=f"{s.where}:{line}", path=s.path)
-    return {"environment": environment, "changes": plain(changes)}, merged
+    environment = Environment.from_dict(merged, s.where, s.path)
+    return {"environment": environment, "changes": plain(changes)}, plain(merged)

@@ -63,7 +63,7 @@ class LiveView:
         text = f"{t_s:7.1f} s  {kind} {detail}".rstrip()
         self.events.append(text)
         if self._live is None and kind not in ("run_start", "run_end"):
-            self.console.print(f"event {text}", highlight=False)
+            self.console.print(f"event {text}", highlight=False, soft_wrap=True)
 
     def __call__(self, t_s: float, vessel: Vessel, inputs: dict, outputs: dict) -> None:
         """Redraw now and then (cheap otherwise)."""
@@ -77,7 +77,7 @@ class LiveView:
                 self._live.update(self._panel(t_s, vessel), refresh=True)
         elif t_s >= self._next_line_s - 1e-9:
             self._next_line_s += self.duration_s / 10.0
-            self.console.print(self._line(t_s, vessel), highlight=False)
+            self.console.print(self._line(t_s, vessel), highlight=False, soft_wrap=True)
 
     def _errors(self, vessel: Vessel) -> tuple[float, float]:
         op, eta = self.bench.operator, vessel.eta
@@ -116,7 +116,7 @@ class LiveView:
         rtt = self._rtt_ms()
         table.add_row("link RTT", f"{rtt:.2f} ms" if rtt == rtt else "in process")
         table.add_row("lateness", f"{1e3 * self.bench.lateness_s:.2f} ms")
-        link = "up" if self.bench.link_up(t_s) else "[red]down (comms loss)[/]"
+        link = "up" if self.bench.link_was_up else "[red]down (comms loss)[/]"
         table.add_row("link", link)
         for text in self.events:
             table.add_row("event", text)

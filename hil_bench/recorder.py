@@ -171,7 +171,7 @@ class Recorder:
             1e3 * self._late_max_s,
             1e3 * self._compute_sum_s / self.every_steps,
             1e3 * bench.rtt_s,
-            float(bench.link_up(t_s)),
+            float(bench.link_was_up),
         )
         self._late_max_s = 0.0
         self._compute_sum_s = 0.0

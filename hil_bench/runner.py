@@ -49,7 +49,9 @@ class Bench:
     link : PlcLink or None
         The run's link, set by the runner.
     link_down_until_s : float
-        Simulated time until which the bench does not exchange with the PLC (s).
+        Simulated time until which the control path is cut (s).
+    link_was_up : bool
+        Whether the step just taken ran with the control path up.
     lateness_s, compute_s : float
         Lateness and compute time of the step before the current one (s).
     """
@@ -58,6 +60,7 @@ class Bench:
     operator: dict[str, float]
     link: PlcLink | None = None
     link_down_until_s: float = -math.inf
+    link_was_up: bool = True
     lateness_s: float = 0.0
     compute_s: float = 0.0
 
@@ -146,7 +149,8 @@ def run(
             t = vessel.t
             for manipulate in manipulators:
                 manipulate(t, bench)
-            if bench.link_up(t):
+            bench.link_was_up = bench.link_up(t)
+            if bench.link_was_up:
                 held = None
                 inputs = io.read_inputs()
                 outputs = link.exchange(t, inputs)
