@@ -73,11 +73,14 @@ def test_benchmark_prints_json_last():
     assert last["wave_components"] >= 100
 
 
-def test_run_paper_case_passes_the_criteria():
-    """`hil-bench run` on the paper's case: the ST on the soft-PLC holds it; exit 0."""
-    out = _run("run", "scenarios/paper_beam_sea.yaml", "--duration-s", "600")
+def test_run_paper_case_passes_the_criteria(tmp_path):
+    """`hil-bench run` on the paper's case: the ST on the soft-PLC (in process) holds it; exit 0."""
+    out = _run(
+        "run", "scenarios/paper_beam_sea.yaml", "--target", "softplc", "--duration-s", "600",
+        "--out", str(tmp_path / "run"),
+    )  # fmt: skip
     assert out.returncode == 0, out.stdout + out.stderr
-    m = re.search(r"position error, max\s*│\s*20\.7 m\s*│\s*([\d.]+) m", out.stdout)
+    m = re.search(r"position_max_m\s*│\s*20\.70 m\s*│\s*([\d.]+) m\s*│", out.stdout)
     assert m, out.stdout
     assert float(m.group(1)) <= 20.7
     assert "verdict: PASS" in out.stdout
@@ -89,6 +92,8 @@ def test_run_exits_1_when_the_criteria_fail(tmp_path):
     text = text.replace("slow_drift: false", "slow_drift: true")
     case = tmp_path / "slow_drift.yaml"
     case.write_text(text)
-    out = _run("run", str(case), "--target", "sil", "--duration-s", "900")
+    out = _run(
+        "run", str(case), "--target", "sil", "--duration-s", "900", "--out", str(tmp_path / "run")
+    )
     assert out.returncode == 1, out.stdout + out.stderr
     assert "verdict: FAIL" in out.stdout
