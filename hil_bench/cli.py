@@ -1,4 +1,4 @@
-"""The ``hil-bench`` command line.
+"""hil-bench: run DP test scenarios against a PLC or the soft-PLC, record, grade and report them.
 
 Exit status: 0 the run passed (or failed as its scenario predicts), 1 it failed its
 criteria, 2 a usage or configuration error, 3 the run broke (no PLC at the address),
@@ -242,22 +242,37 @@ def build_parser() -> argparse.ArgumentParser:
         "with the same --speed), or a pace for in-process targets"
     )
 
-    run = sub.add_parser("run", help="run one scenario, record, grade and report it")
-    run.add_argument("scenario", help="scenario YAML file")
-    run.add_argument("--target", help=target_help)
-    run.add_argument("--out", type=Path, help="run folder (default runs/<scenario>-<UTC time>)")
-    run.add_argument("--speed", type=float, help=speed_help)
-    run.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
-    run.add_argument("--junit", type=Path, help="also write the verdict as JUnit XML")
-    run.set_defaults(func=_run)
+    def runs(name: str, what: str, out: str, **options: dict) -> argparse.ArgumentParser:
+        """A command that runs scenarios: the options ``run`` and ``suite`` share."""
+        p = sub.add_parser(name, help=what)
+        p.add_argument("--target", help=target_help)
+        p.add_argument("--out", type=Path, help=out)
+        p.add_argument("--speed", type=float, help=speed_help)
+        for flag, kw in options.items():
+            p.add_argument(flag, **kw)
+        p.add_argument("--junit", type=Path, help="write the verdicts as JUnit XML for CI")
+        return p
 
-    suite = sub.add_parser("suite", help="run many scenarios, in parallel where in fast time")
+    run = runs(
+        "run",
+        "run one scenario, record, grade and report it",
+        "run folder (default runs/<scenario>-<UTC time>)",
+        **{"--duration-s": {"type": float, "help": "override the scenario's duration (s)"}},
+    )
+    run.add_argument("scenario", help="scenario YAML file")
+    run.set_defaults(func=_run)
+    suite = runs(
+        "suite",
+        "run many scenarios, in parallel where in fast time",
+        "folder of the run folders (default runs/suite)",
+        **{
+            "--workers": {
+                "type": int,
+                "help": "processes for fast-time runs (default: one per core)",
+            }
+        },
+    )
     suite.add_argument("scenarios", help="folder of scenario files, or a glob ('dp2/*.yaml')")
-    suite.add_argument("--target", help=target_help)
-    suite.add_argument("--out", type=Path, help="folder of the run folders (default runs/suite)")
-    suite.add_argument("--speed", type=float, help=speed_help)
-    suite.add_argument("--workers", type=int, help="processes for fast-time runs (default: cores)")
-    suite.add_argument("--junit", type=Path, help="write JUnit XML for CI")
     suite.set_defaults(func=_suite)
 
     validate = sub.add_parser("validate", help="check scenario files without running them")

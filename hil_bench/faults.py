@@ -21,18 +21,10 @@ from vessel_model.yamlfile import LineDict, Section, plain
 
 SENSOR_FAULTS = ("freeze", "drift", "jump", "dropout", "restore")
 MODES = {"auto": 1.0, "standby": 0.0}
-EVENT_KINDS = (
-    "setpoint",
-    "mode",
-    "environment",
-    "thruster_trip",
-    "stuck_angle",
-    "stuck_pitch",
-    "generator_trip",
-    "bus_tie_open",
-    "comms_loss",
-    *(f"sensor_{f}" for f in SENSOR_FAULTS),
-)
+FAULT_KINDS = ("thruster_trip", "stuck_angle", "stuck_pitch", "generator_trip", "bus_tie_open",
+               "comms_loss", *(f"sensor_{f}" for f in SENSOR_FAULTS if f != "restore"))  # fmt: skip
+"""The events that are failures: expected alarms are looked for from the first of them."""
+EVENT_KINDS = ("setpoint", "mode", "environment", *FAULT_KINDS, "sensor_restore")
 
 
 @dataclass(frozen=True)

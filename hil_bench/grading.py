@@ -14,27 +14,16 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from hil_bench.criteria import Criteria
+from hil_bench.faults import FAULT_KINDS
 
 STATION_KEEPING = ("position_max_m", "position_p95_m", "heading_max_deg")
-FAULTS = (
-    "thruster_trip",
-    "stuck_angle",
-    "stuck_pitch",
-    "generator_trip",
-    "bus_tie_open",
-    "comms_loss",
-    "sensor_freeze",
-    "sensor_drift",
-    "sensor_jump",
-    "sensor_dropout",
-)
 LIMIT_MARGIN = 1.001
 """Set-points and loads may exceed their rating by this factor (float32 and rounding)."""
 
 
 def first_fault_s(events: Sequence[tuple[float, str, str]]) -> float:
     """Time of the first fault event (s); 0 if there is none."""
-    return min((t for t, kind, _ in events if kind in FAULTS), default=0.0)
+    return min((t for t, kind, _ in events if kind in FAULT_KINDS), default=0.0)
 
 
 class _Series:

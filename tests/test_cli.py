@@ -9,23 +9,14 @@ import sys
 from pathlib import Path
 
 import pytest
+from clirun import hil_bench
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "hil_bench.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
-
-
 def test_simulate_paper_case_prints_mean_loads():
     """The summary's mean sway load is the sum of the reference budget, about −855 kN."""
-    out = _run("simulate", "scenarios/paper_beam_sea.yaml", "--duration-s", "20")
+    out = hil_bench("simulate", "scenarios/paper_beam_sea.yaml", "--duration-s", "20")
     assert out.returncode == 0, out.stderr
     m = re.search(r"mean environment load X / Y\s*│\s*(-?[\d.]+) kN / (-?[\d.]+) kN", out.stdout)
     assert m, out.stdout
@@ -40,7 +31,7 @@ def test_bad_scenario_exits_2_without_traceback(tmp_path):
     bad.write_text(
         "name: x\nduration_s: 10\nenvironment:\n  waves: {hs_m: 2, tp_s: 0.1, from_deg: 0}\n"
     )
-    out = _run("simulate", str(bad))
+    out = hil_bench("simulate", str(bad))
     assert out.returncode == 2
     assert "Traceback" not in out.stderr
     assert f"{bad}:4" in out.stderr.replace("\n", "")
@@ -49,7 +40,7 @@ def test_bad_scenario_exits_2_without_traceback(tmp_path):
 
 def test_missing_scenario_file_exits_2(tmp_path):
     """A path that does not exist is bad input too."""
-    out = _run("simulate", str(tmp_path / "nope.yaml"))
+    out = hil_bench("simulate", str(tmp_path / "nope.yaml"))
     assert out.returncode == 2
     assert "Traceback" not in out.stderr
     assert "nope.yaml" in out.stderr
@@ -75,7 +66,7 @@ def test_benchmark_prints_json_last():
 
 def test_run_paper_case_passes_the_criteria(tmp_path):
     """`hil-bench run` on the paper's case: the ST on the soft-PLC (in process) holds it; exit 0."""
-    out = _run(
+    out = hil_bench(
         "run", "scenarios/paper_beam_sea.yaml", "--target", "softplc", "--duration-s", "600",
         "--out", str(tmp_path / "run"),
     )  # fmt: skip
@@ -92,7 +83,7 @@ def test_run_exits_1_when_the_criteria_fail(tmp_path):
     text = text.replace("slow_drift: false", "slow_drift: true")
     case = tmp_path / "slow_drift.yaml"
     case.write_text(text)
-    out = _run(
+    out = hil_bench(
         "run", str(case), "--target", "sil", "--duration-s", "900", "--out", str(tmp_path / "run")
     )
     assert out.returncode == 1, out.stdout + out.stderr

@@ -15,23 +15,12 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from clirun import hil_bench
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper_beam_sea.yaml"
 CALM_BOX = ROOT / "scenarios" / "calm_box.yaml"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def _cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    # A wide terminal, so that a message is one line however long the tmp paths are.
-    return subprocess.run(
-        [sys.executable, "-m", "hil_bench.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=timeout,
-        env={**os.environ, "COLUMNS": "1000"},
-    )
 
 
 def _lines(text: str) -> list[str]:
@@ -83,7 +72,7 @@ def _check_counts(root: ET.Element) -> None:
 # ------------------------------------------------------------------ exit statuses
 def test_run_passing_case_exits_0_and_writes_junit(tmp_path):
     out, junit = tmp_path / "run", tmp_path / "junit.xml"
-    res = _cli("run", str(PAPER), "--target", "softplc", "--duration-s", "300",
+    res = hil_bench("run", str(PAPER), "--target", "softplc", "--duration-s", "300",
                "--out", str(out), "--junit", str(junit))  # fmt: skip
     assert res.returncode == 0, res.stdout + res.stderr
     assert "verdict: PASS" in res.stdout
@@ -106,7 +95,7 @@ def test_run_passing_case_exits_0_and_writes_junit(tmp_path):
 def test_run_failing_case_exits_1_and_junit_has_the_failure(tmp_path):
     case_file = _tiny_limit(tmp_path)
     out, junit = tmp_path / "run", tmp_path / "junit.xml"
-    res = _cli("run", str(case_file), "--out", str(out), "--junit", str(junit))
+    res = hil_bench("run", str(case_file), "--out", str(out), "--junit", str(junit))
     assert res.returncode == 1, res.stdout + res.stderr
     assert "verdict: FAIL" in res.stdout
     assert "Traceback" not in res.stderr
@@ -154,7 +143,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
     args = [subs.get(a, a) for a in args]
     words = [w.replace("{bad}", str(bad)).replace("{empty}", subs["{empty}"]) for w in words]
     out = [] if args[0] == "report" else ["--out", str(tmp_path / "out")]
-    res = _cli(*args, *out)
+    res = hil_bench(*args, *out)
     assert res.returncode == 2, res.stdout + res.stderr
     assert "Traceback" not in res.stderr
     lines = _lines(res.stderr)
@@ -166,7 +155,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
 
 def test_no_plc_at_the_address_exits_3(tmp_path):
     """Nothing listens on 127.0.0.1:9: the run is broken, said in one line naming it."""
-    res = _cli("run", str(PAPER), "--target", "modbus://127.0.0.1:9", "--duration-s", "60",
+    res = hil_bench("run", str(PAPER), "--target", "modbus://127.0.0.1:9", "--duration-s", "60",
                "--out", str(tmp_path / "run"))  # fmt: skip
     assert res.returncode == 3, res.stdout + res.stderr
     assert "Traceback" not in res.stderr
@@ -217,7 +206,7 @@ def test_suite_junit_counts_the_failure(tmp_path):
     _calm(folder, "b_step", "timeline:\n  - {at_s: 30, event: setpoint, north_m: 5.0}")
     _tiny_limit(folder, "c_tiny_limit")
     junit = tmp_path / "ci" / "junit.xml"
-    res = _cli("suite", str(folder), "--workers", "2", "--out", str(tmp_path / "runs"),
+    res = hil_bench("suite", str(folder), "--workers", "2", "--out", str(tmp_path / "runs"),
                "--junit", str(junit))  # fmt: skip
     assert res.returncode == 1, res.stdout + res.stderr
     root = _junit(junit)
@@ -242,7 +231,7 @@ def test_suite_with_a_broken_case_exits_3_and_junit_counts_an_error(tmp_path):
         "duration_s: 60\ncriteria: {settle_s: 30}\ntimeline: []\n"
     )
     junit = tmp_path / "junit.xml"
-    res = _cli("suite", str(folder), "--out", str(tmp_path / "runs"), "--junit", str(junit))
+    res = hil_bench("suite", str(folder), "--out", str(tmp_path / "runs"), "--junit", str(junit))
     assert res.returncode == 3, res.stdout + res.stderr
     assert "Traceback" not in res.stderr
     root = _junit(junit)
@@ -261,10 +250,10 @@ def test_compare_sil_against_softplc(tmp_path):
     runs = []
     for target in ("sil", "softplc"):
         out = tmp_path / target
-        res = _cli("run", str(case_file), "--target", target, "--out", str(out))
+        res = hil_bench("run", str(case_file), "--target", target, "--out", str(out))
         assert res.returncode == 0, res.stdout + res.stderr
         runs.append(out)
-    res = _cli("compare", *(str(r) for r in runs))
+    res = hil_bench("compare", *(str(r) for r in runs))
     assert res.returncode == 0, res.stdout + res.stderr
     assert "Traceback" not in res.stderr
     page = runs[0] / "compare.html"

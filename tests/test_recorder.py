@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from clirun import hil_bench
 
 from hil_bench.faults import Timeline
 from hil_bench.links import SilLink
@@ -240,16 +241,6 @@ def test_flush_s_zero_writes_each_row_at_once(tmp_path):
 
 
 # ------------------------------------------------------------------ SIGKILL
-def _cli(*args: str, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "hil_bench.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-        env={**os.environ, "COLUMNS": "200"},
-        **kw,
-    )
 
 
 def _rows_and_last_t(path: Path) -> tuple[int, float | None]:
@@ -304,7 +295,7 @@ def test_sigkill_keeps_the_log_and_report_grades_it_incomplete(tmp_path):
     events = (out / "events.csv").read_text()
     assert "run_start" in events and "run_end" not in events
 
-    rep = _cli("report", str(out))
+    rep = hil_bench("report", str(out))
     assert rep.returncode == 0, rep.stdout + rep.stderr
     assert "Traceback" not in rep.stderr
     summary = json.loads((out / "summary.json").read_text())

@@ -6,13 +6,11 @@ Line numbers are computed from the text each test writes, never typed in.
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from clirun import hil_bench
 
 from hil_bench.scenario import load_scenario
 from vessel_model.yamlfile import ParameterError
@@ -308,17 +306,6 @@ def test_error_in_the_child_names_the_child(tmp_path):
 
 
 # ------------------------------------------------------------------ command line
-def _cli(*args: str) -> subprocess.CompletedProcess:
-    # A wide terminal, so that a message is one line however long the tmp path is.
-    env = {**os.environ, "COLUMNS": "1000"}
-    return subprocess.run(
-        [sys.executable, "-m", "hil_bench.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-        env=env,
-    )
 
 
 def _all_bad(folder: Path) -> list[tuple[Path, str]]:
@@ -345,7 +332,7 @@ def _all_bad(folder: Path) -> list[tuple[Path, str]]:
 def test_validate_reports_each_bad_file_and_exits_2(tmp_path):
     """`hil-bench validate` on all the bad files: one error line each, status 2, no traceback."""
     cases = _all_bad(tmp_path)
-    out = _cli("validate", *(str(p) for p, _ in cases))
+    out = hil_bench("validate", *(str(p) for p, _ in cases))
     assert out.returncode == 2, out.stdout + out.stderr
     assert "Traceback" not in out.stderr
     errors = [line for line in out.stderr.splitlines() if line.strip()]
@@ -361,7 +348,7 @@ def test_run_refuses_a_bad_file_with_exit_2(tmp_path, k):
     """`hil-bench run` stops before running: status 2, the one message, no traceback, no folder."""
     bad = BAD[k]
     path = _write(tmp_path, "case.yaml", bad.text)
-    out = _cli("run", str(path), "--out", str(tmp_path / "run"))
+    out = hil_bench("run", str(path), "--out", str(tmp_path / "run"))
     assert out.returncode == 2, out.stdout + out.stderr
     assert "Traceback" not in out.stderr
     lines = [line for line in out.stderr.splitlines() if line.strip()]
@@ -372,7 +359,7 @@ def test_run_refuses_a_bad_file_with_exit_2(tmp_path, k):
 
 def test_run_refuses_an_extends_cycle_with_exit_2(tmp_path):
     a, _, where = _cycle(tmp_path)
-    out = _cli("run", str(a), "--out", str(tmp_path / "run"))
+    out = hil_bench("run", str(a), "--out", str(tmp_path / "run"))
     assert out.returncode == 2, out.stdout + out.stderr
     assert "Traceback" not in out.stderr
     assert where in out.stderr
@@ -380,7 +367,7 @@ def test_run_refuses_an_extends_cycle_with_exit_2(tmp_path):
 
 def test_every_shipped_scenario_validates():
     """`hil-bench validate` on every shipped file: exit 0, one ok line per file."""
-    out = _cli("validate", *(str(p.relative_to(ROOT)) for p in SHIPPED))
+    out = hil_bench("validate", *(str(p.relative_to(ROOT)) for p in SHIPPED))
     assert out.returncode == 0, out.stdout + out.stderr
     assert out.stderr.strip() == ""
     for p in SHIPPED:
