@@ -110,8 +110,9 @@ class Grader:
             limits.append((name, th["max_rpm"] if th["kind"] == "azimuth" else 100.0))
         limits += [(f"power.{g['name']}_load_kw", g["rated_kw"]) for g in vessel["generators"]]
         self._limits = [(col[n], lim * LIMIT_MARGIN) for n, lim in limits if n in col]
-        trips = (f"plc.{alarms.get('watchdog', '')}", "plc.SYS.xStopped")
-        self._trips = [col[n] for n in trips if n in col]
+        self._watchdog = col.get(f"plc.{alarms.get('watchdog', '')}")
+        self._stopped = col.get("plc.SYS.xStopped")
+        self._watchdog_before: bool | None = None
         self._alarms = {a: col.get(f"plc.{alarms[a]}") for a in criteria.expected_alarms}
         self._timing = {
             n: col[n]
@@ -148,10 +149,7 @@ class Grader:
         for column, limit in self._limits:
             bad |= np.abs(np.nan_to_num(block[:, column])) > limit
         self._violations.add(t, bad)
-        trip = np.zeros(len(t), dtype=bool)
-        for column in self._trips:
-            trip |= np.nan_to_num(block[:, column]) > 0.5
-        self._tripped.add(t, trip)
+        self._tripped.add(t, self._trips(block))
         since = t >= self.faults_from_s - 1e-9
         for name, column in self._alarms.items():
             if column is not None:
@@ -162,6 +160,22 @@ class Grader:
             x = block[:, column]
             if np.isfinite(x).any():
                 self._max[name] = max(self._max[name], float(np.nanmax(x)))
+
+    def _trips(self, block: np.ndarray) -> np.ndarray:
+        """Samples where the watchdog alarm rises, or the PLC task is stopped.
+
+        An alarm standing at the first sample is the PLC's state before the bench
+        connected (no heartbeat yet), not a trip.
+        """
+        trip = np.zeros(len(block), dtype=bool)
+        if self._watchdog is not None:
+            on = np.nan_to_num(block[:, self._watchdog]) > 0.5
+            before = self._watchdog_before if self._watchdog_before is not None else on[0]
+            trip |= on & ~np.concatenate(([before], on[:-1]))
+            self._watchdog_before = bool(on[-1])
+        if self._stopped is not None:
+            trip |= np.nan_to_num(block[:, self._stopped]) > 0.5
+        return trip
 
     def result(self) -> tuple[str, list[dict]]:
         """The verdict and the criteria rows.

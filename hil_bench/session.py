@@ -136,6 +136,14 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
     }
 
 
+def _warm_up(scenario: Scenario) -> None:
+    """Step a throwaway vessel once, so that the compiled kernels are ready (and cached)
+    before a wall-clock run starts its clock."""
+    spare = load_vessel(scenario.vessel, seed=scenario.environment.seed)
+    spare.set_environment(scenario.environment)
+    spare.step(scenario.dt_s)
+
+
 def _write_scenario(path: Path, scenario: Scenario, overrides: dict) -> None:
     """The scenario as run: its files merged, the command line's overrides applied."""
     data = {
@@ -199,6 +207,8 @@ def run_scenario(
     folder = new_run_folder(scenario, out)
     _write_scenario(folder / "scenario.yaml", scenario, overrides)
     tags = load_tags(scenario.link.get("tags", TAGS_FILE))
+    if mode_of(scenario.target) == "HIL":
+        _warm_up(scenario)
     vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
     vessel.set_state(list(scenario.initial_eta))
     vessel.set_environment(scenario.environment)

@@ -34,10 +34,18 @@ def mode_of(target: str) -> str:
     return MODES.get(target, "HIL")
 
 
-def _network_link(url: str, scenario: Scenario, tags: list[Tag]) -> PlcLink:
+EMBEDDED_TIMEOUT_S = 0.1
+"""Exchange timeout of the embedded soft-PLC's link (wall s): a loopback peer sharing the
+CPU with the bench answers late now and then, which is lateness, not a dead PLC."""
+
+
+def _network_link(
+    url: str, scenario: Scenario, tags: list[Tag], timeout_s: float | None = None
+) -> PlcLink:
     opts = scenario.link
     period = scenario.dt_s / opts["speed"]
-    timeout = {"timeout_s": opts["timeout_s"]} if "timeout_s" in opts else {}
+    timeout_s = opts.get("timeout_s", timeout_s)
+    timeout = {"timeout_s": timeout_s} if timeout_s is not None else {}
     if url.startswith("modbus://"):
         from hil_bench.links.modbus import ModbusLink
 
@@ -97,7 +105,7 @@ def open_target(
     from hil_bench.links.opcua import OpcUaLinkError
 
     with contextlib.ExitStack() as stack:
-        url = target
+        url, timeout_s = target, None
         if target == "embedded":
             args = ["--config", str(_plc_config(scenario, folder))]
             if "tags" in scenario.link:
@@ -106,9 +114,9 @@ def open_target(
                 plc = stack.enter_context(softplc(*args, modbus=False))
             except TimeoutError as exc:
                 raise BrokenRunError(f"the embedded soft-PLC did not start: {exc}") from None
-            url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
+            url, timeout_s = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", EMBEDDED_TIMEOUT_S
         try:
-            link = _network_link(url, scenario, tags)
+            link = _network_link(url, scenario, tags, timeout_s)
         except (ConnectionError, OSError, ModbusLinkError, OpcUaLinkError) as exc:
             raise BrokenRunError(f"no PLC at {url}: {exc}") from None
         stack.callback(link.close)
