@@ -4,7 +4,9 @@ Inputs are recorded from a fast-time closed loop of the paper's case (SIL,
 wind, current and waves from 90°), so the scans see realistic traffic: the
 allocation switching, saturation, the moving average filling. Each input
 frame is then fed to a fresh ST instance and a fresh reference, and each
-scan (write, scan, read) or step is timed. The last line printed is JSON.
+scan (write, scan, read) or step is timed; then to a SIL-ST link, one frame
+per 50 ms cycle, timing the whole exchange (task, I/O image, one scan) as the
+runner sees it. The last line printed is JSON.
 """
 
 from __future__ import annotations
@@ -16,12 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from hil_bench.links import SilLink
+from hil_bench.links import SilLink, SoftPlcLink
 from hil_bench.runner import run
 from hil_bench.scenario import load_scenario
 from plc.reference import Regulator
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
+from plc.softplc.task import TaskConfig
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -64,6 +67,12 @@ def main() -> None:
         c = clock()
         st_us[k] = (b - a) * 1e6
         ref_us[k] = (c - b) * 1e6
+    link = SoftPlcLink(tags, TaskConfig(cycle_ms=50))
+    link_us = np.empty(len(frames))
+    for k, frame in enumerate(frames):
+        a = clock()
+        link.exchange((k + 1) * 0.05, frame)
+        link_us[k] = (clock() - a) * 1e6
     p50_st = float(np.percentile(st_us, 50))
     p50_ref = float(np.percentile(ref_us, 50))
     print(f"{len(frames)} scans of the paper's case; ST/reference p50 ratio {p50_st / p50_ref:.2f}")
@@ -74,6 +83,7 @@ def main() -> None:
                 "st_scan_us_p99": round(float(np.percentile(st_us, 99)), 1),
                 "reference_step_us_p50": round(p50_ref, 1),
                 "reference_step_us_p99": round(float(np.percentile(ref_us, 99)), 1),
+                "st_exchange_us_p50": round(float(np.percentile(link_us, 50)), 1),
                 "compile_s": round(compile_s, 3),
                 "scans": len(frames),
             }

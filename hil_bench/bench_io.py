@@ -51,10 +51,10 @@ class BenchIO:
     def read_inputs(self) -> dict[str, float]:
         """The PLC inputs now: sensors, operator set-points and the bench heartbeat."""
         self.heartbeat = (self.heartbeat + 1) % 4294967296
-        values = self.vessel.sensors.frame.values
+        values = self.vessel.sensors.frame.values.tolist()  # Python floats, in one call
         inputs = self.inputs
         for tag, k in self._from_sensor:
-            inputs[tag] = float(values[k])
+            inputs[tag] = values[k]
         for tag, key in self._from_operator:
             inputs[tag] = self.operator[key]
         for tag in self._heartbeat:

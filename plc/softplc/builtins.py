@@ -210,7 +210,9 @@ def _math_fn(name: str) -> Handler:
         _numeric(call, args)
         typ = t.LREAL if t.base_of(args[0].type) == t.LREAL else t.REAL
         code = f"_math.{_MATH[name]}({c.to_real(args[0], typ)})"
-        return _result(c, f32_code(code) if typ == t.REAL else code, typ, args, call.pos)
+        if typ == t.REAL:  # a square root or logarithm of a REAL is never below 2**-126
+            code = f32_code(code, small_exact=name in ("SQRT", "LN", "LOG"))
+        return _result(c, code, typ, args, call.pos)
 
     return handler
 
@@ -219,13 +221,24 @@ def _expt(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
     return c._power(n.Binary(call.pos, "**", call.args[0].value, call.args[1].value), *args)
 
 
+def _pick(c: ExprCompiler, smaller: bool, codes: list[str]) -> str:
+    """``min`` (``smaller``) or ``max`` of ``codes`` inline, as the builtins decide: left to
+    right, an operand replacing the one kept only if strictly smaller (larger)."""
+    kept = codes[0]
+    for code in codes[1:]:
+        a, b = c.temp(), c.temp()
+        kept = f"({b} if ({a} := {kept}) {'>' if smaller else '<'} ({b} := {code}) else {a})"
+    return kept
+
+
 def _min_max(fn: str) -> Handler:
     def handler(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
         if len(args) < 2:
             raise error_at(StTypeError, f"{fn.upper()} takes at least 2 arguments", call.pos)
         _numeric(call, args, ("int", "real", "time"))
         typ = _common(call, args) if all(t.is_kind(v.type, "int", "real") for v in args) else t.TIME
-        return _selection(c, f"{fn}({', '.join(_operands(c, args, typ))})", typ, args, call.pos)
+        code = _pick(c, fn == "min", _operands(c, args, typ))
+        return _selection(c, code, typ, args, call.pos)
 
     return handler
 
@@ -234,7 +247,7 @@ def _limit(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args, ("int", "real", "time"))
     typ = _common(call, args) if all(t.is_kind(v.type, "int", "real") for v in args) else t.TIME
     mn, x, mx = _operands(c, args, typ)
-    return _selection(c, f"min(max({x}, {mn}), {mx})", typ, args, call.pos)
+    return _selection(c, _pick(c, True, [_pick(c, False, [x, mn]), mx]), typ, args, call.pos)
 
 
 def _sel(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:

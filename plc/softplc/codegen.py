@@ -6,7 +6,7 @@ from . import iectypes as t
 from . import nodes as n
 from .emitter import Emitter
 from .errors import StNameError, StTypeError
-from .expressions import ExprCompiler, const_code, initial_code
+from .expressions import ExprCompiler, clone_code, const_code, copy_code, initial_code
 from .runtime import Faults
 from .scope import Scope
 from .statements import StatementCompiler
@@ -138,7 +138,7 @@ class Generator:
             if isinstance(t.base_of(ftype), t.Elementary):
                 self.out.line(2, f"s.v_{k} = o.v_{k}")
             else:
-                self.out.line(2, f"_assign(s.v_{k}, o.v_{k})")
+                self.out.line(2, copy_code(f"s.v_{k}", f"o.v_{k}", t.base_of(ftype)))
         if not names:
             self.out.line(2, "pass")
         self.out.line(1, "def _copy(s):")
@@ -181,8 +181,9 @@ class Generator:
             result_type = self.model.var_type(pou.result)
             self.out.line(indent, f"result = {self.new_code(result_type)}")
         for var in inputs:
-            if not isinstance(t.base_of(self.model.var_type(var)), t.Elementary):
-                self.out.line(indent, f"{var.py} = _clone({var.py})")
+            typ = t.base_of(self.model.var_type(var))
+            if not isinstance(typ, t.Elementary):
+                self.out.line(indent, f"{var.py} = {clone_code(var.py, typ)}")
         for var in pou.vars.values():
             if var.kind == "VAR_TEMP" or (self_code is None and var.kind == "VAR"):
                 self._declare(indent, var.py, var)

@@ -27,6 +27,14 @@ class Emitter:
     def fill(self, index: int, text: str) -> None:
         self.lines[index] += text
 
+    def truncate(self, length: int) -> None:
+        """Drop every line from index ``length`` on."""
+        del self.lines[length:], self.origins[length:]
+
+    def dedent(self, start: int) -> None:
+        """Move the lines from index ``start`` on one level left."""
+        self.lines[start:] = [ln.removeprefix("    ") for ln in self.lines[start:]]
+
     @property
     def last(self) -> int:
         return len(self.lines) - 1

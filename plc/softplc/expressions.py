@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 from . import iectypes as t
@@ -10,12 +11,13 @@ from . import nodes as n
 from .errors import StNameError, StTypeError
 from .runtime import Faults, Site, f32, f32_code, helpers
 from .scope import EnumValueRef, Scope, VarRef
-from .symbols import Gvl, Model, PouInfo, error_at, key, label
+from .symbols import Gvl, Model, PouInfo, Var, error_at, key, label
 
 BIN, WORD, FLOAT = 1, 1 << 32, 1 << 64  # packed operation counters
 _COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
 _ARITH = ("+", "-", "*", "/", "MOD")
 _FOLD_NS = helpers(Faults())
+_SIMPLE = re.compile(r"[A-Za-z_][\w.]*")  # a name or attribute chain: no call, no index
 
 
 @dataclass(frozen=True)
@@ -31,6 +33,19 @@ class Value:
     type: t.IecType
     const: object = None
     wrapped: bool = True
+
+
+@dataclass
+class LoopRange:
+    """A FOR variable watched while its loop's body compiles: ``modified`` if the body
+    assigns it. In an ``unchecked`` version, indices using it go unchecked, and ``lo``,
+    ``hi`` grow to the bounds it must then stay within."""
+
+    unchecked: bool = True
+    lo: int = -(1 << 64)
+    hi: int = 1 << 64
+    used: bool = False
+    modified: bool = False
 
 
 @dataclass(frozen=True)
@@ -64,6 +79,24 @@ def wrap_code(code: str, typ: t.Elementary) -> str:
         half = 1 << (typ.bits - 1)
         return f"((({code}) + {half} & {mask}) - {half})"
     return f"(({code}) & {mask})"
+
+
+def copy_code(dst: str, src: str, typ: t.IecType) -> str:
+    """Statement copying the array or STRUCT value ``src`` into ``dst`` (evaluated first)."""
+    if isinstance(typ, t.StructType):
+        return f"{dst}._set({src})"
+    if isinstance(typ.element, (t.Elementary, t.EnumType)) and _SIMPLE.fullmatch(dst):
+        return f"{dst}[:] = {src}"
+    return f"_assign({dst}, {src})"
+
+
+def clone_code(code: str, typ: t.IecType) -> str:
+    """Expression of a deep copy of the array or STRUCT value ``code``."""
+    if isinstance(typ, t.StructType):
+        return f"{code}._copy()"
+    if isinstance(typ, t.ArrayType) and isinstance(typ.element, (t.Elementary, t.EnumType)):
+        return f"list({code})"
+    return f"_clone({code})"
 
 
 def wrap_value(value: int, typ: t.Elementary) -> int:
@@ -103,6 +136,7 @@ class ExprCompiler:
         self.const_only = const_only
         self.ops = 0
         self._temps = 0
+        self.loops: dict[Var, LoopRange] = {}  # the FOR variables being watched
 
     def temp(self) -> str:
         """A fresh Python local name."""
@@ -165,6 +199,8 @@ class ExprCompiler:
             raise error_at(StTypeError, f"cannot assign to constant '{var.name}'", e.pos)
         if var.gvl is not None:
             self.scope.stored_globals.add(var.py)
+        if var in self.loops:
+            self.loops[var].modified = True
         return Target(ref.code, self.model.var_type(var), var.name)
 
     def coerce(self, v: Value, dst: t.IecType, pos: n.Pos, what: str) -> str:
@@ -335,17 +371,47 @@ class ExprCompiler:
                     for v, (lo, _), s in zip(indices, typ.dims, strides, strict=True)
                 )
             )
+        checks, terms = [], []
+        for v, ie, (lo, hi), s in zip(indices, e.indices, typ.dims, strides, strict=True):
+            unchecked = self._loop_index(ie, lo, hi)
+            if unchecked is not None:
+                term = unchecked
+            else:
+                tmp = self.temp()
+                checks.append(f"{lo} <= ({tmp} := {v.code}) <= {hi}")
+                term = tmp if lo == 0 else f"({tmp} - {lo})" if lo > 0 else f"({tmp} + {-lo})"
+            terms.append(term if s == 1 else f"{term} * {s}")
+        if not checks:
+            return " + ".join(terms)
         site = self.faults.add_site(
             Site(e.pos, self.label, f"array '{describe(e.base)}'", typ.dims)
         )
-        checks, terms = [], []
-        for v, (lo, hi), s in zip(indices, typ.dims, strides, strict=True):
-            tmp = self.temp()
-            checks.append(f"{lo} <= ({tmp} := {v.code}) <= {hi}")
-            term = tmp if lo == 0 else f"({tmp} - {lo})" if lo > 0 else f"({tmp} + {-lo})"
-            terms.append(term if s == 1 else f"{term} * {s}")
         raw = ", ".join(v.code for v in indices)
         return f"{' + '.join(terms)} if {' and '.join(checks)} else _oob({site}, {raw})"
+
+    def _loop_index(self, ie: n.Expr, lo: int, hi: int) -> str | None:
+        """Offset code of index ``ie`` from ``lo``, unchecked, if ``ie`` is ``k``, ``k + c`` or
+        ``k - c`` for a FOR variable ``k`` of an unchecked loop version; its range then
+        grows to keep ``ie`` within ``lo..hi``. ``None`` for any other index."""
+        name, shift = ie, 0
+        if isinstance(ie, n.Binary) and ie.op in ("+", "-"):
+            name, lit = ie.left, ie.right
+            if ie.op == "+" and isinstance(name, n.Literal):
+                name, lit = lit, name
+            if not (isinstance(lit, n.Literal) and lit.kind == "int" and lit.type_name is None):
+                return None
+            shift = lit.value if ie.op == "+" else -lit.value
+        if not isinstance(name, n.Name):
+            return None
+        ref = self.scope.lookup(name.name, name.pos)
+        loop = self.loops.get(ref.var) if isinstance(ref, VarRef) else None
+        if loop is None or not loop.unchecked:
+            return None
+        loop.lo, loop.hi, loop.used = max(loop.lo, lo - shift), min(loop.hi, hi - shift), True
+        offset = shift - lo
+        if offset == 0:
+            return ref.code
+        return f"({ref.code} {'+' if offset > 0 else '-'} {abs(offset)})"
 
     # ---- operators ----------------------------------------------------------
     def _fold(self, code: str, typ: t.IecType, parts: list[Value], pos: n.Pos) -> Value:
@@ -403,7 +469,9 @@ class ExprCompiler:
                 raise error_at(StTypeError, "MOD needs integer operands", e.pos)
             ca, cb = self._as_real(a, typ), self._as_real(b, typ)
             code = f"({ca} {e.op} {cb})"
-            return self._fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
+            if typ == t.REAL:
+                code = f32_code(code, small_exact=e.op in ("+", "-"))
+            return self._fold(code, typ, [a, b], e.pos)
         return self._int_arith(e.op, a, b, typ, e.pos)
 
     def _as_real(self, v: Value, typ: t.Elementary) -> str:

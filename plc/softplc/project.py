@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import operator
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -124,12 +123,13 @@ class ProgramInstance:
     @property
     def last_scan_ops(self) -> dict[str, int]:
         """Operations executed by the last scan, by category: binary, word, float."""
+        return dict(zip(("binary", "word", "float"), self.last_scan_counts, strict=True))
+
+    @property
+    def last_scan_counts(self) -> tuple[int, int, int]:
+        """:attr:`last_scan_ops` as a tuple (binary, word, float), for the task's hot path."""
         ops = self._ops
-        return {
-            "binary": ops & (WORD - 1),
-            "word": (ops // WORD) & (WORD - 1),
-            "float": ops // (WORD * WORD),
-        }
+        return ops & (WORD - 1), (ops >> 32) & (WORD - 1), ops >> 64
 
     def variables(self) -> dict[str, str]:
         """Every addressable scalar path → IEC type name (see ``Project.variables``)."""
@@ -165,33 +165,31 @@ class ProgramInstance:
         else:
             obj[item] = coerced
 
-    def accessor(self, path: str) -> tuple[Callable[[], object], Callable[[object], None]]:
-        """A (get, set) pair bound to one scalar variable, for fast repeated I/O.
+    def slot(self, path: str) -> tuple[object, str | int, t.IecType]:
+        """Where scalar ``path`` lives, for fast repeated I/O: ``holder[key]`` is the variable.
 
-        ``set`` coerces like item assignment does.
+        Returns (holder, key, IEC type); a value stored there must already be coerced.
         """
         loc = self._location(path)
         if not isinstance(t.base_of(loc.type), t.Elementary):
             raise StTypeError(f"'{path}' is a {loc.type}, not a scalar")
         obj, is_attr, item = self._holder(loc)
-        typ = loc.type
-        if is_attr:
+        return (Attributes(obj) if is_attr else obj), item, loc.type
 
-            def get() -> object:
-                return getattr(obj, item)
 
-            def put(value: object) -> None:
-                setattr(obj, item, coerce(value, typ, path))
+class Attributes:
+    """The attributes of ``obj`` as items: ``a[name]`` is ``obj.name``."""
 
-        else:
+    __slots__ = ("obj",)
 
-            def get() -> object:
-                return obj[item]
+    def __init__(self, obj: object) -> None:
+        self.obj = obj
 
-            def put(value: object) -> None:
-                obj[item] = coerce(value, typ, path)
+    def __getitem__(self, name: str) -> object:
+        return getattr(self.obj, name)
 
-        return get, put
+    def __setitem__(self, name: str, value: object) -> None:
+        setattr(self.obj, name, value)
 
 
 def coerce(value: object, typ: t.IecType, path: str) -> bool | int | float | str:

@@ -14,12 +14,16 @@ CODE_FILE = "<softplc>"
 _F32 = struct.Struct("<f")
 _pack, _unpack = _F32.pack, _F32.unpack
 
-# Veltkamp splitting of a float64 at 2**29 + 1 leaves its 24 leading bits, rounded to
-# nearest even: float32 rounding, valid while the result is a normal float32 (checked on
-# the square, so one chained comparison covers both signs) or zero; _f32 handles the rest.
-_SPLIT = 536870913.0
-_TINY2 = 2.0**-252
-_HUGE2 = float.fromhex("0x1.fffffep+127") ** 2
+# Veltkamp splitting of a float64 x at 2**29 + 1 (c = x * SPLIT, then c - (c - x)) leaves
+# its 24 leading bits, rounded to nearest even: float32 rounding, valid while x is in the
+# normal float32 range, checked on c * c (one chained comparison covers both signs), or
+# zero; outside it (near the bounds with a margin of a few ulp of x) _f32 rounds. Below
+# the normal range the split is also exact for a value with at most 24 significant bits
+# and a multiple of 2**-149, as a sum or difference of two float32 numbers is: for those
+# the check on the large side is enough (it also sends NaN and infinities to _f32).
+SPLIT = 536870913.0
+TINY2 = (2.0**-126 * SPLIT) ** 2
+HUGE2 = (float.fromhex("0x1.fffffep+127") * SPLIT) ** 2
 
 
 def f32(x: float) -> float:
@@ -30,12 +34,16 @@ def f32(x: float) -> float:
         return math.copysign(math.inf, x)
 
 
-def f32_code(code: str) -> str:
-    """Python expression rounding the value of expression ``code`` to float32 inline."""
-    return (
-        f"(_r if {_TINY2!r} <= (_r := (_c := (_x := {code}) * {_SPLIT!r}) - (_c - _x)) * _r"
-        f" <= {_HUGE2!r} or _r == 0.0 else _f32(_x))"
-    )
+def f32_code(code: str, small_exact: bool = False) -> str:
+    """Python expression rounding the value of expression ``code`` to float32 inline.
+
+    ``small_exact``: a value of ``code`` below the normal float32 range is a float32
+    subnormal already (a sum or difference of REALs), so only the large side is checked.
+    """
+    split = f"(_c := (_x := {code}) * {SPLIT!r}) * _c"
+    normal = f"{split} <= {HUGE2!r}" if small_exact else f"{TINY2!r} <= {split} <= {HUGE2!r}"
+    zero = "" if small_exact else " or _x == 0.0"
+    return f"((_c - (_c - _x)) if {normal}{zero} else _f32(_x))"
 
 
 def idiv(a: int, b: int) -> int:

@@ -7,11 +7,12 @@ from . import nodes as n
 from .builtins import compile_call
 from .emitter import Emitter
 from .errors import StNameError, StTypeError
-from .expressions import WORD, ExprCompiler, Target, Value, describe, op_class, wrap_code
+from .expressions import WORD, ExprCompiler, Target, Value, copy_code, describe, op_class
+from .forloops import ForCount, ForLoops
 from .symbols import PouInfo, error_at, key
 
 
-class StatementCompiler:
+class StatementCompiler(ForLoops):
     """Emits the statements of one POU body.
 
     Parameters
@@ -29,21 +30,44 @@ class StatementCompiler:
         self.out = out
         self.return_code = return_code
         self._loops = 0
+        self._exits = False  # a jump (RETURN, EXIT, CONTINUE) so far in the current block
+        self._counts: list[ForCount | None] = []  # the loops around, innermost last
 
     def block(self, stmts: list[n.Stmt], indent: int, extra: int = 0) -> None:
         """A straight-line block, counting its operations once per execution.
 
         ``extra`` adds operations executed with each run of the block (loop overhead).
         """
+        self._settle(*self._open(stmts, indent, extra))
+
+    def _open(self, stmts: list[n.Stmt], indent: int, extra: int = 0) -> tuple[int, int, bool]:
+        """A block with its count line left open: (that line, operations, no other line)."""
         counter = self.out.reserve(indent)
         saved, self.expr.ops = self.expr.ops, extra
+        exits, self._exits = self._exits, False
         for s in stmts:
             self.statement(s, indent)
         ops, self.expr.ops = self.expr.ops, saved
+        self._exits = exits or self._exits
+        return counter, ops, self.out.last == counter
+
+    def _settle(self, counter: int, ops: int, empty: bool) -> None:
         if ops:
             self.out.fill(counter, f"_OPS += {ops}")
-        elif self.out.last == counter:
+        elif empty:
             self.out.fill(counter, "pass")
+
+    def _branches(self, blocks: list[tuple[int, int, bool]], hoist: bool) -> None:
+        """Settle the branches of an IF or CASE. With ``hoist`` (an ELSE, and no jump before
+        the statement in the current block) what every branch counts is counted once in
+        the current block instead: the same total on every path, in fewer updates."""
+        common = 0
+        if hoist:
+            for shift in (0, 32, 64):
+                common += min((ops >> shift) & (WORD - 1) for _, ops, _ in blocks) << shift
+        for counter, ops, empty in blocks:
+            self._settle(counter, ops - common, empty)
+        self.expr.ops += common
 
     def statement(self, s: n.Stmt, indent: int) -> None:
         self.out.origin = s.pos
@@ -81,17 +105,23 @@ class StatementCompiler:
                 raise error_at(
                     StTypeError, f"cannot assign {value.type} to {target.type} '{target.name}'", pos
                 )
-            self.out.line(indent, f"_assign({target.code}, {value.code})")
+            self.out.line(indent, copy_code(target.code, value.code, base))
             return
         code = self.expr.coerce(value, target.type, pos, f"'{target.name}'")
         self.out.line(indent, f"{target.code} = {code}")
 
     def _jump(self, s: n.Jump, indent: int) -> None:
+        self._exits = True
         if s.kind == "RETURN":
+            for loop in self._counts:  # every FOR around counts its iterations so far
+                if loop is not None:
+                    loop.partials.append(self.out.reserve(indent))
             self.out.line(indent, self.return_code)
             return
         if not self._loops:
             raise error_at(StTypeError, f"{s.kind} outside a loop", s.pos)
+        if s.kind == "EXIT" and self._counts[-1] is not None:
+            self._counts[-1].partials.append(self.out.reserve(indent))
         self.out.line(indent, "break" if s.kind == "EXIT" else "continue")
 
     def _call(self, s: n.CallStmt, indent: int) -> None:
@@ -162,16 +192,19 @@ class StatementCompiler:
 
     # ---- control flow -------------------------------------------------------------
     def _if(self, s: n.If, indent: int) -> None:
+        hoist, blocks = bool(s.orelse) and not self._exits, []
         for i, (cond, body) in enumerate(s.branches):
             self.out.origin = cond.pos
             code = self.expr.condition(cond, "IF condition")
             self.out.line(indent, f"{'if' if i == 0 else 'elif'} {code}:")
-            self.block(body, indent + 1)
+            blocks.append(self._open(body, indent + 1))
         if s.orelse:
             self.out.line(indent, "else:")
-            self.block(s.orelse, indent + 1)
+            blocks.append(self._open(s.orelse, indent + 1))
+        self._branches(blocks, hoist)
 
     def _case(self, s: n.Case, indent: int) -> None:
+        hoist, blocks = bool(s.orelse) and not self._exits, []
         sel = self.expr.value(s.selector)
         if not t.is_kind(sel.type, "int"):
             raise error_at(StTypeError, f"CASE selector must be an integer, not {sel.type}", s.pos)
@@ -194,47 +227,17 @@ class StatementCompiler:
             self.expr.ops += WORD * len(branch.labels)
             self.out.origin = branch.pos
             self.out.line(indent, f"{'if' if i == 0 else 'elif'} {' or '.join(tests)}:")
-            self.block(branch.body, indent + 1)
+            blocks.append(self._open(branch.body, indent + 1))
         if s.orelse:
             self.out.line(indent, "else:" if s.branches else "if True:")
-            self.block(s.orelse, indent + 1)
+            blocks.append(self._open(s.orelse, indent + 1))
+        self._branches(blocks, hoist)
 
     def _label(self, e: n.Expr) -> int:
         value = self.expr.constant(e).const
         if not isinstance(value, int) or isinstance(value, bool):
             raise error_at(StTypeError, "CASE label must be an integer constant", e.pos)
         return value
-
-    def _for(self, s: n.For, indent: int) -> None:
-        var = self.expr.target(s.var)
-        typ = t.base_of(var.type)
-        if not t.is_kind(typ, "int"):
-            raise error_at(StTypeError, f"FOR variable must be an integer, not {typ}", s.var.pos)
-        start, stop = (self._bound(e, typ) for e in (s.start, s.stop))
-        rng = self.expr.temp()
-        if s.step is None:
-            self.out.line(indent, f"{rng} = range({start}, {stop} + 1)")
-        else:
-            step_value = self.expr.value(s.step)
-            step = self.expr.coerce(step_value, typ, s.step.pos, "in FOR")
-            if step_value.const == 0:
-                raise error_at(StTypeError, "FOR step must not be 0", s.step.pos)
-            if step_value.const is not None:
-                end = f"{stop} {'+' if step_value.const > 0 else '-'} 1"
-                self.out.line(indent, f"{rng} = range({start}, {end}, {step})")
-            else:
-                tmp = self.expr.temp()
-                end = f"{stop} + (1 if ({tmp} := {step}) > 0 else -1)"
-                self.out.line(indent, f"{rng} = range({start}, {end}, {tmp})")
-        self.expr.ops += 2 * WORD
-        self.out.line(indent, f"for {var.code} in {rng}:")
-        self._loop_body(s.body, indent + 1, extra=2 * WORD)
-        self.out.line(indent, "else:")
-        final = wrap_code(f"{rng}.start + len({rng}) * {rng}.step", typ)
-        self.out.line(indent + 1, f"{var.code} = {final}")
-
-    def _bound(self, e: n.Expr, typ: t.Elementary) -> str:
-        return self.expr.coerce(self.expr.value(e), typ, e.pos, "in FOR")
 
     def _while(self, s: n.While, indent: int) -> None:
         saved, self.expr.ops = self.expr.ops, 0
@@ -255,6 +258,9 @@ class StatementCompiler:
         self._loop_body(s.body, indent + 1, extra=cond_ops)
 
     def _loop_body(self, body: list[n.Stmt], indent: int, extra: int = 0) -> None:
+        """The body of a WHILE or REPEAT, counted per iteration."""
         self._loops += 1
+        self._counts.append(None)
         self.block(body, indent, extra)
+        self._counts.pop()
         self._loops -= 1

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
-from plc.softplc.project import ProgramInstance
+from plc.softplc import iectypes as t
+from plc.softplc.project import ProgramInstance, coerce
+from plc.softplc.runtime import HUGE2, SPLIT, TINY2, f32
 from plc.tags import FROM_PLC, TO_PLC, Tag
 
 INTEGER_TYPES = ("INT", "UINT", "WORD", "DINT", "UDINT")
+_REAL, _BOOL, _INT, _OTHER = range(4)  # how ``write`` converts a tag's value
 
 
 def to_iec(tag: Tag, value: float) -> bool | int | float:
@@ -36,22 +40,59 @@ class TaggedProgram:
         tags = list(tags)
         self.inputs = {t.tag: t for t in tags if t.direction == TO_PLC and not t.runtime}
         self.outputs = [t.tag for t in tags if t.direction == FROM_PLC and not t.runtime]
-        self._put = {name: instance.accessor(name)[1] for name in self.inputs}
-        self._get = [(name, instance.accessor(name)[0]) for name in self.outputs]
+        self._plan = {name: _plan(tag, *instance.slot(name)) for name, tag in self.inputs.items()}
+        self._get = [(name, *instance.slot(name)[:2]) for name in self.outputs]
 
     def write(self, inputs: dict[str, float]) -> None:
-        """Copy input values into the program's I/O image (unknown names are an error)."""
-        put = self._put
-        tags = self.inputs
+        """Copy input values into the program's I/O image (unknown names are an error).
+
+        Values convert as :func:`to_iec` and then to the variable's type (REAL: rounded
+        to float32), exactly as item assignment on the instance does.
+        """
+        plan = self._plan
         for name, value in inputs.items():
-            put[name](to_iec(tags[name], value))
+            kind, holder, item, lo, hi, typ = plan[name]
+            if kind == _REAL:
+                x = float(value)
+                c = x * SPLIT  # float32 rounding, as in the generated code
+                fast = TINY2 <= c * c <= HUGE2 or x == 0.0
+                holder[item] = c - (c - x) if fast else _f32_any(x)
+            elif kind == _BOOL:
+                holder[item] = bool(value != 0.0)  # a bool even from NumPy values
+            elif kind == _INT and type(n := round(value)) is int and lo <= n <= hi:
+                holder[item] = n
+            else:  # anything else, and every value that fails: the general conversion
+                holder[item] = coerce(to_iec(self.inputs[name], value), typ, name)
 
     def read(self) -> dict[str, float]:
         """The output image by tag name."""
-        return {name: get() for name, get in self._get}
+        return {name: holder[item] for name, holder, item in self._get}
 
     def step(self, inputs: dict[str, float]) -> dict[str, float]:
         """One scan: the same call as :meth:`plc.reference.Regulator.step`."""
         self.write(inputs)
         self.instance.scan()
         return self.read()
+
+
+def _plan(tag: Tag, holder: object, item: str | int, typ: t.IecType) -> tuple:
+    """How :meth:`TaggedProgram.write` stores a value of ``tag``.
+
+    Returns (kind, holder, key, lo, hi, type); ``lo``/``hi`` bound an integer variable.
+    """
+    base = t.base_of(typ)
+    if tag.iec_type == "BOOL":
+        kind = _BOOL if base == t.BOOL else _OTHER
+    elif tag.iec_type in INTEGER_TYPES:
+        plain = base.kind in ("int", "time") and not isinstance(typ, t.EnumType)
+        if plain:
+            return _INT, holder, item, base.lo, base.hi, typ
+        kind = _OTHER
+    else:
+        kind = _REAL if base == t.REAL else _OTHER
+    return kind, holder, item, 0, 0, typ
+
+
+def _f32_any(x: float) -> float:
+    """Float32 rounding of a REAL input outside the normal range (non-finite values kept)."""
+    return f32(x) if math.isfinite(x) else x

@@ -161,6 +161,7 @@ class PlcTask:
         self._safe.update(safe_outputs or {})
         costs = CPU_US_PER_OP[config.cpu]
         self._cost_us = (costs["binary"], costs["word"], costs["float"])
+        self._measured = config.execution == "measured"
         wd_ms = config.cycle_ms if config.watchdog_ms is None else config.watchdog_ms
         self._watchdog_s = wd_ms / 1000.0
         self._last_arrival_s = -math.inf
@@ -189,15 +190,16 @@ class PlcTask:
             self._latched.update(self._inputs.popleft()[1])
         prog = self.program
         prog.write(self._latched)
-        wall = time.perf_counter()
-        prog.instance.scan(now_ms=round(start_s * 1000.0))
-        wall = time.perf_counter() - wall
-        if self.config.execution == "measured":
-            exec_s = wall
+        instance = prog.instance
+        if self._measured:
+            wall = time.perf_counter()
+            instance.scan(now_ms=round(start_s * 1000.0))
+            exec_s = time.perf_counter() - wall
         else:
-            ops = prog.instance.last_scan_ops
+            instance.scan(now_ms=round(start_s * 1000.0))
+            binary, word, real = instance.last_scan_counts
             c = self._cost_us
-            exec_s = (ops["binary"] * c[0] + ops["word"] * c[1] + ops["float"] * c[2]) * 1e-6
+            exec_s = (binary * c[0] + word * c[1] + real * c[2]) * 1e-6
         exec_s *= self.config.execution_scale
         st = self.stats
         st.scans += 1

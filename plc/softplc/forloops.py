@@ -1,0 +1,157 @@
+"""FOR loops: array indices unchecked where the range allows, operation counts hoisted out.
+
+A FOR body's operations (P per iteration) are counted outside the loop: P x iterations
+once, before it, or folded into the enclosing block when the bounds are constant. If an
+EXIT or RETURN can leave the loop, it counts P x iterations so far at the jump, and the
+loop's normal end P x all of them; that needs a plain loop variable the body never
+assigns, else the body counts per iteration. Every path counts what it did before.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from . import iectypes as t
+from . import nodes as n
+from .errors import StTypeError
+from .expressions import WORD, LoopRange, Target, wrap_code
+from .scope import VarRef
+from .symbols import Var, error_at
+
+Bounds = tuple[int | None, int | None]  # the constant start and stop, if constant
+
+
+@dataclass
+class ForCount:
+    """A FOR loop being compiled: the lines where a jump out of it counts its iterations."""
+
+    partials: list[int] = field(default_factory=list)
+
+
+class ForLoops:
+    """The FOR statement of :class:`~plc.softplc.statements.StatementCompiler`.
+
+    A mixin: it uses the compiler's ``expr``, ``out``, blocks and jump bookkeeping.
+    """
+
+    def _for(self, s: n.For, indent: int) -> None:
+        var = self.expr.target(s.var)
+        typ = t.base_of(var.type)
+        if not t.is_kind(typ, "int"):
+            raise error_at(StTypeError, f"FOR variable must be an integer, not {typ}", s.var.pos)
+        bounds = []
+        for e in (s.start, s.stop):
+            v = self.expr.value(e)
+            bounds.append((self.expr.coerce(v, typ, e.pos, "in FOR"), v.const))
+        (start, first), (stop, last) = bounds
+        rng = self.expr.temp()
+        if s.step is None:
+            self.out.line(indent, f"{rng} = range({start}, {stop} + 1)")
+        else:
+            step_value = self.expr.value(s.step)
+            step = self.expr.coerce(step_value, typ, s.step.pos, "in FOR")
+            if step_value.const == 0:
+                raise error_at(StTypeError, "FOR step must not be 0", s.step.pos)
+            if step_value.const is not None:
+                end = f"{stop} {'+' if step_value.const > 0 else '-'} 1"
+                self.out.line(indent, f"{rng} = range({start}, {end}, {step})")
+            else:
+                tmp = self.expr.temp()
+                end = f"{stop} + (1 if ({tmp} := {step}) > 0 else -1)"
+                self.out.line(indent, f"{rng} = range({start}, {end}, {tmp})")
+        self.expr.ops += 2 * WORD
+        plain = self._plain(s.var)
+        exits, folded = self._exits, None
+        if s.step is None and plain is not None:
+            folded = self._unchecked(s, var, rng, (first, last), plain, indent)
+        if folded is None:
+            self._exits = exits
+            folded = self._loop(s, var, rng, (first, last), plain, indent)
+        self.expr.ops += folded
+
+    def _plain(self, name: n.Name) -> Var | None:
+        """The loop variable if only this body can assign it (an own VAR or VAR_TEMP)."""
+        ref = self.expr.scope.lookup(name.name, name.pos)
+        if not (isinstance(ref, VarRef) and ref.var.kind in ("VAR", "VAR_TEMP")):
+            return None
+        if ref.var.gvl is not None or ref.var.owner is not self.expr.scope.pou:
+            return None
+        return ref.var
+
+    def _loop(
+        self, s: n.For, var: Target, rng: str, bounds: Bounds, plain: Var | None, indent: int
+    ) -> int:
+        """The Python loop over ``rng``, leaving the variable at its final value.
+
+        Returns what the enclosing block counts for it (constant bounds, no jump earlier in
+        the block), else 0.
+        """
+        out, loops = self.out, self.expr.loops
+        out.origin = s.pos
+        exits = self._exits
+        before = out.reserve(indent)
+        watch = plain is not None and plain not in loops
+        if watch:
+            loops[plain] = LoopRange(unchecked=False)
+        record = ForCount()
+        out.line(indent, f"for {var.code} in {rng}:")
+        self._loops += 1
+        self._counts.append(record)
+        counter, ops, empty = self._open(s.body, indent + 1, extra=2 * WORD)
+        self._counts.pop()
+        self._loops -= 1
+        fixed = plain is not None and not loops[plain].modified and s.step is None
+        if watch:
+            del loops[plain]
+        out.line(indent, "else:")
+        final = wrap_code(f"{rng}.start + len({rng}) * {rng}.step", t.base_of(var.type))
+        out.line(indent + 1, f"{var.code} = {final}")
+        if record.partials and not fixed:
+            self._settle(counter, ops, empty)
+            return 0
+        self._settle(counter, 0, empty)
+        if record.partials:
+            for line in record.partials:
+                out.fill(line, f"_OPS += {ops} * ({var.code} - {rng}.start + 1)")
+            out.line(indent + 1, f"_OPS += {ops} * len({rng})")
+            return 0
+        first, last = bounds
+        if s.step is None and first is not None and last is not None and not exits:
+            return ops * max(0, last - first + 1)
+        out.fill(before, f"_OPS += {ops} * len({rng})")
+        return 0
+
+    def _unchecked(
+        self, s: n.For, var: Target, rng: str, bounds: Bounds, plain: Var, indent: int
+    ) -> int | None:
+        """The loop with its indices ``k``, ``k + c`` unchecked, if they can be.
+
+        The unchecked version runs if every value of ``k`` in the range keeps those
+        indices in bounds (constant bounds decide it here), the checked one otherwise.
+        Returns what :meth:`_loop` returns (both versions count alike), or None, emitting
+        nothing, if the body assigns ``k``, no index uses it, or the bounds never allow it.
+        """
+        out = self.out
+        mark, exits = len(out.lines), self._exits
+        guard = out.reserve(indent)
+        self.expr.loops[plain] = loop = LoopRange()
+        folded = self._loop(s, var, rng, bounds, plain, indent + 1)
+        del self.expr.loops[plain]
+        first, last = bounds
+        tests = []
+        if first is None:
+            tests.append(f"{loop.lo} <= {rng}.start")
+        if last is None:
+            tests.append(f"{rng}.stop <= {loop.hi + 1}")
+        known = (first is None or loop.lo <= first) and (last is None or last <= loop.hi)
+        if loop.modified or not loop.used or not known:
+            out.truncate(mark)
+            return None
+        if not tests:
+            out.dedent(guard + 1)
+            return folded
+        out.fill(guard, f"if {' and '.join(tests)}:")
+        out.line(indent, "else:")
+        self._exits = exits
+        self._loop(s, var, rng, bounds, plain, indent + 1)
+        return folded
