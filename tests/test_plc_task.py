@@ -716,14 +716,16 @@ def _zero_frame(tags, heartbeat: int) -> dict[str, float]:
 
 def test_softplc_link_heartbeat_counts_scans(real_tags):
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
-    outputs = [t.tag for t in real_tags if t.direction == FROM_PLC and not t.runtime]
     # off the scan grid: every scan due by t has published (exec is a few µs)
     for i, t in enumerate([0.02, 0.07, 0.12, 0.37, 0.99, 1.26]):
         out = link.exchange(t, _zero_frame(real_tags, i))
-        assert sorted(out) == sorted(outputs)
+        assert sorted(out) == sorted(t.tag for t in real_tags if t.direction == FROM_PLC)
         n = math.floor(t / 0.05)
         assert link.task.stats.scans == n
         assert out["GVL_IO.udiPlcHeartbeat"] == n
+        # the runtime's status rides along, as in the soft-PLC process's image
+        assert out["SYS.udiScans"] == n and out["SYS.xStopped"] is False
+        assert out["SYS.rCycleMaxMs"] == link.task.stats.exec_max_ms
     link.close()
 
 

@@ -42,12 +42,22 @@ class SoftPlcLink:
         instance = compile_st(st_path).instance(program, cycle_ms=config.cycle_ms)
         check_against_program(tags, instance.variables(), where=f"tags for {program}")
         self.task = PlcTask(TaggedProgram(instance, tags), config)
+        self._frame: dict[str, float] | None = None
 
     def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        """Send the inputs at ``t_s``, run the scans due by then, return the latest outputs."""
-        self.task.write_inputs(t_s, inputs)
-        self.task.advance(t_s)
-        return self.task.read_outputs(t_s)
+        """Send the inputs at ``t_s``, run the scans due by then, return the latest outputs.
+
+        The outputs carry the runtime's ``SYS.*`` status as of the frame's arrival, as the
+        soft-PLC process publishes them in its image.
+        """
+        task = self.task
+        task.write_inputs(t_s, inputs)
+        task.advance(t_s)
+        frame = task.read_outputs(t_s)
+        if frame is not self._frame:  # a newly published frame: stamp it once
+            frame.update(task.status())
+            self._frame = frame
+        return frame
 
     def close(self) -> None:
         """Nothing to release."""
