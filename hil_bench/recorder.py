@@ -1,19 +1,24 @@
 """The run's streaming log: an observer writing ``log.csv`` and ``events.csv``.
 
-Rows are gathered into a preallocated block and written out at least every
-``flush_s`` of wall time, so a run killed outright loses at most that much.
-Column names and units are described in ``docs/run-folder.md``.
+Rows are gathered into a preallocated block and handed at least every
+``flush_s`` of wall time to the writer process (:mod:`hil_bench.csv_writer`),
+which turns them into text on another core and writes them through. A run
+killed outright loses at most the rows of its last ``flush_s``. Column names and
+units are described in ``docs/run-folder.md``.
 """
 
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import TextIO
 
 import numpy as np
 
+from hil_bench.csv_writer import COUNT
 from hil_bench.grading import Grader
 from hil_bench.runner import Bench
 from plc.tags import FROM_PLC, Tag
@@ -93,16 +98,19 @@ class Recorder:
         n = len(self.columns)
         self._block = np.zeros((_BLOCK_ROWS, n))
         self._rows = 0
-        self._row_format = ",".join(["%.6g"] * n) + "\n"
         self._step = 0
         self._late_max_s = 0.0
         self._compute_sum_s = 0.0
-        self._last_write = time.perf_counter()
-        self._log: TextIO = open(self.folder / "log.csv", "w", encoding="utf-8", newline="")  # noqa: SIM115
-        self._log.write(",".join(self.columns) + "\n")
+        log = self.folder / "log.csv"
+        log.write_text(",".join(self.columns) + "\n", encoding="utf-8")
+        self._writer = subprocess.Popen(
+            [sys.executable, "-m", "hil_bench.csv_writer", str(log), str(n)],
+            stdin=subprocess.PIPE,
+        )
         self._events: TextIO = open(self.folder / "events.csv", "w", encoding="utf-8", newline="")  # noqa: SIM115
         self._events.write("t_s,event,detail\n")
-        self._flush()
+        self._events.flush()
+        self._last_write = time.perf_counter()
         self.rows_written = 0
 
     # ------------------------------------------------------------ observer
@@ -185,21 +193,32 @@ class Recorder:
     def _write(self) -> None:
         n = self._rows
         if n:
+            block = self._block[:n]
             if self.grader is not None:
-                self.grader.feed(self._block[:n])
-            text = (self._row_format * n) % tuple(self._block[:n].ravel().tolist())
-            self._log.write(text.replace("nan", ""))
+                self.grader.feed(block)
+            pipe = self._writer.stdin
+            pipe.write(COUNT.pack(n))
+            pipe.write(block.data)
+            pipe.flush()
             self.rows_written += n
             self._rows = 0
-        self._flush()
-
-    def _flush(self) -> None:
-        self._log.flush()
         self._last_write = time.perf_counter()
 
     def close(self) -> None:
-        """Write what is pending and close both files."""
-        if not self._log.closed:
+        """Hand over what is pending, wait for the writer to finish, close the files.
+
+        Raises
+        ------
+        OSError
+            If the writer process failed (the log may then be short).
+        """
+        if self._events.closed:
+            return
+        self._events.close()
+        try:
             self._write()
-            self._log.close()
-            self._events.close()
+        finally:
+            self._writer.stdin.close()
+            status = self._writer.wait()
+        if status != 0:
+            raise OSError(f"{self.folder / 'log.csv'}: the log writer failed (status {status})")

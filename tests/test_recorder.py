@@ -228,15 +228,18 @@ def test_events_csv(recorded):
 
 
 def test_flush_s_zero_writes_each_row_at_once(tmp_path):
-    """With flush_s 0 a row is in the file as soon as the step is observed."""
+    """With flush_s 0 a row reaches the file as soon as the writer process has it: within a
+    second of wall time (the writer runs on its own), never more rows than were observed."""
     vessel = load_vessel("psv", seed=0)
     bench = Bench(vessel, {"mode": 1.0, "north_m": 0.0, "east_m": 0.0, "heading_deg": 0.0})
     rec = Recorder(tmp_path, vessel, TAGS, bench, every_steps=3, flush_s=0.0)
     for k in range(1, 13):
         vessel.step(0.05)
         rec(vessel.t, vessel, {}, {})
-        _, rows = _read_csv(tmp_path / "log.csv")
-        assert len(rows) == k // 3
+        deadline = time.monotonic() + 1.0
+        while len(_read_csv(tmp_path / "log.csv")[1]) < k // 3 and time.monotonic() < deadline:
+            time.sleep(0.005)
+        assert len(_read_csv(tmp_path / "log.csv")[1]) == k // 3
     rec.close()
 
 
@@ -308,3 +311,20 @@ def test_sigkill_keeps_the_log_and_report_grades_it_incomplete(tmp_path):
     assert images, "the report has no figures"
     for b64 in images:
         assert base64.b64decode(b64, validate=True).startswith(PNG_MAGIC)
+
+
+# ------------------------------------------------------------------ writer process
+def test_writer_process_writes_whole_rows_of_a_block_cut_short(tmp_path):
+    """The writer turns blocks into rows (NaN as an empty field); when its input ends in the
+    middle of a block, as when the run is killed, it keeps the whole rows it got."""
+    from hil_bench.csv_writer import COUNT
+
+    path = tmp_path / "log.csv"
+    path.write_text("a,b,c\n")
+    first = np.array([[1.0, math.nan, 2.5], [1e-7, -3.0, 123456789.0]])
+    second = np.array([[7.0, 8.0, 9.0], [10.0, 11.0, 12.0]])
+    payload = COUNT.pack(2) + first.tobytes() + COUNT.pack(2) + second.tobytes()[:40]
+    proc = subprocess.run([sys.executable, "-m", "hil_bench.csv_writer", str(path), "3"],
+                          input=payload, capture_output=True, timeout=60)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert path.read_text() == "a,b,c\n1,,2.5\n1e-07,-3,1.23457e+08\n7,8,9\n"
