@@ -190,13 +190,14 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
             run.summary = finish(d, report=False).summary
     path = write_comparison(runs, args.out or Path(args.runs[0]) / "compare.html")
     rows = metric_differences(runs)
-    table = Table(title="Metrics against the first run")
+    for k, (d, run) in enumerate(zip(args.runs, runs, strict=True), start=1):
+        console.print(f"run {k}: {run.meta['scenario']} {run.meta['mode']} ({d})", highlight=False)
+    table = Table(title="Metrics against run 1")
     table.add_column("criterion")
-    names = [f"{r.meta['scenario']} {r.meta['mode']}" for r in runs]
-    for name in names:
-        table.add_column(name, justify="right")
-    for name in names[1:]:
-        table.add_column(f"Δ {name}", justify="right")
+    for k in range(1, len(runs) + 1):
+        table.add_column(f"run {k}", justify="right")
+    for k in range(2, len(runs) + 1):
+        table.add_column(f"Δ run {k}", justify="right")
     for row in rows:
         table.add_row(*row)
     console.print(table)
