@@ -3,6 +3,7 @@ on loopback between them."""
 
 from __future__ import annotations
 
+import json
 import math
 import socket
 import subprocess
@@ -132,19 +133,20 @@ def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):
     """The FAT workflow: a soft-PLC process, then `hil-bench run` with an opc.tcp:// target."""
     root = Path(__file__).resolve().parents[1]
     with softplc("--speed", "20", modbus=False) as plc:
-        text = (root / "scenarios" / "paper_beam_sea_opcua.yaml").read_text()
-        text = text.replace("opc.tcp://127.0.0.1:4840/dp", f"opc.tcp://127.0.0.1:{plc['opcua']}/dp")
-        text = text.replace("speed: 10 ", "speed: 20 ").replace(
-            "timeout_s: 0.015", "timeout_s: 0.01"
-        )
         case = tmp_path / "hil.yaml"
-        case.write_text(text)
+        case.write_text(
+            f"extends: {root / 'scenarios' / 'paper_beam_sea_opcua.yaml'}\n"
+            f"target: opc.tcp://127.0.0.1:{plc['opcua']}/dp\n"
+            "link: {speed: 20, timeout_s: 0.01}\n"
+        )
         out = subprocess.run([sys.executable, "-m", "hil_bench.cli", "run", str(case),
-                              "--duration-s", "400"], cwd=root, capture_output=True, text=True,
-                             timeout=300)  # fmt: skip
+                              "--duration-s", "400", "--out", str(tmp_path / "run")], cwd=root,
+                             capture_output=True, text=True, timeout=300)  # fmt: skip
     assert out.returncode == 0, out.stdout + out.stderr
-    assert "HIL, wall clock x20" in out.stdout
+    assert "HIL: the PLC at opc.tcp://127.0.0.1" in out.stdout
     assert "verdict: PASS" in out.stdout
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["mode"] == "HIL" and summary["timing"]["rtt_p50_ms"] > 0
 
 
 def test_garbage_on_the_opc_ua_port_does_not_stop_the_plc():

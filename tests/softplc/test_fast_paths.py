@@ -244,3 +244,72 @@ def test_tagged_writes_convert_like_item_assignment(project):
         prog.write({"GVL.iIn": 40000.0})
     with pytest.raises(StTypeError, match="not one of its values"):
         prog.write({"GVL.eIn": 2.0})
+
+
+# ---- FB and PROGRAM member state across RETURN, faults, instances and aliasing paths ---
+_COUNTER = """
+FUNCTION_BLOCK FB_Count
+VAR_INPUT xStop : BOOL; iDiv : INT; END_VAR
+VAR_OUTPUT iN : INT; END_VAR
+VAR iHidden : INT; END_VAR
+iHidden := iHidden + 10;
+iN := iN + 1;
+IF xStop THEN
+    RETURN;
+END_IF
+iN := iN + 100 / iDiv;
+END_FUNCTION_BLOCK
+"""
+
+
+def test_members_written_before_a_return_are_stored_back():
+    prog = run("fb : FB_Count; n : INT; h : INT;",
+               "fb(xStop := TRUE, iDiv := 1, iN => n);", _COUNTER, scans=3)  # fmt: skip
+    assert prog["n"] == 3  # 1 per scan: each RETURN stored iN
+    assert prog["fb.iN"] == 3
+
+
+def test_two_instances_of_one_fb_keep_their_own_state():
+    prog = run("a : FB_Count; b : FB_Count; na : INT; nb : INT;",
+               "a(xStop := FALSE, iDiv := 50, iN => na); b(xStop := TRUE, iDiv := 1, iN => nb);"
+               "b(xStop := TRUE, iDiv := 1, iN => nb);",
+               _COUNTER, scans=2)  # fmt: skip
+    assert (prog["na"], prog["nb"]) == (2 * (1 + 2), 4)  # a: +1 +100/50 per scan; b: +1 twice
+
+
+def test_a_fault_leaves_the_members_written_before_it():
+    prog = program("fb : FB_Count;", "fb(xStop := FALSE, iDiv := 0);", _COUNTER)
+    with pytest.raises(StRuntimeError, match="division by zero in FUNCTION_BLOCK FB_Count") as exc:
+        prog.scan()
+    assert exc.value.line == 11  # the line of 100 / iDiv
+    assert (prog["fb.iN"], prog["fb.iHidden"]) == (1, 10)
+
+
+def test_inputs_written_between_scans_are_seen_by_the_next_body():
+    prog = program("fb : FB_Count; d : INT := 4; n : INT;",
+                   "fb(xStop := FALSE, iDiv := d, iN => n);", _COUNTER)  # fmt: skip
+    prog.scan()
+    prog["fb.iN"] = 1000  # between scans, from outside
+    prog["d"] = 25
+    prog.scan()
+    assert prog["n"] == 1000 + 1 + 4
+
+
+def test_the_running_program_named_by_its_own_name_is_the_same_variable():
+    prog = run("k : INT; m : INT;", "k := k + 1; Main.k := Main.k + 10; m := k;", scans=2)
+    assert (prog["k"], prog["m"]) == (22, 22)
+
+
+def test_members_of_an_fb_reachable_from_a_gvl_stay_on_the_instance(tmp_path):
+    (tmp_path / "GVL.st").write_text("VAR_GLOBAL\n  fb : FB_Peek;\nEND_VAR\n")
+    (tmp_path / "FB_Peek.st").write_text(
+        "FUNCTION_BLOCK FB_Peek\nVAR_OUTPUT q : INT; END_VAR\n"
+        "q := 5;\nq := FC_Read() + 1;\nEND_FUNCTION_BLOCK\n"
+        "FUNCTION FC_Read : INT\nFC_Read := GVL.fb.q;\nEND_FUNCTION\n"
+    )
+    (tmp_path / "Main.st").write_text(
+        "PROGRAM Main\nVAR n : INT; END_VAR\nGVL.fb(q => n);\nEND_PROGRAM\n"
+    )
+    prog = compile_st(tmp_path).instance("Main")
+    prog.scan()
+    assert prog["n"] == 6  # FC_Read saw q = 5 written by the running body
