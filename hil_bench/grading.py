@@ -138,7 +138,7 @@ class Grader:
             return
         t = block[:, self._t]
         self.rows += len(block)
-        self.last_t_s = float(t[-1])
+        self.last_t_s = round(float(t[-1]), 6)
         after = t >= self.criteria.settle_s - 1e-9
         ta = t[after]
         for k, column in enumerate((self._pos, self._head)):
@@ -253,7 +253,7 @@ def _row(name: str, limit, value, at_s, passed: bool | None = None) -> dict:
         "name": name,
         "limit": limit,
         "value": value if math.isfinite(value) else None,
-        "at_s": at_s,
+        "at_s": None if at_s is None else round(at_s, 6),
         "passed": bool(passed),
     }
 
