@@ -11,8 +11,20 @@ import math
 TWO_PI = 2.0 * math.pi
 
 
+WRAP_LIMIT_RAD = 1.0e6
+"""Beyond this (or not finite) a value is no angle and ``wrap_pi`` leaves it as it is."""
+
+
 def wrap_pi(a: float) -> float:
-    """Wrap to [−π, π) by whole turns; the ST's ``FC_WrapPi``."""
+    """Wrap to [−π, π) by whole turns; the ST's ``FC_WrapPi``.
+
+    Many turns come off at once; beyond :data:`WRAP_LIMIT_RAD`, infinite or NaN, the
+    value comes back unchanged (a loop of turns would never end on it).
+    """
+    if not abs(a) <= WRAP_LIMIT_RAD:
+        return a
+    if abs(a) > 2.0 * TWO_PI:
+        a -= TWO_PI * round(a / TWO_PI)
     while a >= math.pi:
         a -= TWO_PI
     while a < -math.pi:

@@ -1,14 +1,24 @@
 (* Small functions shared by the regulator's blocks. *)
 
 FUNCTION FC_WrapPi : REAL
-(* An angle wrapped by whole turns into [-pi, pi) (rad). *)
+(* An angle wrapped by whole turns into [-pi, pi) (rad). Beyond a million radians
+   (REAL then cannot tell a turn apart), infinite or NaN, it is no angle and comes
+   back unchanged: the loops below would never end on it. *)
 VAR_INPUT
     rAngle : REAL;
 END_VAR
 VAR CONSTANT
     PI : REAL := 3.14159265358979;
     TWO_PI : REAL := 6.28318530717959;
+    LIMIT : REAL := 1.0E6;
 END_VAR
+    IF NOT (ABS(rAngle) <= LIMIT) THEN
+        FC_WrapPi := rAngle;
+        RETURN;
+    END_IF;
+    IF ABS(rAngle) > 2.0 * TWO_PI THEN  (* many turns: take them off at once *)
+        rAngle := rAngle - TWO_PI * DINT_TO_REAL(REAL_TO_DINT(rAngle / TWO_PI));
+    END_IF;
     WHILE rAngle >= PI DO
         rAngle := rAngle - TWO_PI;
     END_WHILE;
