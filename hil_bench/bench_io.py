@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from plc.tags import FROM_PLC, TO_PLC, Tag
 from vessel_model import Vessel
 from vessel_model.yamlfile import ParameterError
@@ -47,6 +49,10 @@ class BenchIO:
         self.operator = {"mode": 0.0, "north_m": 0.0, "east_m": 0.0, "heading_deg": 0.0}
         self.heartbeat = 0
         self.inputs: dict[str, float] = {}
+        self.invalid_outputs = 0
+        """Set-points that came as NaN or infinity and were not applied, each counted."""
+        self.invalid_tag = ""
+        """The tag of the last of them."""
 
     def read_inputs(self) -> dict[str, float]:
         """The PLC inputs now: sensors, operator set-points and the bench heartbeat."""
@@ -62,8 +68,17 @@ class BenchIO:
         return inputs
 
     def apply_outputs(self, outputs: dict[str, float]) -> None:
-        """Write the PLC's set-points into the vessel's command frame."""
+        """Write the PLC's set-points into the vessel's command frame.
+
+        A set-point that is NaN or infinite never reaches the vessel: the last good one
+        stands, and it is counted in :attr:`invalid_outputs`.
+        """
         values = self.vessel.commands.values
         for tag, k in self._to_command:
             if tag in outputs:
-                values[k] = outputs[tag]
+                value = outputs[tag]
+                if math.isfinite(value):
+                    values[k] = value
+                else:
+                    self.invalid_outputs += 1
+                    self.invalid_tag = tag

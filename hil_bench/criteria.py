@@ -45,6 +45,8 @@ class Criteria:
     expect : str
         ``pass``, or ``fail`` where the design predicts station keeping is lost
         (a single failure beyond the vessel's capability); the alarms must still come.
+    valid_commands : bool
+        No set-point from the PLC was NaN or infinite (the bench holds the last good one).
     """
 
     settle_s: float
@@ -55,6 +57,7 @@ class Criteria:
     no_watchdog_trip: bool
     expected_alarms: tuple[str, ...]
     expect: str
+    valid_commands: bool = True
 
     def to_dict(self) -> dict:
         """As plain data, for ``run.json``."""
@@ -94,6 +97,7 @@ def read_criteria(s: Section, duration_s: float, lpp_m: float, alarms: dict[str,
         no_watchdog_trip=s.flag("no_watchdog_trip", True),
         expected_alarms=tuple(a.lower() for a in expected),
         expect=s.text("expect", "pass", choices=EXPECTS),
+        valid_commands=s.flag("valid_commands", True),
     )
     s.done()
     return criteria

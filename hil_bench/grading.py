@@ -112,6 +112,7 @@ class Grader:
         self._limits = [(col[n], lim * LIMIT_MARGIN) for n, lim in limits if n in col]
         self._watchdog = col.get(f"plc.{alarms.get('watchdog', '')}")
         self._stopped = col.get("plc.SYS.xStopped")
+        self._invalid = col.get("link.invalid_outputs")
         self._watchdog_before: bool | None = None
         self._alarms = {a: col.get(f"plc.{alarms[a]}") for a in criteria.expected_alarms}
         self._timing = {
@@ -128,6 +129,8 @@ class Grader:
         self._worst = (_Worst(), _Worst())
         self._violations = _Count()
         self._tripped = _Count()
+        self._invalid_total = 0.0
+        self._invalid_first_s: float | None = None
         self._raised = {a: _Count() for a in criteria.expected_alarms}
         self._series = {n: _Series() for n in self._timing}
         self._max = dict.fromkeys(self._maxima, -math.inf)
@@ -150,6 +153,12 @@ class Grader:
             bad |= np.abs(np.nan_to_num(block[:, column])) > limit
         self._violations.add(t, bad)
         self._tripped.add(t, self._trips(block))
+        if self._invalid is not None:  # a running count of set-points not applied
+            x = np.nan_to_num(block[:, self._invalid])
+            if x[-1] > self._invalid_total:
+                if self._invalid_first_s is None:
+                    self._invalid_first_s = float(t[np.argmax(x > 0)])
+                self._invalid_total = float(x[-1])
         since = t >= self.faults_from_s - 1e-9
         for name, column in self._alarms.items():
             if column is not None:
@@ -219,6 +228,9 @@ class Grader:
                     self._tripped.n == 0,
                 )
             )
+        if c.valid_commands:
+            n = self._invalid_total
+            rows.append(_row("valid_commands", None, n, self._invalid_first_s, n == 0))
         for name, raised in self._raised.items():
             rows.append(_row(f"alarm {name}", None, int(raised.n > 0), raised.at_s, raised.n > 0))
         return _verdict(rows, c.expect), rows

@@ -53,7 +53,8 @@ def log_columns(vessel: Vessel, tags: list[Tag]) -> list[str]:
     cols += [f"power.bus_{b}_available_kw" for b in buses]
     cols += [f"power.{g}_load_kw" for g in v.plant.gen_names]
     cols += [f"plc.{t.tag}" for t in tags if t.direction == FROM_PLC]
-    cols += ["timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up"]
+    cols += ["timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up",
+             "link.invalid_outputs"]  # fmt: skip
     return cols
 
 
@@ -101,6 +102,8 @@ class Recorder:
         self._step = 0
         self._late_max_s = 0.0
         self._compute_sum_s = 0.0
+        self._invalid_seen = 0
+        self._invalid_last_step = False
         log = self.folder / "log.csv"
         log.write_text(",".join(self.columns) + "\n", encoding="utf-8")
         self._writer = subprocess.Popen(
@@ -120,6 +123,14 @@ class Recorder:
         if bench.lateness_s > self._late_max_s:
             self._late_max_s = bench.lateness_s
         self._compute_sum_s += bench.compute_s
+        if bench.invalid_outputs != self._invalid_seen:  # a PLC sent NaN or infinity
+            if not self._invalid_last_step:  # once at the start of each burst
+                self.event(t_s, "plc_output_invalid", f"{bench.invalid_tag} not applied; "
+                           "the last good set-point stands")  # fmt: skip
+            self._invalid_seen = bench.invalid_outputs
+            self._invalid_last_step = True
+        else:
+            self._invalid_last_step = False
         self._step += 1
         if self._step % self.every_steps:
             return
@@ -175,11 +186,12 @@ class Recorder:
         for tag in self.plc_tags:
             row[k] = outputs.get(tag, nan)
             k += 1
-        row[k : k + 4] = (
+        row[k : k + 5] = (
             1e3 * self._late_max_s,
             1e3 * self._compute_sum_s / self.every_steps,
             1e3 * bench.rtt_s,
             float(bench.link_was_up),
+            float(bench.invalid_outputs),
         )
         self._late_max_s = 0.0
         self._compute_sum_s = 0.0

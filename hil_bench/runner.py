@@ -52,6 +52,10 @@ class Bench:
         Simulated time until which the control path is cut (s).
     link_was_up : bool
         Whether the step just taken ran with the control path up.
+    invalid_outputs : int
+        PLC set-points so far that were NaN or infinite and were not applied.
+    invalid_tag : str
+        The tag of the last of them.
     lateness_s, compute_s : float
         Lateness and compute time of the step before the current one (s).
     """
@@ -61,6 +65,8 @@ class Bench:
     link: PlcLink | None = None
     link_down_until_s: float = -math.inf
     link_was_up: bool = True
+    invalid_outputs: int = 0
+    invalid_tag: str = ""
     lateness_s: float = 0.0
     compute_s: float = 0.0
 
@@ -156,6 +162,7 @@ def run(
                 outputs = link.exchange(t, inputs)
                 vessel.set_command_loss(watches_peer and not link.alive)
                 io.apply_outputs(outputs)
+                bench.invalid_outputs, bench.invalid_tag = io.invalid_outputs, io.invalid_tag
             else:
                 if held is None:  # the PLC keeps the last inputs it got, heartbeat included
                     held = dict(inputs)

@@ -169,7 +169,9 @@ def test_values_are_the_vessels_state_at_that_step(recorded):
     header, rows = _read_csv(folder / "log.csv")
     data = _floats(rows)
     assert len(snap.rows) == len(rows)
-    elsewhere = {"timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up"}
+    elsewhere = {"timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up",
+                 "link.invalid_outputs"}  # fmt: skip
+    assert (data[:, header.index("link.invalid_outputs")] == 0).all()  # a sound regulator
     for name in header:
         if name in elsewhere:
             continue
