@@ -22,7 +22,7 @@ from hil_bench.probe import probe_modbus, probe_opcua
 from hil_bench.scenario import Scenario, check_target, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, finish, run_scenario
 from hil_bench.simulate import run_drift
-from hil_bench.suite import iter_cases, load_all, run_suite, scenario_files
+from hil_bench.suite import iter_cases, run_suite, scenario_files
 from hil_bench.targets import BrokenRunError, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
@@ -130,7 +130,8 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 
 
 def _suite(args: argparse.Namespace, console: Console) -> int:
-    scenarios = load_all(scenario_files(args.scenarios), args.target)
+    # every file loads and validates first, so that a typo stops the suite before any run
+    scenarios = [_overrides(args, load_scenario(f))[0] for f in scenario_files(args.scenarios)]
     speed = _speed(args)
     out = args.out or Path("runs") / "suite"
     with Progress(
@@ -243,36 +244,23 @@ def build_parser() -> argparse.ArgumentParser:
         "with the same --speed), or a pace for in-process targets"
     )
 
-    def runs(name: str, what: str, out: str, **options: dict) -> argparse.ArgumentParser:
+    def runs(name: str, what: str, out: str) -> argparse.ArgumentParser:
         """A command that runs scenarios: the options ``run`` and ``suite`` share."""
         p = sub.add_parser(name, help=what)
         p.add_argument("--target", help=target_help)
         p.add_argument("--out", type=Path, help=out)
         p.add_argument("--speed", type=float, help=speed_help)
-        for flag, kw in options.items():
-            p.add_argument(flag, **kw)
+        p.add_argument("--duration-s", type=float, help="override the duration (s)")
         p.add_argument("--junit", type=Path, help="write the verdicts as JUnit XML for CI")
         return p
 
-    run = runs(
-        "run",
-        "run one scenario, record, grade and report it",
-        "run folder (default runs/<scenario>-<UTC time>)",
-        **{"--duration-s": {"type": float, "help": "override the scenario's duration (s)"}},
-    )
+    run = runs("run", "run one scenario, record, grade and report it",
+               "run folder (default runs/<scenario>-<UTC time>)")  # fmt: skip
     run.add_argument("scenario", help="scenario YAML file")
     run.set_defaults(func=_run)
-    suite = runs(
-        "suite",
-        "run many scenarios, in parallel where in fast time",
-        "folder of the run folders (default runs/suite)",
-        **{
-            "--workers": {
-                "type": int,
-                "help": "processes for fast-time runs (default: one per core)",
-            }
-        },
-    )
+    suite = runs("suite", "run many scenarios, in parallel where in fast time",
+                 "folder of the run folders (default runs/suite)")  # fmt: skip
+    suite.add_argument("--workers", type=int, help="processes for fast-time runs (default: cores)")
     suite.add_argument("scenarios", help="folder of scenario files, or a glob ('dp2/*.yaml')")
     suite.set_defaults(func=_suite)
 

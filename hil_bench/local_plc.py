@@ -21,7 +21,8 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def _wait_for(port: int, timeout_s: float = 30.0) -> None:
+def wait_for_port(port: int, timeout_s: float = 30.0) -> None:
+    """Return once something listens on 127.0.0.1:``port``; TimeoutError after ``timeout_s``."""
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.2):
@@ -50,7 +51,7 @@ def softplc(
     try:
         for key in ("modbus", "opcua"):
             if ports[key] is not None:
-                _wait_for(ports[key])
+                wait_for_port(ports[key])
         yield {**ports, "process": proc}
     finally:
         proc.terminate()

@@ -3,7 +3,6 @@ runs one after the other."""
 
 from __future__ import annotations
 
-import dataclasses
 import glob
 import multiprocessing
 import os
@@ -13,7 +12,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from hil_bench.junit import CaseResult
-from hil_bench.scenario import Scenario, load_scenario
+from hil_bench.scenario import Scenario
 from hil_bench.session import run_scenario
 from hil_bench.targets import BrokenRunError, mode_of
 from vessel_model.yamlfile import ParameterError
@@ -32,14 +31,6 @@ def scenario_files(pattern: str) -> list[Path]:
     if not files:
         raise ParameterError(f"{pattern}: no scenario files (*.yaml) there")
     return files
-
-
-def load_all(files: list[Path], target: str | None) -> list[Scenario]:
-    """Load and validate every file first, so a typo stops the suite before any run."""
-    scenarios = [load_scenario(f) for f in files]
-    if target is not None:
-        scenarios = [dataclasses.replace(s, target=target) for s in scenarios]
-    return scenarios
 
 
 def _failed(summary: dict) -> str:
