@@ -144,8 +144,17 @@ def _warm_up(scenario: Scenario) -> None:
     spare.step(scenario.dt_s)
 
 
+SECRETS = ("password",)
+"""Link options that are not written into the run folder."""
+
+
 def _write_scenario(path: Path, scenario: Scenario, overrides: dict) -> None:
-    """The scenario as run: its files merged, the command line's overrides applied."""
+    """The scenario as run: its files merged, the command line's overrides applied, and
+    the link's password left out (a run folder is handed around)."""
+    link = scenario.data.get("link")
+    if isinstance(link, dict) and any(k in link for k in SECRETS):
+        link = {k: "<not recorded>" if k in SECRETS else v for k, v in link.items()}
+        scenario = dataclasses.replace(scenario, data={**scenario.data, "link": link})
     data = {
         **scenario.data,
         **{

@@ -272,3 +272,17 @@ def test_compare_sil_against_softplc(tmp_path):
     assert images
     for b64 in images:
         assert base64.b64decode(b64, validate=True).startswith(PNG_MAGIC)
+
+
+def test_a_link_password_stays_out_of_the_run_folder(tmp_path):
+    """The scenario as run is in the folder, but not the OPC UA password it names."""
+    case = tmp_path / "secret.yaml"
+    case.write_text(
+        f"extends: {PAPER}\nname: secret\ntarget: softplc\nduration_s: 20\n"
+        "link: {speed: 1, username: operator, password: s3cret-Pa55}\n"
+    )
+    out = hil_bench("run", str(case), "--out", str(tmp_path / "run"))
+    assert out.returncode in (0, 1), out.stdout + out.stderr
+    written = "".join(f.read_text(errors="replace") for f in (tmp_path / "run").iterdir())
+    assert "s3cret-Pa55" not in written
+    assert "username: operator" in (tmp_path / "run" / "scenario.yaml").read_text()
