@@ -16,13 +16,14 @@ from pathlib import Path
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
 from hil_bench.live import LiveView
 from hil_bench.probe import probe_modbus, probe_opcua
 from hil_bench.scenario import Scenario, check_target, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, finish, run_scenario
 from hil_bench.simulate import run_drift
-from hil_bench.suite import iter_cases, run_suite, scenario_files
+from hil_bench.suite import case_of, iter_cases, run_suite, scenario_files
 from hil_bench.targets import BrokenRunError, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
@@ -109,22 +110,8 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         Console(stderr=True).print("[yellow]interrupted:[/] run stopped; graded as far as it got")
         return INTERRUPTED
     if args.junit is not None:
-        s = result.summary
-        bad = ", ".join(r["name"] for r in s["criteria"] if not r["passed"])
-        write_junit(
-            [
-                CaseResult(
-                    scenario.name,
-                    scenario.source,
-                    scenario.target,
-                    s["verdict"],
-                    s["wall_s"] or 0.0,
-                    bad,
-                    str(result.folder),
-                )
-            ],
-            args.junit,
-        )
+        case = case_of(scenario, result.summary, result.summary["wall_s"] or 0.0, result.folder)
+        write_junit([case], args.junit)
     _show(result, console)
     return PASSED if result.passed else FAILED
 
@@ -153,7 +140,7 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
         console.print(f"JUnit: {write_junit(results, args.junit)}")
     if any(c.verdict == "BROKEN" for c in results):
         return BROKEN
-    return PASSED if all(c.verdict in ("PASS", "XFAIL") for c in results) else FAILED
+    return PASSED if all(c.verdict in PASSING for c in results) else FAILED
 
 
 def _validate(args: argparse.Namespace, console: Console) -> int:

@@ -16,6 +16,9 @@ import numpy as np
 from hil_bench.criteria import Criteria
 from hil_bench.faults import FAULT_KINDS
 
+PASSING = ("PASS", "XFAIL")
+"""Verdicts of a run that did what its scenario says: met the criteria, or lost station
+keeping where the scenario predicts it."""
 STATION_KEEPING = ("position_max_m", "position_p95_m", "heading_max_deg")
 LIMIT_MARGIN = 1.001
 """Set-points and loads may exceed their rating by this factor (float32 and rounding)."""

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from collections import deque
 
@@ -11,6 +10,7 @@ from rich.live import Live
 from rich.progress_bar import ProgressBar
 from rich.table import Table
 
+from hil_bench.recorder import setpoint_errors
 from hil_bench.runner import Bench
 from vessel_model import Vessel
 
@@ -80,10 +80,7 @@ class LiveView:
             self.console.print(self._line(t_s, vessel), highlight=False, soft_wrap=True)
 
     def _errors(self, vessel: Vessel) -> tuple[float, float]:
-        op, eta = self.bench.operator, vessel.eta
-        pos = math.hypot(eta[0] - op["north_m"], eta[1] - op["east_m"])
-        head = (math.degrees(eta[2]) - op["heading_deg"] + 180.0) % 360.0 - 180.0
-        return pos, head
+        return setpoint_errors(vessel.eta, self.bench.operator)
 
     def _rtt_ms(self) -> float:
         return 1e3 * self.bench.rtt_s

@@ -34,8 +34,12 @@ _LOAD_SCALE = np.array([1e-3, 1e-3, 1e-3])
 _BLOCK_ROWS = 1024
 
 
-def _wrap_deg(a: float) -> float:
-    return (a + 180.0) % 360.0 - 180.0
+def setpoint_errors(eta, operator: dict[str, float]) -> tuple[float, float]:
+    """Position error (m) and heading error (deg, in [-180, 180)) of the low-frequency pose
+    ``eta`` (m, m, rad) against the operator's set-point."""
+    position = math.hypot(eta[0] - operator["north_m"], eta[1] - operator["east_m"])
+    heading = (math.degrees(eta[2]) - operator["heading_deg"] + 180.0) % 360.0 - 180.0
+    return position, heading
 
 
 def log_columns(vessel: Vessel, tags: list[Tag]) -> list[str]:
@@ -163,8 +167,7 @@ class Recorder:
             nu[1],
             math.degrees(nu[2]),
         )
-        row[14] = math.hypot(eta[0] - sp_n, eta[1] - sp_e)
-        row[15] = _wrap_deg(heading - sp_h)
+        row[14], row[15] = setpoint_errors(eta, op)
         k = 16
         for name in ("wind", "waves"):
             np.multiply(v.loads[name], _LOAD_SCALE, out=row[k : k + 3])

@@ -26,9 +26,10 @@ import yaml
 
 from hil_bench.criteria import Criteria, alarm_tags
 from hil_bench.faults import Timeline
-from hil_bench.grading import Grader, first_fault_s
+from hil_bench.grading import PASSING, Grader, first_fault_s
 from hil_bench.live import LiveView
 from hil_bench.recorder import Recorder, log_columns
+from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, run
 from hil_bench.scenario import Scenario
 from hil_bench.targets import mode_of, open_target
@@ -62,8 +63,8 @@ class RunResult:
 
     @property
     def passed(self) -> bool:
-        """The run met its criteria, or failed them as the scenario predicts."""
-        return self.verdict in ("PASS", "XFAIL")
+        """The run is complete and met its criteria, or failed them as the scenario predicts."""
+        return self.summary["passed"]
 
 
 def new_run_folder(scenario: Scenario, out: Path | None = None) -> Path:
@@ -144,6 +145,8 @@ def _warm_up(scenario: Scenario) -> None:
     spare.step(scenario.dt_s)
 
 
+SCENARIO_KEYS = ("target", "duration_s")
+"""The command line's overrides that are keys of the scenario file (``speed`` is not)."""
 SECRETS = ("password",)
 """Link options that are not written into the run folder."""
 
@@ -155,14 +158,7 @@ def _write_scenario(path: Path, scenario: Scenario, overrides: dict) -> None:
     if isinstance(link, dict) and any(k in link for k in SECRETS):
         link = {k: "<not recorded>" if k in SECRETS else v for k, v in link.items()}
         scenario = dataclasses.replace(scenario, data={**scenario.data, "link": link})
-    data = {
-        **scenario.data,
-        **{
-            k: v
-            for k, v in overrides.items()
-            if k in scenario.data or k in ("target", "duration_s")
-        },
-    }
+    data = {**scenario.data, **{k: v for k, v in overrides.items() if k in SCENARIO_KEYS}}
     head = (
         f"# {scenario.name} as run, from {', '.join(scenario.sources)} (sha256 {scenario.sha256})"
     )
@@ -293,8 +289,6 @@ def finish(
     A run without a ``run_end`` event (killed, or stopped) is graded as far as it got
     and marked incomplete.
     """
-    from hil_bench.runlog import iter_log, read_events, read_meta
-
     meta = read_meta(folder)
     events = read_events(folder)
     if grader is None:
@@ -313,7 +307,7 @@ def finish(
         "complete": complete,
         "verdict": verdict if complete else "INCOMPLETE",
         "graded_verdict": verdict,
-        "passed": complete and verdict in ("PASS", "XFAIL"),
+        "passed": complete and verdict in PASSING,
         "expect": meta["criteria"]["expect"],
         "simulated_s": simulated,
         "wall_s": wall_s,
@@ -327,8 +321,7 @@ def finish(
     _write_json(folder / "summary.json", _finite(summary))
     path = folder / "report.html"
     if report:
-        from hil_bench.report import write_report
-        from hil_bench.runlog import read_run
+        from hil_bench.report import write_report  # matplotlib, only when drawing
 
         data = read_run(folder)
         data.summary = summary

@@ -33,9 +33,11 @@ def scenario_files(pattern: str) -> list[Path]:
     return files
 
 
-def _failed(summary: dict) -> str:
-    bad = [r["name"] for r in summary["criteria"] if not r["passed"]]
-    return ", ".join(bad)
+def case_of(scenario: Scenario, summary: dict, wall_s: float, folder: Path) -> CaseResult:
+    """A graded run as a suite case: its verdict, and the criteria it missed."""
+    missed = ", ".join(r["name"] for r in summary["criteria"] if not r["passed"])
+    return CaseResult(scenario.name, scenario.source, scenario.target, summary["verdict"],
+                      wall_s, missed, str(folder))  # fmt: skip
 
 
 def run_case(scenario: Scenario, out: Path, speed: float | None = None) -> CaseResult:
@@ -46,17 +48,7 @@ def run_case(scenario: Scenario, out: Path, speed: float | None = None) -> CaseR
     except BrokenRunError as exc:
         wall = time.perf_counter() - start
         return CaseResult(scenario.name, scenario.source, scenario.target, "BROKEN", wall, str(exc))
-    s = result.summary
-    wall = time.perf_counter() - start
-    return CaseResult(
-        scenario.name,
-        scenario.source,
-        scenario.target,
-        s["verdict"],
-        wall,
-        _failed(s),
-        str(result.folder),
-    )
+    return case_of(scenario, result.summary, time.perf_counter() - start, result.folder)
 
 
 def _worker_init() -> None:
@@ -77,15 +69,15 @@ def run_suite(
     Fast-time (SIL and SIL-ST) runs share ``workers`` processes (one per core by
     default); HIL runs follow one at a time, since they hold the wall clock.
     """
-    fast = [s for s in scenarios if mode_of(s.target) != "HIL" and speed is None]
-    paced = [s for s in scenarios if s not in fast]
+    fast = [k for k, s in enumerate(scenarios) if mode_of(s.target) != "HIL" and speed is None]
+    paced = [k for k in range(len(scenarios)) if k not in fast]
     results: dict[int, CaseResult] = {}
 
-    def folder(s: Scenario) -> Path:
-        return out / f"{scenarios.index(s):02d}-{s.name}"
+    def folder(k: int) -> Path:
+        return out / f"{k:02d}-{scenarios[k].name}"
 
-    def done(s: Scenario, case: CaseResult) -> None:
-        results[scenarios.index(s)] = case
+    def done(k: int, case: CaseResult) -> None:
+        results[k] = case
         if on_done is not None:
             on_done(case)
 
@@ -93,13 +85,13 @@ def run_suite(
     if n > 1:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(n, mp_context=ctx, initializer=_worker_init) as pool:
-            futures = {pool.submit(run_case, s, folder(s)): s for s in fast}
+            futures = {pool.submit(run_case, scenarios[k], folder(k)): k for k in fast}
             for f in as_completed(futures):
                 done(futures[f], f.result())
     else:
         paced = fast + paced
-    for s in paced:
-        done(s, run_case(s, folder(s), speed))
+    for k in paced:
+        done(k, run_case(scenarios[k], folder(k), speed))
     return [results[k] for k in sorted(results)]
 
 
