@@ -21,7 +21,7 @@ from hil_bench.junit import CaseResult, write_junit
 from hil_bench.live import LiveView
 from hil_bench.probe import probe_modbus, probe_opcua
 from hil_bench.scenario import Scenario, check_target, load_scenario
-from hil_bench.session import RunInterrupted, RunResult, finish, run_scenario
+from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
 from hil_bench.suite import case_of, iter_cases, run_suite, scenario_files
 from hil_bench.targets import BrokenRunError, mode_of
@@ -68,7 +68,9 @@ def _show(result: RunResult, console: Console) -> None:
     console.print(verdict_table(result.summary))
     console.print(f"verdict: {verdict_text(result.verdict)}")
     console.print(f"run folder: {result.folder}")
-    if result.report.exists():
+    if result.report_error is not None:
+        console.print(f"[yellow]report:[/] {result.report_error}", highlight=False)
+    elif result.report.exists():
         console.print(f"report: {result.report}")
 
 
@@ -109,6 +111,10 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         _show(stop.result, console)
         Console(stderr=True).print("[yellow]interrupted:[/] run stopped; graded as far as it got")
         return INTERRUPTED
+    except RunStoppedError as stop:  # what was recorded is graded; main() says why it stopped
+        if stop.result is not None:
+            _show(stop.result, console)
+        raise
     if args.junit is not None:
         case = case_of(scenario, result.summary, result.summary["wall_s"] or 0.0, result.folder)
         write_junit([case], args.junit)

@@ -47,6 +47,9 @@ class Criteria:
         (a single failure beyond the vessel's capability); the alarms must still come.
     valid_commands : bool
         No set-point from the PLC was NaN or infinite (the bench holds the last good one).
+    plc_link_held : bool
+        A network PLC was never lost: no run of missed exchanges beyond the link's
+        tolerance (its commands were then not applied).
     """
 
     settle_s: float
@@ -58,6 +61,7 @@ class Criteria:
     expected_alarms: tuple[str, ...]
     expect: str
     valid_commands: bool = True
+    plc_link_held: bool = True
 
     def to_dict(self) -> dict:
         """As plain data, for ``run.json``."""
@@ -98,6 +102,7 @@ def read_criteria(s: Section, duration_s: float, lpp_m: float, alarms: dict[str,
         expected_alarms=tuple(a.lower() for a in expected),
         expect=s.text("expect", "pass", choices=EXPECTS),
         valid_commands=s.flag("valid_commands", True),
+        plc_link_held=s.flag("plc_link_held", True),
     )
     s.done()
     return criteria

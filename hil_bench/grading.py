@@ -72,6 +72,30 @@ class _Count:
         self.n += n
 
 
+class _Outages:
+    """Spans where a flag is off: how many, the first start, and their total length (s)."""
+
+    def __init__(self) -> None:
+        self.losses = 0
+        self.first_s: float | None = None
+        self.dead_s = 0.0
+        self.lost_at_s: float | None = None
+        self._before = True
+
+    def add(self, t: np.ndarray, on: np.ndarray) -> None:
+        prev = np.concatenate(([self._before], on[:-1]))
+        for k in np.flatnonzero(on != prev):
+            if on[k]:
+                self.dead_s += float(t[k]) - self.lost_at_s
+                self.lost_at_s = None
+            else:
+                self.losses += 1
+                self.lost_at_s = float(t[k])
+                if self.first_s is None:
+                    self.first_s = self.lost_at_s
+        self._before = bool(on[-1])
+
+
 class Grader:
     """Accumulates a run's log and grades it.
 
@@ -116,6 +140,8 @@ class Grader:
         self._watchdog = col.get(f"plc.{alarms.get('watchdog', '')}")
         self._stopped = col.get("plc.SYS.xStopped")
         self._invalid = col.get("link.invalid_outputs")
+        self._alive = col.get("link.alive")
+        self._missed = col.get("link.missed")
         self._watchdog_before: bool | None = None
         self._alarms = {a: col.get(f"plc.{alarms[a]}") for a in criteria.expected_alarms}
         self._timing = {
@@ -134,6 +160,8 @@ class Grader:
         self._tripped = _Count()
         self._invalid_total = 0.0
         self._invalid_first_s: float | None = None
+        self._link = _Outages()
+        self._missed_total = 0
         self._raised = {a: _Count() for a in criteria.expected_alarms}
         self._series = {n: _Series() for n in self._timing}
         self._max = dict.fromkeys(self._maxima, -math.inf)
@@ -162,6 +190,10 @@ class Grader:
                 if self._invalid_first_s is None:
                     self._invalid_first_s = float(t[np.argmax(x > 0)])
                 self._invalid_total = float(x[-1])
+        if self._alive is not None:
+            self._link.add(t, np.nan_to_num(block[:, self._alive], nan=1.0) > 0.5)
+        if self._missed is not None and np.isfinite(block[-1, self._missed]):
+            self._missed_total = int(block[-1, self._missed])
         since = t >= self.faults_from_s - 1e-9
         for name, column in self._alarms.items():
             if column is not None:
@@ -234,9 +266,25 @@ class Grader:
         if c.valid_commands:
             n = self._invalid_total
             rows.append(_row("valid_commands", None, n, self._invalid_first_s, n == 0))
+        if c.plc_link_held:
+            losses = self._link.losses
+            rows.append(_row("plc_link_held", None, losses, self._link.first_s, losses == 0))
         for name, raised in self._raised.items():
             rows.append(_row(f"alarm {name}", None, int(raised.n > 0), raised.at_s, raised.n > 0))
         return _verdict(rows, c.expect), rows
+
+    def link(self) -> dict[str, float | int | None]:
+        """The PLC link's health from the log: exchanges that brought no fresh outputs
+        (within the link's tolerance, the last good outputs stood), and the outages beyond
+        it (the PLC declared lost, its commands not applied) with their total length (s)."""
+        out = self._link
+        dead_s = out.dead_s + (self.last_t_s - out.lost_at_s if out.lost_at_s is not None else 0.0)
+        return {
+            "missed_exchanges": self._missed_total,
+            "losses": out.losses,
+            "first_loss_s": out.first_s,
+            "lost_s": round(dead_s, 6),
+        }
 
     def timing(self) -> dict[str, float | None]:
         """Step lateness, exchange round trip and PLC cycle figures (ms) from the log."""

@@ -9,6 +9,7 @@ units are described in ``docs/run-folder.md``.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import subprocess
 import sys
@@ -34,6 +35,11 @@ _LOAD_SCALE = np.array([1e-3, 1e-3, 1e-3])
 _BLOCK_ROWS = 1024
 
 
+class LogWriteError(OSError):
+    """The log could not be written (the disk is full, a quota is reached); the log keeps
+    every whole row written before."""
+
+
 def setpoint_errors(eta, operator: dict[str, float]) -> tuple[float, float]:
     """Position error (m) and heading error (deg, in [-180, 180)) of the low-frequency pose
     ``eta`` (m, m, rad) against the operator's set-point."""
@@ -45,7 +51,7 @@ def setpoint_errors(eta, operator: dict[str, float]) -> tuple[float, float]:
 def log_columns(vessel: Vessel, tags: list[Tag]) -> list[str]:
     """The log's column names for ``vessel`` and the PLC outputs among ``tags``, in order."""
     v = vessel
-    cols = ["t_s", "sp.north_m", "sp.east_m", "sp.heading_deg", "sp.mode"]
+    cols = ["t_s", "step", "sp.north_m", "sp.east_m", "sp.heading_deg", "sp.mode"]
     cols += [f"vessel.{n}" for n in VESSEL_FIELDS]
     cols += ["error.position_m", "error.heading_deg"]
     cols += [f"load.{src}_{ax}" for src in LOADS for ax in ("x_kn", "y_kn", "n_knm")]
@@ -58,7 +64,7 @@ def log_columns(vessel: Vessel, tags: list[Tag]) -> list[str]:
     cols += [f"power.{g}_load_kw" for g in v.plant.gen_names]
     cols += [f"plc.{t.tag}" for t in tags if t.direction == FROM_PLC]
     cols += ["timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up",
-             "link.invalid_outputs"]  # fmt: skip
+             "link.invalid_outputs", "link.alive", "link.missed"]  # fmt: skip
     return cols
 
 
@@ -108,12 +114,17 @@ class Recorder:
         self._compute_sum_s = 0.0
         self._invalid_seen = 0
         self._invalid_last_step = False
+        self._alive = True
         log = self.folder / "log.csv"
         log.write_text(",".join(self.columns) + "\n", encoding="utf-8")
         self._writer = subprocess.Popen(
             [sys.executable, "-m", "hil_bench.csv_writer", str(log), str(n)],
             stdin=subprocess.PIPE,
+            stderr=subprocess.PIPE,
         )
+        self.failure: str | None = None
+        """Why the log stopped taking rows, if it did."""
+        self._ended = False
         self._events: TextIO = open(self.folder / "events.csv", "w", encoding="utf-8", newline="")  # noqa: SIM115
         self._events.write("t_s,event,detail\n")
         self._events.flush()
@@ -135,6 +146,14 @@ class Recorder:
             self._invalid_last_step = True
         else:
             self._invalid_last_step = False
+        if bench.peer_alive != self._alive:  # a network PLC stopped answering, or came back
+            self._alive = not self._alive
+            link = bench.link
+            if self._alive:
+                self.event(t_s, "plc_back", "fresh outputs again")
+            else:
+                self.event(t_s, "plc_lost", f"{getattr(link, 'last_error', None) or 'no answer'}; "
+                           "commands not applied")  # fmt: skip
         self._step += 1
         if self._step % self.every_steps:
             return
@@ -151,8 +170,9 @@ class Recorder:
         eta, et, nu = v.eta, v.eta_total, v.nu
         sp_n, sp_e, sp_h = op["north_m"], op["east_m"], op["heading_deg"]
         heading = math.degrees(eta[2])
-        row[0:14] = (
+        row[0:15] = (
             t_s,
+            self._step,
             sp_n,
             sp_e,
             sp_h,
@@ -167,8 +187,8 @@ class Recorder:
             nu[1],
             math.degrees(nu[2]),
         )
-        row[14], row[15] = setpoint_errors(eta, op)
-        k = 16
+        row[15], row[16] = setpoint_errors(eta, op)
+        k = 17
         for name in ("wind", "waves"):
             np.multiply(v.loads[name], _LOAD_SCALE, out=row[k : k + 3])
             k += 3
@@ -189,12 +209,14 @@ class Recorder:
         for tag in self.plc_tags:
             row[k] = outputs.get(tag, nan)
             k += 1
-        row[k : k + 5] = (
+        row[k : k + 7] = (
             1e3 * self._late_max_s,
             1e3 * self._compute_sum_s / self.every_steps,
             1e3 * bench.rtt_s,
             float(bench.link_was_up),
             float(bench.invalid_outputs),
+            float(self._alive),
+            float(bench.missed),
         )
         self._late_max_s = 0.0
         self._compute_sum_s = 0.0
@@ -212,28 +234,54 @@ class Recorder:
             if self.grader is not None:
                 self.grader.feed(block)
             pipe = self._writer.stdin
-            pipe.write(COUNT.pack(n))
-            pipe.write(block.data)
-            pipe.flush()
+            try:
+                pipe.write(COUNT.pack(n))
+                pipe.write(block.data)
+                pipe.flush()
+            except OSError:  # the writer is gone: it says why on its stderr
+                raise LogWriteError(self._writer_failure()) from None
             self.rows_written += n
             self._rows = 0
         self._last_write = time.perf_counter()
 
-    def close(self) -> None:
-        """Hand over what is pending, wait for the writer to finish, close the files.
+    def _writer_failure(self) -> str:
+        """The writer's reason for stopping (it has exited, or is about to)."""
+        if self.failure is None:
+            try:
+                self._writer.wait(5.0)
+                reason = self._writer.stderr.read().decode(errors="replace").strip()
+            except (subprocess.TimeoutExpired, OSError):
+                reason = ""
+            status = self._writer.returncode
+            self.failure = reason or f"{self.folder / 'log.csv'}: the log writer failed ({status})"
+        return self.failure
+
+    def end_log(self) -> None:
+        """Hand over what is pending and wait for the writer to finish (once).
 
         Raises
         ------
-        OSError
-            If the writer process failed (the log may then be short).
+        LogWriteError
+            If the writer could not write everything and this was not yet reported (the
+            log keeps its whole rows).
         """
-        if self._events.closed:
+        if self._ended:
             return
-        self._events.close()
+        self._ended = True
+        known = self.failure is not None
         try:
-            self._write()
+            if not known:
+                self._write()
         finally:
-            self._writer.stdin.close()
+            with contextlib.suppress(OSError):
+                self._writer.stdin.close()
             status = self._writer.wait()
-        if status != 0:
-            raise OSError(f"{self.folder / 'log.csv'}: the log writer failed (status {status})")
+        if status != 0 and not known:
+            raise LogWriteError(self._writer_failure())
+
+    def close(self) -> None:
+        """End the log, if not yet done, and close the events file."""
+        try:
+            self.end_log()
+        finally:
+            self._events.close()

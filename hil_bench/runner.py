@@ -75,6 +75,16 @@ class Bench:
         """The link's last exchange round trip (s); NaN in process or before one."""
         return getattr(self.link, "rtt_s", math.nan)
 
+    @property
+    def peer_alive(self) -> bool:
+        """Whether a network link's PLC answers with a moving heartbeat (always, in process)."""
+        return getattr(self.link, "alive", True)
+
+    @property
+    def missed(self) -> int:
+        """Exchanges so far that brought no fresh outputs (none, in process)."""
+        return getattr(self.link, "missed", 0)
+
     def link_up(self, t_s: float) -> bool:
         """Whether the bench exchanges with the PLC at ``t_s``."""
         return t_s >= self.link_down_until_s - 1e-9

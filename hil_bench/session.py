@@ -9,6 +9,7 @@ recorded stays. Grading and the report are drawn from the folder alone
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -24,15 +25,16 @@ from pathlib import Path
 
 import yaml
 
+from hil_bench.atomic import write_text_atomic
 from hil_bench.criteria import Criteria, alarm_tags
 from hil_bench.faults import Timeline
 from hil_bench.grading import PASSING, Grader, first_fault_s
 from hil_bench.live import LiveView
-from hil_bench.recorder import Recorder, log_columns
+from hil_bench.recorder import LogWriteError, Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, run
 from hil_bench.scenario import Scenario
-from hil_bench.targets import mode_of, open_target
+from hil_bench.targets import BrokenRunError, mode_of, open_target
 from plc.tags import TAGS_FILE, load_tags
 from vessel_model import Vessel, load_vessel
 
@@ -48,6 +50,15 @@ class RunInterrupted(KeyboardInterrupt):
         self.result = result
 
 
+class RunStoppedError(BrokenRunError):
+    """The run could not go on (its log could not be written); ``result`` is graded from
+    what was recorded, or None if the folder could take no summary either."""
+
+    def __init__(self, reason: str, result: RunResult | None) -> None:
+        super().__init__(reason)
+        self.result = result
+
+
 @dataclass(frozen=True)
 class RunResult:
     """A graded run: its folder, its summary (``summary.json``) and where the report is."""
@@ -55,6 +66,8 @@ class RunResult:
     folder: Path
     summary: dict
     report: Path
+    report_error: str | None = None
+    """Why the report could not be written (a full disk), if it could not."""
 
     @property
     def verdict(self) -> str:
@@ -169,9 +182,7 @@ def _write_scenario(path: Path, scenario: Scenario, overrides: dict) -> None:
 
 
 def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    tmp.replace(path)
+    write_text_atomic(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
 def run_scenario(
@@ -227,6 +238,7 @@ def run_scenario(
     start = time.perf_counter()
     stats: RunStats | None = None
     interrupted = False
+    stopped: str | None = None
     live = view(bench) if view is not None else None
     with open_target(scenario, tags, folder, speed) as (link, clock), live or nullcontext():
         recorder = Recorder(folder, vessel, tags, bench, every, grader=grader)
@@ -251,13 +263,32 @@ def run_scenario(
                 manipulators=[Timeline(scenario.timeline, log)],
                 bench=bench,
             )
+            recorder.end_log()
             log(vessel.t, "run_end", "")
         except KeyboardInterrupt:
             interrupted = True
             log(vessel.t, "run_stopped", "interrupted")
+        except LogWriteError as exc:
+            stopped = str(exc)
         finally:
+            try:
+                recorder.end_log()
+            except LogWriteError as exc:
+                stopped = str(exc)
+            if stopped is not None:
+                with contextlib.suppress(OSError):  # the disk may take no event either
+                    log(vessel.t, "run_stopped", stopped)
             recorder.close()
     wall = time.perf_counter() - start
+    if stopped is not None:  # graded from the log as written, not from what it refused
+        try:
+            result = finish(folder, wall_s=wall, stats=stats, report=report)
+        except OSError as exc:
+            why = f"{stopped}; no summary either: {exc.strerror or exc}"
+            raise RunStoppedError(why, None) from None
+        if result.report_error is not None:
+            stopped += f"; {result.report_error}"
+        raise RunStoppedError(stopped, result)
     result = finish(folder, grader=grader, wall_s=wall, stats=stats, report=report)
     if interrupted:
         raise RunInterrupted(result)
@@ -299,12 +330,14 @@ def finish(
             grader.feed(block)
     verdict, rows = grader.result() if grader.rows else ("FAIL", [])
     complete = any(kind == "run_end" for _, kind, _ in events)
+    stopped = next((detail for _, kind, detail in events if kind == "run_stopped"), None)
     simulated = grader.last_t_s if grader.rows else 0.0
     summary = {
         "scenario": meta["scenario"],
         "target": meta["target"],
         "mode": meta["mode"],
         "complete": complete,
+        "stopped": stopped,
         "verdict": verdict if complete else "INCOMPLETE",
         "graded_verdict": verdict,
         "passed": complete and verdict in PASSING,
@@ -314,6 +347,7 @@ def finish(
         "rtf": simulated / wall_s if wall_s else None,
         "criteria": rows,
         "timing": grader.timing(),
+        "link": grader.link(),
         "events": [{"t_s": t, "event": kind, "detail": detail} for t, kind, detail in events],
     }
     if stats is not None:
@@ -325,7 +359,10 @@ def finish(
 
         data = read_run(folder)
         data.summary = summary
-        write_report(data, path)
+        try:
+            write_report(data, path)
+        except OSError as exc:
+            return RunResult(folder, summary, path, f"{path}: not written: {exc.strerror or exc}")
     return RunResult(folder, summary, path)
 
 

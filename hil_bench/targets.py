@@ -43,7 +43,8 @@ def _network_link(
     url: str, scenario: Scenario, tags: list[Tag], timeout_s: float | None = None
 ) -> PlcLink:
     opts = scenario.link
-    period = scenario.dt_s / opts["speed"]
+    # the PLC's heartbeat moves once a scan: exchanges that come oftener find it standing
+    period = max(scenario.dt_s, scenario.plc.cycle_ms / 1e3) / opts["speed"]
     timeout_s = opts.get("timeout_s", timeout_s)
     timeout = {"timeout_s": timeout_s} if timeout_s is not None else {}
     if url.startswith("modbus://"):

@@ -476,15 +476,19 @@ def test_dead_peer_stale_outputs_and_reconnection(serve, aloop):
         assert time.perf_counter() - t0 < 0.4 + 1.0
         assert image.read(["in.r"])["in.r"] == 5.0
 
-        # The server answers but the PLC's heartbeat stops counting: dead within three,
-        # and what the frozen PLC shows is not taken until it counts again.
+        # The server answers but the PLC's heartbeat stops counting: back to back (a late
+        # bench catching up) that is no miss; a period apart, dead within three after the
+        # 1.5-period grace, and what the frozen PLC shows is not taken until it counts again.
         tick(**{"out.r": 30.0})
-        last = link.exchange(3.0, {})
+        last = dict(link.exchange(3.0, {}))
+        stale = link.stale
+        assert link.exchange(3.0, {}) == last and link.alive and link.stale == stale
         n = 0
-        while link.alive and n < 3:
+        while link.alive and n < 4:
+            time.sleep(0.05)
             assert link.exchange(3.0, {}) == last
             n += 1
-        assert not link.alive and link.losses == 2 and n <= 3
+        assert not link.alive and link.losses == 2 and n <= 4 and link.stale - stale >= 3
         assert "stuck" in link.last_error
         image.publish({"out.r": 40.0})
         assert link.exchange(3.0, {})["out.r"] == 30.0

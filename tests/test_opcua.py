@@ -372,21 +372,39 @@ def test_stopped_server_is_dead_within_three_exchanges_and_comes_back(loop, pki)
         p.stop()
 
 
-def test_frozen_heartbeat_is_dead_within_three_exchanges(plc):
-    link = link_to(plc, [*TYPE_TAGS, HB_TAG])
+def test_frozen_heartbeat_is_dead_three_exchanges_after_its_grace(plc):
+    """Exchanges a period apart: the first after the last fresh outputs is within the
+    1.5-period grace (the PLC may be between scans), the next three are misses."""
+    link = link_to(plc, [*TYPE_TAGS, HB_TAG], period_s=0.05)
     try:
         plc.publish(T__from_plcUDINT=11)
         assert link.exchange(0.0, {})["T.from_plcUDINT"] == 11
         plc.image.publish({"T.from_plcUDINT": 12})  # outputs move, the heartbeat does not
         plc.loop.run(plc.server.sync_outputs())
         alive = []
-        for _ in range(3):
+        for _ in range(4):
+            time.sleep(0.05)
             assert link.exchange(0.0, {})["T.from_plcUDINT"] == 11  # the last good outputs
             alive.append(link.alive)
-        assert alive == [True, True, False] and link.losses == 1 and link.stale == 3
+        assert alive == [True, True, True, False] and link.losses == 1 and link.stale == 3
+        assert link.missed == 3
         plc.publish()
         assert link.exchange(0.0, {})["T.from_plcUDINT"] == 12
         assert link.alive and link.reconnects == 0  # a live connection is kept
+    finally:
+        link.close()
+
+
+def test_back_to_back_exchanges_between_scans_are_not_misses(plc):
+    """A late bench catches up with exchanges closer together than the PLC's scan: the
+    heartbeat stands between them, and that is lateness, not a silent PLC."""
+    link = link_to(plc, [*TYPE_TAGS, HB_TAG], period_s=0.5)
+    try:
+        plc.publish(T__from_plcUDINT=5)
+        link.exchange(0.0, {})
+        for _ in range(10):
+            assert link.exchange(0.0, {})["T.from_plcUDINT"] == 5
+        assert link.alive and link.missed == 0 and link.stale == 0 and link.losses == 0
     finally:
         link.close()
 

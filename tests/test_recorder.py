@@ -165,13 +165,20 @@ def test_one_row_per_log_interval(recorded):
 
 def test_values_are_the_vessels_state_at_that_step(recorded):
     """Every column equals the hand-taken snapshot to six significant digits."""
-    folder, _, snap, _ = recorded
+    folder, _, snap, sc = recorded
     header, rows = _read_csv(folder / "log.csv")
     data = _floats(rows)
     assert len(snap.rows) == len(rows)
-    elsewhere = {"timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up",
-                 "link.invalid_outputs"}  # fmt: skip
+    elsewhere = {"step", "timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms", "link.up",
+                 "link.invalid_outputs", "link.alive", "link.missed"}  # fmt: skip
     assert (data[:, header.index("link.invalid_outputs")] == 0).all()  # a sound regulator
+    # in process the PLC always answers; steps are counted from 1, one row every `every`
+    assert (data[:, header.index("link.alive")] == 1).all()
+    assert (data[:, header.index("link.missed")] == 0).all()
+    every = round(sc.log_interval_s / sc.dt_s)
+    steps = data[:, header.index("step")]
+    np.testing.assert_array_equal(steps, every * np.arange(1, len(rows) + 1))
+    np.testing.assert_allclose(data[:, 0], steps * sc.dt_s, rtol=1e-9)
     for name in header:
         if name in elsewhere:
             continue

@@ -4,6 +4,12 @@ from __future__ import annotations
 
 from typing import Protocol
 
+HEARTBEAT_GRACE_PERIODS = 1.5
+"""A network link takes a PLC heartbeat that has not moved as a miss only once this many
+exchange periods have passed since the last fresh outputs. The PLC scans once a period;
+exchanges that come closer together (a late bench catching up, back to back) find it
+between two scans, which is lateness, not a silent PLC."""
+
 
 class PlcLink(Protocol):
     """Feedback to the PLC, commands back.

@@ -6,9 +6,11 @@ over pymodbus' synchronous client: the bench's loop is synchronous, and a
 blocking call costs no more than the library's own round trip.
 
 The link watches its peer. A transport failure (refused, reset, no answer
-within ``timeout_s``) or the PLC heartbeat not counting for ``dead_after``
-exchanges marks it dead (:attr:`ModbusLink.alive` False, :attr:`losses` + 1)
-and exchanges return the last good outputs. Reconnection is tried only when
+within ``timeout_s``) marks it dead; an exchange whose PLC heartbeat has not
+moved for longer than :data:`~hil_bench.links.base.HEARTBEAT_GRACE_PERIODS`
+periods is a miss, and ``dead_after`` misses in a row mark it dead
+(:attr:`ModbusLink.alive` False, :attr:`losses` + 1); exchanges then return the last
+good outputs. Reconnection is tried only when
 the backoff has run out (0.1 s doubling to 2 s), so an exchange never blocks
 for more than about ``timeout_s``, down or up.
 """
@@ -25,6 +27,7 @@ from urllib.parse import parse_qsl, urlsplit
 from pymodbus.client import ModbusTcpClient
 from pymodbus.exceptions import ModbusException
 
+from hil_bench.links.base import HEARTBEAT_GRACE_PERIODS
 from plc.modbus_codec import (
     MAX_READ_REGISTERS,
     MAX_WRITE_REGISTERS,
@@ -169,6 +172,8 @@ class ModbusLink:
         self._outputs: dict[str, float] = dict.fromkeys(sorted(output_names), 0.0)
         self._last_heartbeat: float | None = None
         self._unchanged = 0
+        self._grace_s = HEARTBEAT_GRACE_PERIODS * self.period_s
+        self._fresh_at = time.perf_counter()
         self.alive = False
         self.losses = 0
         self.stale = 0
@@ -193,6 +198,11 @@ class ModbusLink:
             time.sleep(min(0.05, max(0.0, give_up - time.monotonic())))
         self._next_attempt = 0.0
         self._delay_s = self.backoff_s[0]
+
+    @property
+    def missed(self) -> int:
+        """Exchanges that brought no fresh outputs (the same as :attr:`stale`)."""
+        return self.stale
 
     @property
     def reconnects(self) -> int:
@@ -269,14 +279,16 @@ class ModbusLink:
         if hb is not None:
             value = outputs[hb]
             if value == self._last_heartbeat:
+                if t0 - self._fresh_at < self._grace_s:  # between two scans: not a miss
+                    return self._outputs
                 self._unchanged += 1
                 if self._unchanged >= self.dead_after:
                     self.last_error = f"{hb} stuck at {value:.0f} for {self._unchanged} exchanges"
                     self._set_dead()
-                    return self._stale()
-            else:
-                self._last_heartbeat = value
-                self._unchanged = 0
+                return self._stale()
+            self._last_heartbeat = value
+            self._unchanged = 0
+            self._fresh_at = t0
         self.alive = True
         self._delay_s = self.backoff_s[0]
         self._outputs = outputs

@@ -9,7 +9,8 @@ connect and only their values change, without timestamps (some PLCs refuse
 writes that carry a source timestamp).
 
 Dead peer: an exchange that fails or times out (``timeout_s``), and one whose
-PLC heartbeat output has not moved since the last, is a miss. After
+PLC heartbeat output has not moved for longer than
+:data:`~hil_bench.links.base.HEARTBEAT_GRACE_PERIODS` exchange periods, is a miss. After
 ``miss_limit`` (3) misses in a row :attr:`OpcUaLink.alive` turns False and
 :attr:`OpcUaLink.losses` counts one; each exchange meanwhile returns the last
 good outputs. A broken transport is dropped at once and a background task
@@ -17,7 +18,7 @@ reconnects with capped exponential backoff, so an exchange while the link is
 down costs no network time at all. A heartbeat that freezes on a live
 connection leaves the connection alone: the link turns alive again when the
 heartbeat moves. The PLC's heartbeat must therefore advance at least once per
-exchange period.
+exchange period (pass the PLC's cycle as ``period_s`` if it is the longer).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from asyncua.crypto.uacrypto import CertProperties
 from cryptography.hazmat.primitives.serialization import Encoding
 
 from hil_bench.certs import AppCertificate, ensure_client_certificate
+from hil_bench.links.base import HEARTBEAT_GRACE_PERIODS
 from plc.softplc.certs import load_certificate
 from plc.softplc.opcua_server import VARIANT_TYPES, node_id, ua_value
 from plc.tags import FROM_PLC, TO_PLC, Tag
@@ -229,6 +231,8 @@ class OpcUaLink:
         self._outputs: dict[str, float] = dict.fromkeys(self._out_names, 0.0)
         self._good: dict[str, float] = dict(self._outputs)
         self._heartbeat: float | None = None
+        self._grace_s = HEARTBEAT_GRACE_PERIODS * period_s
+        self._fresh_at = time.perf_counter()
         self._write = ua.WriteParameters()
         self._write.NodesToWrite = [
             ua.WriteValue(NodeId=nid, AttributeId=ua.AttributeIds.Value)
@@ -267,6 +271,7 @@ class OpcUaLink:
 
     def _take_outputs(self, values: dict[str, float]) -> None:
         """Outputs as read at connect; the heartbeat's value there is the baseline."""
+        self._fresh_at = time.perf_counter()
         for name in self._out_names:
             if name in values:
                 self._outputs[name] = values[name]
@@ -326,9 +331,12 @@ class OpcUaLink:
         if self.heartbeat_tag is not None:
             beat = outputs[self.heartbeat_tag]
             if beat == self._heartbeat:
+                if t0 - self._fresh_at < self._grace_s:  # between two scans: not a miss
+                    return dict(self._good)
                 self.stale += 1
                 return self._miss(None, transport=False)
             self._heartbeat = beat
+            self._fresh_at = t0
         self._misses = 0
         if not self.alive:
             _log.info("OPC UA link %s alive again", self.url)
@@ -520,6 +528,12 @@ class OpcUaLink:
         return f"OPC UA {self.url}: {exc!r}"
 
     # -- statistics
+
+    @property
+    def missed(self) -> int:
+        """Exchanges that brought no fresh outputs: failed, timed out, skipped while
+        disconnected, or with the heartbeat standing still."""
+        return self.failures + self.stale
 
     @classmethod
     def from_url(cls, url: str, tags: Iterable[Tag], **options: Any) -> OpcUaLink:

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from hil_bench.atomic import write_text_atomic
 from hil_bench.report import figures
 from hil_bench.report.html import figure_section, page, table
 from hil_bench.report.metrics import metric_differences
@@ -149,7 +150,7 @@ def _write(path: str | Path, default_name: str, text: str) -> Path:
     path = Path(path)
     if path.is_dir():
         path = path / default_name
-    path.write_text(text, encoding="utf-8")
+    write_text_atomic(path, text)
     return path
 
 
