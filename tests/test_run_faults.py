@@ -31,13 +31,18 @@ DT_S = 0.05
 
 
 def _scenario(
-    folder: Path, target: str, duration_s: float = 60.0, name: str = "held", link: str = ""
+    folder: Path,
+    target: str,
+    duration_s: float = 60.0,
+    name: str = "held",
+    link: str = "",
+    speed: float = SPEED,
 ) -> Path:
-    """Station keeping in light weather against ``target``, at :data:`SPEED`."""
+    """Station keeping in light weather against ``target``, at ``speed``."""
     path = folder / f"{name}.yaml"
     path.write_text(
         f"name: {name}\nvessel: psv\ntarget: '{target}'\nduration_s: {duration_s}\n"
-        f"dt_s: {DT_S}\nlink: {{speed: {SPEED}{link}}}\n"
+        f"dt_s: {DT_S}\nlink: {{speed: {speed}{link}}}\n"
         "environment:\n  wind: {speed_kn: 10, from_deg: 90}\n  seed: 5\n"
         "initial: {north_m: 0, east_m: 0, heading_deg: 0}\n"
         "setpoint: {north_m: 0, east_m: 0, heading_deg: 0}\n"
@@ -131,9 +136,7 @@ def proxied_plc():
             proxy.close()
 
 
-def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(
-    tmp_path, proxied_plc
-):
+def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(tmp_path, proxied_plc):
     proxy, url = proxied_plc
     out = tmp_path / "run"
     thread, box = _run_in_thread(_scenario(tmp_path, url), out)
