@@ -6,11 +6,9 @@ first thing to run at a new bench, to see that addresses, node ids and word orde
 
 from __future__ import annotations
 
-import asyncio
 import time
 from urllib.parse import urlparse
 
-from asyncua import Client
 from pymodbus.client import ModbusTcpClient
 
 from plc.modbus_codec import MAX_READ_REGISTERS, plan_blocks
@@ -40,22 +38,22 @@ def probe_modbus(url: str, tags: list[Tag], word_order: str = "big", timeout_s: 
         client.close()
 
 
-async def _probe_opcua(url: str, tags: list[Tag], timeout_s: float):
-    client = Client(url, timeout=timeout_s)
-    await client.connect()
-    try:
-        nodes = [client.get_node(t.opcua) for t in tags]
-        start = time.perf_counter()
-        raw = await client.read_values(nodes)
-        rtt = time.perf_counter() - start
-        return {t.tag: float(v) for t, v in zip(tags, raw, strict=True)}, rtt
-    finally:
-        await client.disconnect()
-
-
 def probe_opcua(url: str, tags: list[Tag], timeout_s: float = 5.0):
-    """Read every tag over OPC UA (no security): ({tag: value}, round trip in s)."""
+    """Read every tag over OPC UA: ({tag: value}, round trip in s).
+
+    The URL takes the bench link's options, so a secure PLC is probed as it is run:
+    ``opc.tcp://user:password@host:port/path?security=Basic256Sha256,SignAndEncrypt``
+    (see :func:`hil_bench.links.opcua.from_url`). Every tag's node is checked against the
+    tag file first, as at the start of a run.
+    """
+    from hil_bench.links.opcua import OpcUaLink, OpcUaLinkError  # asyncua, only for OPC UA
+
     try:
-        return asyncio.run(_probe_opcua(url, tags, timeout_s))
-    except (TimeoutError, OSError) as exc:
-        raise ConnectionError(f"no OPC UA server answering at {url}: {exc}") from None
+        link = OpcUaLink.from_url(url, tags, heartbeat_tag=None, connect_timeout_s=timeout_s)
+    except OpcUaLinkError as exc:
+        raise ConnectionError(str(exc)) from None
+    with link:
+        try:
+            return link.read_all()
+        except OpcUaLinkError as exc:
+            raise ConnectionError(str(exc)) from None

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import pytest
 from pymodbus.client import ModbusTcpClient
 
+from hil_bench.certs import ensure_client_certificate
 from hil_bench.local_plc import softplc
 from hil_bench.probe import probe_modbus, probe_opcua
 from plc.modbus_codec import to_registers
@@ -42,3 +45,28 @@ def test_probe_of_nothing_exits_2_naming_the_address():
     assert out.returncode == 2
     assert "127.0.0.1:9" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_probe_of_a_secure_plc_takes_the_links_url_options(tmp_path):
+    """A soft-PLC with only SignAndEncrypt, a trust list and a user: the probe gets in with
+    the bench's certificate and login in the URL, and not without them."""
+    bench = ensure_client_certificate(pki_dir=tmp_path / "bench")
+    trusted = tmp_path / "trusted"
+    trusted.mkdir()
+    shutil.copy(bench.cert_path, trusted / "bench.der")
+    users = tmp_path / "users.yaml"
+    users.write_text("fat: s3cret\n")
+    tags = load_tags()
+    args = ("--secure", "--pki", str(tmp_path / "plc"), "--trust", str(trusted),
+            "--users", str(users))  # fmt: skip
+    with softplc(*args, modbus=False) as plc:
+        base = f"127.0.0.1:{plc['opcua']}/dp"
+        query = (f"?security=Basic256Sha256,SignAndEncrypt&cert_path={bench.cert_path}"
+                 f"&key_path={bench.key_path}")  # fmt: skip
+        values, rtt = probe_opcua(f"opc.tcp://fat:s3cret@{base}{query}", tags)
+        assert set(values) == {t.tag for t in tags} and rtt > 0
+        assert values["GVL_IO.udiPlcHeartbeat"] > 0
+        with pytest.raises(ConnectionError, match="no endpoint with security None"):
+            probe_opcua(f"opc.tcp://{base}", tags)
+        with pytest.raises(ConnectionError, match=r"BadUserAccessDenied|BadIdentityToken"):
+            probe_opcua(f"opc.tcp://fat:wrong@{base}{query}", tags)

@@ -27,6 +27,7 @@ import asyncio
 import concurrent.futures
 import contextlib
 import logging
+import math
 import threading
 import time
 from collections import deque
@@ -526,6 +527,38 @@ class OpcUaLink:
         if isinstance(exc, ua.UaError) and "No matching endpoints" in str(exc):
             return f"OPC UA {self.url}: the server offers no endpoint with security {self.security}"
         return f"OPC UA {self.url}: {exc!r}"
+
+    def read_all(self) -> tuple[dict[str, float], float]:
+        """Read every tag once and write nothing: ({tag: value}, round trip in s).
+
+        Raises
+        ------
+        OpcUaLinkError
+            If the link is down or the read fails.
+        """
+        if not self._connected:
+            raise OpcUaLinkError(f"OPC UA {self.url}: not connected")
+        try:
+            return self._call(self._read_all(), self.connect_timeout_s + 1.0)
+        except Exception as exc:
+            raise OpcUaLinkError(self._explain(exc)) from None
+
+    async def _read_all(self) -> tuple[dict[str, float], float]:
+        tags = [t for t, *_ in self._ins] + [t for t, _ in self._outs]
+        params = ua.ReadParameters()
+        params.TimestampsToReturn = ua.TimestampsToReturn.Neither
+        params.NodesToRead = [
+            ua.ReadValueId(NodeId=nid, AttributeId=ua.AttributeIds.Value)
+            for nid in [nid for _, nid, *_ in self._ins] + [nid for _, nid in self._outs]
+        ]
+        start = time.perf_counter()
+        results = await self._client.uaclient.read(params)
+        rtt = time.perf_counter() - start
+        values = {}
+        for tag, dv in zip(tags, results, strict=True):
+            ok = not dv.StatusCode.is_bad() and dv.Value is not None and dv.Value.Value is not None
+            values[tag.tag] = float(dv.Value.Value) if ok else math.nan
+        return values, rtt
 
     # -- statistics
 
