@@ -477,18 +477,20 @@ def test_dead_peer_stale_outputs_and_reconnection(serve, aloop):
         assert image.read(["in.r"])["in.r"] == 5.0
 
         # The server answers but the PLC's heartbeat stops counting: back to back (a late
-        # bench catching up) that is no miss; a period apart, dead within three after the
-        # 1.5-period grace, and what the frozen PLC shows is not taken until it counts again.
+        # bench catching up) that is no miss; then nothing is a miss within the grace (here
+        # the 0.5 s timeout, longer than 1.5 periods), and three misses after it make the
+        # PLC dead. What the frozen PLC shows is not taken until it counts again.
         tick(**{"out.r": 30.0})
         last = dict(link.exchange(3.0, {}))
-        stale = link.stale
+        fresh_at, stale = time.perf_counter(), link.stale
         assert link.exchange(3.0, {}) == last and link.alive and link.stale == stale
-        n = 0
-        while link.alive and n < 4:
+        while link.alive and time.perf_counter() - fresh_at < 3.0:
             time.sleep(0.05)
             assert link.exchange(3.0, {}) == last
-            n += 1
-        assert not link.alive and link.losses == 2 and n <= 4 and link.stale - stale >= 3
+            if time.perf_counter() - fresh_at < 0.45:
+                assert link.stale == stale  # within the grace
+        assert not link.alive and link.losses == 2 and link.stale - stale == 3
+        assert 0.5 + 2 * 0.05 <= time.perf_counter() - fresh_at < 0.5 + 1.0
         assert "stuck" in link.last_error
         image.publish({"out.r": 40.0})
         assert link.exchange(3.0, {})["out.r"] == 30.0

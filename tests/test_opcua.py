@@ -374,8 +374,9 @@ def test_stopped_server_is_dead_within_three_exchanges_and_comes_back(loop, pki)
 
 def test_frozen_heartbeat_is_dead_three_exchanges_after_its_grace(plc):
     """Exchanges a period apart: the first after the last fresh outputs is within the
-    1.5-period grace (the PLC may be between scans), the next three are misses."""
-    link = link_to(plc, [*TYPE_TAGS, HB_TAG], period_s=0.05)
+    1.5-period grace (the PLC may be between scans), the next three are misses. A grace
+    as long as a longer timeout is in the Modbus link's test."""
+    link = link_to(plc, [*TYPE_TAGS, HB_TAG], period_s=0.05, timeout_s=0.05)
     try:
         plc.publish(T__from_plcUDINT=11)
         assert link.exchange(0.0, {})["T.from_plcUDINT"] == 11

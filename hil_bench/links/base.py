@@ -6,9 +6,15 @@ from typing import Protocol
 
 HEARTBEAT_GRACE_PERIODS = 1.5
 """A network link takes a PLC heartbeat that has not moved as a miss only once this many
-exchange periods have passed since the last fresh outputs. The PLC scans once a period;
-exchanges that come closer together (a late bench catching up, back to back) find it
-between two scans, which is lateness, not a silent PLC."""
+exchange periods (or the exchange timeout, if longer) have passed since the last fresh
+outputs. The PLC scans once a period; exchanges that come closer together (a late bench
+catching up, back to back) find it between two scans, and a PLC that may answer as late
+as the timeout may publish as late: that is lateness, not a silent PLC."""
+
+
+def heartbeat_grace_s(period_s: float, timeout_s: float) -> float:
+    """How long a standing PLC heartbeat is not yet a miss (s)."""
+    return max(HEARTBEAT_GRACE_PERIODS * period_s, timeout_s)
 
 
 class PlcLink(Protocol):

@@ -7,8 +7,8 @@ blocking call costs no more than the library's own round trip.
 
 The link watches its peer. A transport failure (refused, reset, no answer
 within ``timeout_s``) marks it dead; an exchange whose PLC heartbeat has not
-moved for longer than :data:`~hil_bench.links.base.HEARTBEAT_GRACE_PERIODS`
-periods is a miss, and ``dead_after`` misses in a row mark it dead
+moved for longer than 1.5 periods (or the timeout, if longer:
+:func:`~hil_bench.links.base.heartbeat_grace_s`) is a miss, and ``dead_after`` misses in a row mark it dead
 (:attr:`ModbusLink.alive` False, :attr:`losses` + 1); exchanges then return the last
 good outputs. Reconnection is tried only when
 the backoff has run out (0.1 s doubling to 2 s), so an exchange never blocks
@@ -27,7 +27,7 @@ from urllib.parse import parse_qsl, urlsplit
 from pymodbus.client import ModbusTcpClient
 from pymodbus.exceptions import ModbusException
 
-from hil_bench.links.base import HEARTBEAT_GRACE_PERIODS
+from hil_bench.links.base import heartbeat_grace_s
 from plc.modbus_codec import (
     MAX_READ_REGISTERS,
     MAX_WRITE_REGISTERS,
@@ -172,7 +172,7 @@ class ModbusLink:
         self._outputs: dict[str, float] = dict.fromkeys(sorted(output_names), 0.0)
         self._last_heartbeat: float | None = None
         self._unchanged = 0
-        self._grace_s = HEARTBEAT_GRACE_PERIODS * self.period_s
+        self._grace_s = heartbeat_grace_s(self.period_s, self.timeout_s)
         self._fresh_at = time.perf_counter()
         self.alive = False
         self.losses = 0

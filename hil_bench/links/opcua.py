@@ -9,8 +9,8 @@ connect and only their values change, without timestamps (some PLCs refuse
 writes that carry a source timestamp).
 
 Dead peer: an exchange that fails or times out (``timeout_s``), and one whose
-PLC heartbeat output has not moved for longer than
-:data:`~hil_bench.links.base.HEARTBEAT_GRACE_PERIODS` exchange periods, is a miss. After
+PLC heartbeat output has not moved for longer than 1.5 exchange periods (or the timeout,
+if longer: :func:`~hil_bench.links.base.heartbeat_grace_s`), is a miss. After
 ``miss_limit`` (3) misses in a row :attr:`OpcUaLink.alive` turns False and
 :attr:`OpcUaLink.losses` counts one; each exchange meanwhile returns the last
 good outputs. A broken transport is dropped at once and a background task
@@ -42,7 +42,7 @@ from asyncua.crypto.uacrypto import CertProperties
 from cryptography.hazmat.primitives.serialization import Encoding
 
 from hil_bench.certs import AppCertificate, ensure_client_certificate
-from hil_bench.links.base import HEARTBEAT_GRACE_PERIODS
+from hil_bench.links.base import heartbeat_grace_s
 from plc.softplc.certs import load_certificate
 from plc.softplc.opcua_server import VARIANT_TYPES, node_id, ua_value
 from plc.tags import FROM_PLC, TO_PLC, Tag
@@ -232,7 +232,7 @@ class OpcUaLink:
         self._outputs: dict[str, float] = dict.fromkeys(self._out_names, 0.0)
         self._good: dict[str, float] = dict(self._outputs)
         self._heartbeat: float | None = None
-        self._grace_s = HEARTBEAT_GRACE_PERIODS * period_s
+        self._grace_s = heartbeat_grace_s(period_s, self.timeout_s)
         self._fresh_at = time.perf_counter()
         self._write = ua.WriteParameters()
         self._write.NodesToWrite = [
