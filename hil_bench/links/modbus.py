@@ -8,10 +8,10 @@ blocking call costs no more than the library's own round trip.
 The link watches its peer. A transport failure (refused, reset, no answer
 within ``timeout_s``) marks it dead; an exchange whose PLC heartbeat has not
 moved for longer than 1.5 periods (or the timeout, if longer:
-:func:`~hil_bench.links.base.heartbeat_grace_s`) is a miss, and ``dead_after`` misses in a row mark it dead
-(:attr:`ModbusLink.alive` False, :attr:`losses` + 1); exchanges then return the last
-good outputs. Reconnection is tried only when
-the backoff has run out (0.1 s doubling to 2 s), so an exchange never blocks
+:func:`~hil_bench.links.base.heartbeat_grace_s`) is a miss, and ``dead_after``
+misses in a row mark it dead (:attr:`ModbusLink.alive` False, :attr:`losses` + 1);
+exchanges then return the last good outputs. Reconnection is tried only when the
+backoff has run out (0.1 s doubling to 2 s), so an exchange never blocks
 for more than about ``timeout_s``, down or up.
 """
 
