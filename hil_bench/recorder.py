@@ -223,9 +223,19 @@ class Recorder:
 
     # --------------------------------------------------------------- files
     def event(self, t_s: float, kind: str, detail: str) -> None:
-        """Log an event now (written through at once)."""
-        self._events.write(f"{t_s:.6g},{kind},{detail.replace(',', ';')}\n")
-        self._events.flush()
+        """Log an event now (written through at once).
+
+        Raises
+        ------
+        LogWriteError
+            If the events file cannot take it (a full disk).
+        """
+        try:
+            self._events.write(f"{t_s:.6g},{kind},{detail.replace(',', ';')}\n")
+            self._events.flush()
+        except OSError as exc:
+            path = self.folder / "events.csv"
+            raise LogWriteError(f"{path}: cannot write the event: {exc.strerror or exc}") from None
 
     def _write(self) -> None:
         n = self._rows
