@@ -20,6 +20,8 @@ TARGETS = ("embedded", "sil", "softplc")
 reference in-process (SIL), the ST on the soft-PLC engine in-process (SIL-ST). A network
 PLC is named by URL: modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH."""
 URL_SCHEMES = ("modbus://", "opc.tcp://")
+MIN_DT_S = 0.001
+"""The shortest fixed step (s): a PLC task cycle is a whole number of milliseconds."""
 
 
 def check_target(target: str) -> str | None:
@@ -50,8 +52,11 @@ def _link_options(s: Section) -> dict:
     if s.has("security"):
         out["security"] = s.text("security")
     for key in ("certificate", "private_key", "server_certificate"):
-        if s.has(key):
+        if s.has(key):  # read, never made: a scenario cannot make the bench write elsewhere
             out[key] = base / s.text(key)
+            if not out[key].is_file():
+                raise s.error(key, f"no such file {out[key]}; a scenario names certificates "
+                              "and keys, it does not make them")  # fmt: skip
     for key in ("username", "password"):
         if s.has(key):
             out[key] = s.text(key)
@@ -132,7 +137,7 @@ def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[
     base = path.parent / root.text("extends")
     if base.resolve() in {p.resolve() for p in (*chain, path)}:
         raise root.error("extends", f"{base} extends itself (a cycle)")
-    if not base.exists():
+    if not base.is_file():
         raise root.error("extends", f"no scenario file {base}")
     merged, files = _resolve(base, (*chain, path))
     out = LineDict(merged)
@@ -166,12 +171,13 @@ def load_scenario(path: str | Path) -> Scenario:
         params = read_vessel_file(vessel)
     except ParameterError as exc:
         raise root.error("vessel", str(exc)) from None
-    dt = root.number("dt_s", 0.05, positive=True, max_value=1.0)
+    dt = root.number("dt_s", 0.05, min_value=MIN_DT_S, max_value=1.0)
     duration = root.number("duration_s", positive=True)
     if duration < dt:
         raise root.error("duration_s", f"shorter than one step ({dt:g} s)")
     log_interval = root.number("log_interval_s", max(dt, 0.1), positive=True, max_value=60.0)
-    if abs(log_interval / dt - round(log_interval / dt)) > 1e-6:
+    steps = log_interval / dt
+    if round(steps) < 1 or abs(steps - round(steps)) > 1e-6:
         raise root.error("log_interval_s", f"must be a whole number of steps ({dt:g} s)")
     env_section = root.section("environment", {})
     environment = Environment.from_dict(env_section.data, env_section.where, "environment")
@@ -192,8 +198,14 @@ def load_scenario(path: str | Path) -> Scenario:
     target = root.text("target", "embedded")
     if (problem := check_target(target)) is not None:
         raise root.error("target", problem)
-    link = _link_options(root.section("link", {}))
-    alarms = alarm_tags(load_tags(link.get("tags", TAGS_FILE)))
+    link_section = root.section("link", {})
+    link = _link_options(link_section)
+    try:
+        alarms = alarm_tags(load_tags(link.get("tags", TAGS_FILE)))
+    except ParameterError as exc:
+        if "tags" not in link:
+            raise
+        raise link_section.error("tags", str(exc)) from None
     criteria = read_criteria(root.section("criteria", {}), duration, params.tables.lpp_m, alarms)
     scenario = Scenario(
         name=root.text("name"),

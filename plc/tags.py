@@ -11,6 +11,8 @@ TAGS_FILE = Path(__file__).resolve().parent / "tags.yaml"
 IEC_TYPES = {"BOOL": 1, "INT": 1, "UINT": 1, "WORD": 1, "DINT": 2, "UDINT": 2, "REAL": 2}
 """Types the interface carries, with their Modbus register counts."""
 TO_PLC, FROM_PLC = "to_plc", "from_plc"
+MAX_REGISTER = 65535
+"""The last Modbus holding register (addresses are 16 bits)."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +73,7 @@ def load_tags(path: str | Path = TAGS_FILE) -> list[Tag]:
             iec_type=iec,
             direction=s.text("dir", choices=(TO_PLC, FROM_PLC)),
             unit=s.text("unit", ""),
-            modbus=s.integer("modbus", min_value=0),
+            modbus=s.integer("modbus", min_value=0, max_value=MAX_REGISTER),
             opcua=s.text("opcua", prefix + name),
             bench=s.text("bench") if s.has("bench") else None,
             tolerance=s.number("tolerance", positive=True) if s.has("tolerance") else None,

@@ -9,6 +9,7 @@ from typing import Any
 from vessel_model.yamlfile import ParameterError, Section
 
 DEFAULT_WAVE_COMPONENTS = 100
+MAX_WAVE_COMPONENTS = 1000  # each costs work every step, and memory by the wave direction
 DEFAULT_GUST_COMPONENTS = 40
 MAX_WAVE_STEEPNESS = 1.0 / 7.0  # Hs over deep-water peak wavelength: waves break beyond this
 
@@ -131,7 +132,9 @@ def _waves(s: Section) -> Waves:
         tp_s=tp,
         from_deg=_direction(s),
         gamma=gamma,
-        components=s.integer("components", DEFAULT_WAVE_COMPONENTS, min_value=10),
+        components=s.integer(
+            "components", DEFAULT_WAVE_COMPONENTS, min_value=10, max_value=MAX_WAVE_COMPONENTS
+        ),
         slow_drift=s.flag("slow_drift", True),
     )
     s.done()

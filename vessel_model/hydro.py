@@ -76,6 +76,8 @@ def load_hydro(path: str | Path) -> HydroTables:
         d = json.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise ParameterError(f"{path}: cannot read hydrodynamic tables ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not a JSON text file (byte {exc.start})") from None
     except json.JSONDecodeError as exc:
         raise ParameterError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from None
     try:

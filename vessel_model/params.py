@@ -99,7 +99,7 @@ def _hull(s: Section, tables: HydroTables) -> HullParameters:
         tables.draught_m,
         s.number("crossflow_cd", min_value=0.0, max_value=3.0),
         tables.rho_kg_m3,
-        s.integer("crossflow_strips", 20, min_value=1),
+        s.integer("crossflow_strips", 20, min_value=1, max_value=1000),
     )
     hull = HullParameters(
         rigid_body_mass=tables.rigid_body_mass,

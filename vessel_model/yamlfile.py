@@ -6,6 +6,8 @@ validation error can name the file, the line and the key.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Hashable
 from pathlib import Path
 from typing import Any
 
@@ -19,23 +21,40 @@ class ParameterError(ValueError):
 class LineDict(dict):
     """A ``dict`` whose ``lines`` maps each key to its 1-based line in the file.
 
+    ``line`` is where the mapping itself starts (for a message about an empty one).
     A mapping merged from several files also has ``origins``: the file of each key.
     """
 
     lines: dict[str, int]
     origins: dict[str, str]
+    line: int | None = None
 
 
 class _LineLoader(yaml.SafeLoader):
-    pass
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        """As the base class, but a scalar it cannot convert is a YAML error at its node."""
+        try:
+            return super().construct_object(node, deep)
+        except (ValueError, TypeError) as exc:  # "!!int x", "2001-13-45": from int(), date()
+            value = node.value if isinstance(node, yaml.ScalarNode) else "..."
+            what = repr(value if len(value) <= 40 else value[:37] + "...")
+            kind = node.tag.rsplit(":", 1)[-1]
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read {what} as {kind} ({exc})", node.start_mark
+            ) from None
 
 
 def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> LineDict:
     loader.flatten_mapping(node)
     out = LineDict()
     out.lines = {}
+    out.line = node.start_mark.line + 1
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
+        if not isinstance(key, Hashable):
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a {type(key).__name__} cannot be a key", key_node.start_mark
+            )
         if key in out:
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r}", key_node.start_mark
@@ -59,16 +78,50 @@ def load_yaml(path: str | Path) -> Any:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except OSError as exc:
         raise ParameterError(f"{path}: cannot read file ({exc.strerror})") from None
     try:
-        return yaml.load(text, Loader=_LineLoader)
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ParameterError(
+            f"{path}:{line}: not UTF-8 text (byte 0x{data[exc.start]:02x})"
+        ) from None
+    try:
+        loader = _LineLoader(text)
+    except yaml.reader.ReaderError as exc:  # a control character: no mark, a position
+        line = text.count("\n", 0, exc.position) + 1
+        raise ParameterError(
+            f"{path}:{line}: invalid YAML (character #x{exc.character:04x} is not allowed)"
+        ) from None
+    try:
+        return loader.get_single_data()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        problem = getattr(exc, "problem", None) or str(exc)
+        problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
         raise ParameterError(f"{where}: invalid YAML ({problem})") from None
+    except RecursionError:  # where the reader had got to: the depth that was too deep
+        line = loader.get_mark().line + 1
+        raise ParameterError(f"{path}:{line}: invalid YAML (nested too deeply)") from None
+    finally:
+        loader.dispose()
+
+
+def _finite(v: Any) -> bool:
+    """Whether ``v`` is a number a float holds: not a bool, NaN, infinite or too large."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # an int beyond the range of a float
+        return False
+
+
+def _one_line(text: str) -> str:
+    """``text`` with each unprintable character (line breaks, controls) escaped."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
 
 
 def plain(d: Any) -> Any:
@@ -112,13 +165,15 @@ class Section:
         line = getattr(self.data, "lines", {}).get(key)
         if line is None:
             line = min(getattr(self.data, "lines", {}).values(), default=None)
+        if line is None:
+            line = getattr(self.data, "line", None)
         where = self.where_of(key)
         place = f"{where}:{line}" if line is not None else where
         return f"{place}: {self.path + '.' if self.path else ''}{key}"
 
     def error(self, key: str, message: str) -> ParameterError:
-        """Return a :class:`ParameterError` located at ``key``."""
-        return ParameterError(f"{self._loc(key)}: {message}")
+        """Return a :class:`ParameterError` located at ``key``, on one printable line."""
+        return ParameterError(_one_line(f"{self._loc(key)}: {message}"))
 
     def has(self, key: str) -> bool:
         """Whether ``key`` is present."""
@@ -146,9 +201,9 @@ class Section:
         value = self.raw(key, ... if default is None else default)
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(key, f"expected a number, got {value!r}")
-        value = float(value)
-        if value != value or value in (float("inf"), float("-inf")):
+        if not _finite(value):
             raise self.error(key, "must be finite")
+        value = float(value)
         if positive and value <= 0.0:
             raise self.error(key, f"must be > 0, got {value:g}")
         if min_value is not None and value < min_value:
@@ -157,13 +212,23 @@ class Section:
             raise self.error(key, f"must be <= {max_value:g}, got {value:g}")
         return value
 
-    def integer(self, key: str, default: int | None = None, *, min_value: int = 0) -> int:
-        """An integer no smaller than ``min_value``."""
+    def integer(
+        self,
+        key: str,
+        default: int | None = None,
+        *,
+        min_value: int = 0,
+        max_value: int | None = None,
+    ) -> int:
+        """An integer no smaller than ``min_value`` (and no larger than ``max_value``)."""
         value = self.raw(key, ... if default is None else default)
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(key, f"expected an integer, got {value!r}")
+        got = str(value) if len(str(value)) <= 30 else f"an integer of {len(str(value))} digits"
         if value < min_value:
-            raise self.error(key, f"must be >= {min_value}, got {value}")
+            raise self.error(key, f"must be >= {min_value}, got {got}")
+        if max_value is not None and value > max_value:
+            raise self.error(key, f"must be <= {max_value}, got {got}")
         return value
 
     def text(self, key: str, default: str | None = None, choices: tuple[str, ...] = ()) -> str:
@@ -185,13 +250,7 @@ class Section:
     def vector(self, key: str, length: int | None = None, default: Any = ...) -> list[float]:
         """A list of finite numbers, of a given length if asked."""
         value = self.raw(key, default)
-        if not isinstance(value, list) or not all(
-            isinstance(v, int | float)
-            and not isinstance(v, bool)
-            and v == v
-            and abs(v) != float("inf")
-            for v in value
-        ):
+        if not isinstance(value, list) or not all(_finite(v) for v in value):
             raise self.error(key, f"expected a list of finite numbers, got {value!r}")
         if length is not None and len(value) != length:
             raise self.error(key, f"expected {length} numbers, got {len(value)}")
