@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from hil_bench.grading import PASSING
@@ -67,11 +68,11 @@ def _speed(args: argparse.Namespace) -> float | None:
 def _show(result: RunResult, console: Console) -> None:
     console.print(verdict_table(result.summary))
     console.print(f"verdict: {verdict_text(result.verdict)}")
-    console.print(f"run folder: {result.folder}")
+    console.print(f"run folder: {escape(str(result.folder))}", highlight=False)
     if result.report_error is not None:
-        console.print(f"[yellow]report:[/] {result.report_error}", highlight=False)
+        console.print(f"[yellow]report:[/] {escape(result.report_error)}", highlight=False)
     elif result.report.exists():
-        console.print(f"report: {result.report}")
+        console.print(f"report: {escape(str(result.report))}", highlight=False)
 
 
 def _describe(scenario: Scenario) -> str:
@@ -97,8 +98,9 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         changed["speed"] = speed
         if mode_of(scenario.target) == "HIL":
             scenario = dataclasses.replace(scenario, link={**scenario.link, "speed": speed})
-    console.print(f"[bold]{scenario.name}[/]: {scenario.description}", highlight=False)
-    console.print(_describe(scenario), highlight=False)
+    console.print(f"[bold]{escape(scenario.name)}[/]: {escape(scenario.description)}",
+                  highlight=False)  # fmt: skip
+    console.print(escape(_describe(scenario)), highlight=False)
     try:
         result = run_scenario(
             scenario,
@@ -109,7 +111,9 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         )
     except RunInterrupted as stop:
         _show(stop.result, console)
-        Console(stderr=True).print("[yellow]interrupted:[/] run stopped; graded as far as it got")
+        Console(stderr=True, emoji=False).print(
+            "[yellow]interrupted:[/] run stopped; graded as far as it got"
+        )
         return INTERRUPTED
     except RunStoppedError as stop:  # what was recorded is graded; main() says why it stopped
         if stop.result is not None:
@@ -138,7 +142,8 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
 
         def done(case: CaseResult) -> None:
             progress.advance(task)
-            progress.console.print(f"{case.name}: {verdict_text(case.verdict)}", highlight=False)
+            progress.console.print(f"{escape(case.name)}: {verdict_text(case.verdict)}",
+                                   highlight=False)  # fmt: skip
 
         results = run_suite(scenarios, out, speed, args.workers, done)
     console.print(suite_table(list(iter_cases(results))))
@@ -155,12 +160,14 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
         try:
             s = load_scenario(path)
         except ParameterError as exc:
-            Console(stderr=True).print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
+            Console(stderr=True, emoji=False).print(
+                f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True
+            )
             status = BAD_INPUT
             continue
         events = f", {len(s.timeline)} events" if s.timeline else ""
         console.print(
-            f"[green]ok[/] {path}: {s.name}, {s.duration_s:g} s on {s.target}{events}",
+            "[green]ok[/] " + escape(f"{path}: {s.name}, {s.duration_s:g} s on {s.target}{events}"),
             highlight=False,
         )
     return status
@@ -185,7 +192,8 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
     path = write_comparison(runs, args.out or Path(args.runs[0]) / "compare.html")
     rows = metric_differences(runs)
     for k, (d, run) in enumerate(zip(args.runs, runs, strict=True), start=1):
-        console.print(f"run {k}: {run.meta['scenario']} {run.meta['mode']} ({d})", highlight=False)
+        console.print(escape(f"run {k}: {run.meta['scenario']} {run.meta['mode']} ({d})"),
+                      highlight=False)  # fmt: skip
     table = Table(title="Metrics against run 1")
     table.add_column("criterion")
     for k in range(1, len(runs) + 1):
@@ -201,7 +209,8 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
 
 def _simulate(args: argparse.Namespace, console: Console) -> int:
     scenario, _ = _overrides(args, load_scenario(args.scenario))
-    console.print(f"[bold]{scenario.name}[/]: {scenario.description}", highlight=False)
+    console.print(f"[bold]{escape(scenario.name)}[/]: {escape(scenario.description)}",
+                  highlight=False)  # fmt: skip
     console.print(
         f"vessel {scenario.vessel}, {scenario.duration_s:g} s at dt {scenario.dt_s:g} s,"
         " fast time, thrusters idle (free drift)"
@@ -291,19 +300,19 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (see the module's description)."""
     softplc_cli.quiet_protocol_libraries()
     args = build_parser().parse_args(argv)
-    console = Console()
-    errors = Console(stderr=True)
+    console = Console(emoji=False)
+    errors = Console(stderr=True, emoji=False)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return args.func(args, console)
     except ParameterError as exc:
-        errors.print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        errors.print(f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BAD_INPUT
     except BrokenRunError as exc:
-        errors.print(f"[red]run broken:[/] {exc}", highlight=False, soft_wrap=True)
+        errors.print(f"[red]run broken:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BROKEN
     except (ConnectionError, OSError) as exc:  # probe: no PLC there; plc: port taken
-        errors.print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        errors.print(f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BAD_INPUT
     except KeyboardInterrupt:
         errors.print("[yellow]interrupted[/]")

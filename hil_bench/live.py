@@ -7,6 +7,7 @@ from collections import deque
 
 from rich.console import Console, Group
 from rich.live import Live
+from rich.markup import escape
 from rich.progress_bar import ProgressBar
 from rich.table import Table
 
@@ -60,7 +61,7 @@ class LiveView:
 
     def event(self, t_s: float, kind: str, detail: str) -> None:
         """Show an event; off a terminal, print it at once."""
-        text = f"{t_s:7.1f} s  {kind} {detail}".rstrip()
+        text = escape(f"{t_s:7.1f} s  {kind} {detail}".rstrip())  # details are not markup
         self.events.append(text)
         if self._live is None and kind not in ("run_start", "run_end"):
             self.console.print(f"event {text}", highlight=False, soft_wrap=True)

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from urllib.parse import urlparse
 
+from rich.markup import escape
 from rich.table import Table
 
 from hil_bench.simulate import DriftSummary
@@ -47,8 +49,10 @@ def verdict_table(summary: dict) -> Table:
     """One run's criteria: limit, measured value, when the worst came, pass or fail."""
     done = "" if summary["complete"] else " (incomplete run)"
     table = Table(
-        title=f"{summary['scenario']} on {summary['target']} ({summary['mode']}), "
-        f"{summary['simulated_s']:g} s{done}"
+        title=escape(
+            f"{summary['scenario']} on {summary['target']} ({summary['mode']}), "
+            f"{summary['simulated_s']:g} s{done}"
+        )
     )
     for column in ("criterion", "limit", "measured", "worst at", "verdict"):
         table.add_column(column, justify="left" if column in ("criterion", "verdict") else "right")
@@ -78,18 +82,22 @@ def suite_table(rows: Sequence[tuple[str, str, str, float | None, str]]) -> Tabl
     for name, target, verdict, wall, folder in rows:
         style = VERDICT_STYLE.get(verdict, "white")
         shown = f"{wall:.1f} s" if wall is not None else ""
-        table.add_row(name, target, f"[{style}]{verdict}[/]", shown, folder)
+        table.add_row(escape(name), escape(target), f"[{style}]{verdict}[/]", shown, escape(folder))
     return table
 
 
 def probe_table(url: str, tags: Sequence[Tag], values: dict, rtt_s: float) -> Table:
     """Every tag's value as read once from a PLC."""
-    table = Table(title=f"{url}: {len(values)} tags read in {rtt_s * 1e3:.2f} ms")
+    shown_url = urlparse(url)._replace(netloc=urlparse(url).netloc.rpartition("@")[2]).geturl()
+    table = Table(title=escape(f"{shown_url}: {len(values)} tags read in {rtt_s * 1e3:.2f} ms"))
     for column in ("tag", "type", "dir", "value", "unit"):
         table.add_column(column, justify="right" if column == "value" else "left")
     for t in tags:
         v = values[t.tag]
-        shown = f"{v:.4g}" if t.iec_type == "REAL" else f"{int(v)}"
+        if not math.isfinite(v):
+            shown = "[red]unreadable[/]"
+        else:
+            shown = f"{v:.4g}" if t.iec_type == "REAL" else f"{int(v)}"
         table.add_row(t.tag, t.iec_type, t.direction, shown, t.unit)
     return table
 

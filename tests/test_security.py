@@ -98,3 +98,19 @@ def test_a_scenario_name_cannot_lead_the_run_folder_out_of_runs(tmp_path, monkey
     assert result.folder.resolve().parent == runs
     assert sorted(p.name for p in tmp_path.iterdir()) == ["case.yaml", "work"]
     assert sorted(p.name for p in work.iterdir()) == ["runs"]
+
+
+@pytest.mark.parametrize("key", ["certificate", "private_key", "server_certificate"])
+def test_a_scenario_names_certificates_it_never_makes_them(tmp_path, key):
+    """The bench makes its own key pair only in its PKI folder; a scenario that names a
+    missing file (anywhere, e.g. outside its run folder) is refused and nothing is made."""
+    target = tmp_path / "elsewhere" / "made.pem"
+    case = tmp_path / "case.yaml"
+    link = f"{{security: 'Basic256Sha256,SignAndEncrypt', {key}: {target}}}"
+    case.write_text(
+        f"extends: {CALM_BOX}\nname: certs\ntarget: opc.tcp://127.0.0.1:4840/dp\nlink: {link}\n"
+    )
+    res = hil_bench("validate", str(case))
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert f"link.{key}" in res.stderr and "no such file" in res.stderr
+    assert not target.parent.exists()
