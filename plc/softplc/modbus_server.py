@@ -14,21 +14,41 @@ hook, called for every request that passed those checks, serves the image:
   touches an output, an unmapped register or half of a 32-bit value, or sets a
   BOOL to anything but 0 or 1, is refused with an exception response and
   changes nothing;
-* 22 (mask write) and 23 (read/write) follow from the same two rules; the
-  coil, discrete-input and input-register functions answer ILLEGAL FUNCTION,
-  since an AC500 maps its words to holding registers.
+* 22 (mask write) and 23 (read/write) follow from the same two rules; a 23
+  whose read range is refused writes nothing either. Every other function
+  code answers ILLEGAL FUNCTION, since an AC500 maps its words to holding
+  registers (pymodbus itself would answer diagnostics, file records, FIFO
+  and identification requests with made-up data).
 
 Exception codes: unmapped register, output or split value → 0x02 ILLEGAL DATA
-ADDRESS; BOOL not 0/1 → 0x03 ILLEGAL DATA VALUE; a unit id other than the
-server's → 0x0A GATEWAY PATH UNAVAILABLE; a function code pymodbus does not
-know → 0x01 ILLEGAL FUNCTION (with the request's function code: see
-:meth:`ModbusServer._trace_packet`).
+ADDRESS; BOOL not 0/1, or a quantity or byte count out of range or not
+matching the frame → 0x03 ILLEGAL DATA VALUE; a unit id other than the
+server's → 0x0A GATEWAY PATH UNAVAILABLE; any other function code → 0x01
+ILLEGAL FUNCTION.
+
+Connections (:class:`_Connection`, in place of pymodbus' own handler, which
+answers one frame per read and drops the rest): each frame is delimited by
+its MBAP header and answered in order, so pipelined requests each get their
+answer. A header whose protocol id is not 0 or whose length is outside 2..254
+closes the connection, since the stream cannot be resynchronised. Buffers are
+bounded: reading from a client pauses while more than :data:`INBOX_BYTES`
+bytes of its requests wait, or while more than :data:`WRITE_BUFFER_BYTES` of
+answers wait for it to read them. At most ``max_connections`` clients are
+served at once; one more closes the connection idle the longest.
 """
 
 from __future__ import annotations
 
+import asyncio
+import struct
+import time
+
 from pymodbus.constants import ExcCodes
+from pymodbus.exceptions import ModbusIOException
+from pymodbus.pdu import ExceptionResponse, ModbusPDU
+from pymodbus.pdu.register_message import ReadWriteMultipleRegistersRequest
 from pymodbus.server import ModbusTcpServer
+from pymodbus.server.requesthandler import ServerRequestHandler
 from pymodbus.simulator import DataType, SimData, SimDevice
 
 from plc.modbus_codec import RegisterMap, check_word_order
@@ -37,6 +57,15 @@ from plc.tags import FROM_PLC
 
 HOLDING_FUNCTIONS = frozenset((3, 6, 16, 22, 23))
 """Function codes that reach the holding registers."""
+MAX_CONNECTIONS = 16
+"""Clients served at once by default."""
+INBOX_BYTES = 4096
+"""Received bytes per connection not yet answered, beyond which reading pauses."""
+WRITE_BUFFER_BYTES = 16384
+"""Answers per connection not yet taken by the client, beyond which reading pauses."""
+CLOSE_GRACE_S = 1.0
+"""How long a closed connection may take to hand over the answers already queued."""
+_MBAP = struct.Struct(">HHHBB")  # transaction, protocol, length, unit, function code
 
 
 class ModbusServer:
@@ -54,6 +83,19 @@ class ModbusServer:
     device_id : int or None
         Unit id answered (1..255); None answers every unit id, as many TCP
         devices do.
+    max_connections : int
+        Clients served at once; a new connection beyond closes the one idle
+        the longest (a client that polls keeps its connection).
+
+    Attributes
+    ----------
+    requests : int
+        Request frames answered.
+    refused : int
+        Of those, the ones answered with an exception response.
+    dropped : int
+        Connections the server closed: unframeable input, or idle when a new
+        client came beyond ``max_connections``.
 
     Examples
     --------
@@ -72,48 +114,49 @@ class ModbusServer:
         port: int = 502,
         word_order: str = "big",
         device_id: int | None = 1,
+        max_connections: int = MAX_CONNECTIONS,
     ) -> None:
         if device_id is not None and not 1 <= device_id <= 255:
             raise ValueError(f"device_id must be 1..255 or None, not {device_id}")
+        if max_connections < 1:
+            raise ValueError(f"max_connections must be at least 1, not {max_connections}")
         self.image = image
         self.host = host
         self.port = int(port)
         self.word_order = check_word_order(word_order)
         self.device_id = device_id
+        self.max_connections = int(max_connections)
         self.map = RegisterMap(image.tags.values(), word_order)
         self._inputs = image.input_names
-        self._server: ModbusTcpServer | None = None
-        self._received = b""
+        self._server: _TcpServer | None = None
         self.requests = 0
-        """Requests that reached the action hook (pymodbus itself refuses unmapped
-        registers and writes to outputs before it)."""
         self.refused = 0
-        """Of those, the ones the hook refused."""
+        self.dropped = 0
 
     @property
     def running(self) -> bool:
         """Whether the server is listening."""
         return self._server is not None
 
-    def _devices(self) -> list[SimDevice]:
-        def layout() -> list[SimData]:
-            return [
-                SimData(
-                    t.modbus,
-                    count=t.registers,
-                    values=0,
-                    datatype=DataType.REGISTERS,
-                    readonly=t.direction == FROM_PLC,
-                )
-                for t in self.map.tags
-            ]
+    @property
+    def connections(self) -> list[_Connection]:
+        """The client connections open now."""
+        server = self._server
+        return [] if server is None else list(server.active_connections.values())
 
-        if self.device_id is None:
-            return [SimDevice(0, simdata=layout(), action=self._action)]
-        return [
-            SimDevice(self.device_id, simdata=layout(), action=self._action),
-            SimDevice(0, simdata=layout(), action=self._other_unit),
+    def _device(self) -> SimDevice:
+        layout = [
+            SimData(
+                t.modbus,
+                count=t.registers,
+                values=0,
+                datatype=DataType.REGISTERS,
+                readonly=t.direction == FROM_PLC,
+            )
+            for t in self.map.tags
         ]
+        # other unit ids are refused before pymodbus sees them (_Connection)
+        return SimDevice(self.device_id or 0, simdata=layout, action=self._action)
 
     async def start(self) -> None:
         """Bind and start serving (in the running loop).
@@ -125,9 +168,7 @@ class ModbusServer:
         """
         if self._server is not None:
             return
-        server = ModbusTcpServer(
-            self._devices(), address=(self.host, self.port), trace_packet=self._trace_packet
-        )
+        server = _TcpServer(self, [self._device()], address=(self.host, self.port))
         if not await server.listen():
             server.close()
             raise OSError(f"Modbus TCP: cannot listen on {self.host}:{self.port}")
@@ -153,27 +194,6 @@ class ModbusServer:
     async def __aexit__(self, *exc) -> None:
         await self.stop()
 
-    def _trace_packet(self, sending: bool, data: bytes) -> bytes:
-        """Give an undecodable request's exception response its function code.
-
-        pymodbus 3.16 answers a frame it cannot decode (unknown function code) with
-        function code 0x80 instead of the request's code + 0x80. Receiving and
-        answering happen in one synchronous call, so the frame just received is
-        the one answered.
-        """
-        if not sending:
-            self._received = data[:8]
-            return data
-        rx = self._received
-        if len(data) == 9 and data[7] == 0x80 and len(rx) == 8 and data[:2] == rx[:2]:
-            return data[:7] + bytes((rx[7] | 0x80,)) + data[8:]
-        return data
-
-    async def _other_unit(self, *_args) -> ExcCodes:
-        self.requests += 1
-        self.refused += 1
-        return ExcCodes.GATEWAY_PATH_UNAVIABLE
-
     async def _action(
         self,
         func_code: int,
@@ -184,13 +204,6 @@ class ModbusServer:
         values: list[int] | list[bool] | None,
     ) -> ExcCodes | None:
         """pymodbus' hook: fill ``registers`` for a read, apply a write, or refuse."""
-        self.requests += 1
-        code = self._serve(func_code, start_address, address, count, registers, values)
-        if code is not None:
-            self.refused += 1
-        return code
-
-    def _serve(self, func_code, start_address, address, count, registers, values):
         if func_code not in HOLDING_FUNCTIONS:
             return ExcCodes.ILLEGAL_FUNCTION
         block = self.map.span(address, count)
@@ -213,3 +226,157 @@ class ModbusServer:
         except KeyError:  # pragma: no cover - names were checked above
             return ExcCodes.ILLEGAL_ADDRESS
         return None
+
+
+class _ReadWriteRegisters(ReadWriteMultipleRegistersRequest):
+    """Function 23 that checks its read range before it writes.
+
+    pymodbus writes first and then reads, so a refused read would answer an
+    exception for a write that has landed.
+    """
+
+    async def datastore_update(self, context, device_id: int) -> ModbusPDU:
+        if 1 <= self.read_count <= 125:
+            probe = await context.async_getValues(
+                device_id, self.function_code, self.read_address, self.read_count
+            )
+            if isinstance(probe, ExcCodes):
+                return ExceptionResponse(self.function_code, probe)
+        return await super().datastore_update(context, device_id)
+
+
+class _TcpServer(ModbusTcpServer):
+    """pymodbus' TCP server with :class:`_Connection` for each client."""
+
+    def __init__(self, front: ModbusServer, devices: list[SimDevice], **options) -> None:
+        super().__init__(devices, custom_pdu=[_ReadWriteRegisters], **options)
+        self.front = front
+
+    def callback_new_connection(self) -> _Connection:
+        return _Connection(self)
+
+    def admit(self, new: _Connection) -> None:
+        """Make room for ``new``: close the connections idle the longest beyond the limit."""
+        others = [c for c in self.active_connections.values() if c is not new]
+        while others and len(others) >= self.front.max_connections:
+            idlest = min(others, key=lambda c: c.last_active)
+            others.remove(idlest)
+            self.front.dropped += 1
+            idlest.close()
+
+
+class _Connection(ServerRequestHandler):
+    """One client connection: whole MBAP frames, answered one at a time, in order.
+
+    Replaces pymodbus' buffering (one frame per read, the rest dropped at each
+    answer, unbounded answers for a client that does not read) and its
+    answers to undecodable frames; the decoded requests go to pymodbus'
+    :meth:`handle_request` as before.
+    """
+
+    def __init__(self, owner: _TcpServer) -> None:
+        super().__init__(owner, None, None, None)
+        self.owner = owner
+        self.last_active = time.monotonic()
+        """When the last request was answered, or the connection made (monotonic s)."""
+        self._inbox = bytearray()
+        self._worker: asyncio.Task | None = None
+        self._writable = True
+        self._reading = True
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        super().connection_made(transport)
+        transport.set_write_buffer_limits(high=WRITE_BUFFER_BYTES)  # type: ignore[attr-defined]
+        self.owner.admit(self)
+
+    def data_received(self, data: bytes) -> None:
+        self._inbox += data
+        self._flow()
+        self._kick()
+
+    def pause_writing(self) -> None:
+        self._writable = False
+        self._flow()
+
+    def resume_writing(self) -> None:
+        self._writable = True
+        self._flow()
+        self._kick()
+
+    def close(self, reconnect: bool = False) -> None:
+        transport = self.transport
+        super().close(reconnect)
+        if transport is not None:  # the answers queued go out, unless the client never reads
+            self.loop.call_later(CLOSE_GRACE_S, transport.abort)  # type: ignore[attr-defined]
+        worker = self._worker
+        if worker is not None and worker is not asyncio.current_task():
+            worker.cancel()
+
+    def _flow(self) -> None:
+        """Read from the client only while its requests and answers stay within bounds."""
+        want = self._writable and len(self._inbox) <= INBOX_BYTES
+        transport = self.transport
+        if want != self._reading and transport is not None and not transport.is_closing():
+            if want:
+                transport.resume_reading()  # type: ignore[attr-defined]
+            else:
+                transport.pause_reading()  # type: ignore[attr-defined]
+            self._reading = want
+
+    def _kick(self) -> None:
+        if self._worker is None or self._worker.done():
+            self._worker = asyncio.create_task(self._answer_all())
+
+    def _next_frame(self) -> bytes | None:
+        """The first whole frame of the inbox, taken out; None if incomplete or closed."""
+        inbox = self._inbox
+        if len(inbox) < 6:
+            return None
+        protocol, length = struct.unpack_from(">HH", inbox, 2)
+        if protocol != 0 or not 2 <= length <= 254:  # unit id + a PDU of 1..253 bytes
+            self.owner.front.dropped += 1
+            self.close()
+            return None
+        if len(inbox) < 6 + length:
+            return None
+        frame = bytes(inbox[: 6 + length])
+        del inbox[: 6 + length]
+        return frame
+
+    async def _answer_all(self) -> None:
+        """Answer the whole frames received, in order, while the client takes the answers."""
+        while self._writable and self.transport is not None and not self.is_closing:
+            frame = self._next_frame()
+            if frame is None:
+                return
+            await self._answer(frame)
+            self.last_active = time.monotonic()
+            self._flow()
+            await asyncio.sleep(0)  # other clients between two frames
+
+    async def _answer(self, frame: bytes) -> None:
+        """Refuse another unit or function, or a frame pymodbus cannot decode; else serve it."""
+        tid, _, _, unit, function = _MBAP.unpack_from(frame)
+        front = self.owner.front
+        if front.device_id is not None and unit != front.device_id:
+            code = ExcCodes.GATEWAY_PATH_UNAVIABLE
+        elif function not in HOLDING_FUNCTIONS:
+            code = ExcCodes.ILLEGAL_FUNCTION
+        else:
+            try:
+                _, pdu = self.framer.handleFrame(frame, 0, 0)
+            except ModbusIOException:  # a quantity out of range, a body cut short
+                pdu = None
+            if pdu is not None:
+                self.last_pdu, self.last_addr = pdu, None
+                await self.handle_request()
+                return
+            code = ExcCodes.ILLEGAL_VALUE
+        self.server_send(ExceptionResponse(function, code, device_id=unit, transaction=tid), None)
+
+    def server_send(self, pdu: ModbusPDU | None, addr) -> None:
+        if pdu:
+            front = self.owner.front
+            front.requests += 1
+            front.refused += isinstance(pdu, ExceptionResponse)
+        super().server_send(pdu, addr)

@@ -11,10 +11,12 @@ Data path, both ways without polling:
 
 * A client's Write request lands in the address space first (asyncua checks
   access level and variant type there, and answers a refused item with
-  BadUserAccessDenied or BadTypeMismatch). A PostWrite hook then sees the
-  whole request with its results and hands the accepted input values to the
-  image in one :meth:`IoImage.write_inputs` call, so the items of one request
-  reach the task together, with one arrival time.
+  BadUserAccessDenied or BadTypeMismatch; it does not check that the value is
+  a scalar, so a PreWrite hook makes an array for a tag a type mismatch too).
+  A PostWrite hook then sees the whole request with its results and hands the
+  accepted input values to the image in one :meth:`IoImage.write_inputs`
+  call, so the items of one request reach the task together, with one
+  arrival time.
 * :meth:`OpcUaServer.sync_outputs`, called by the soft-PLC after each
   publication, reads the image once and writes the values that changed since
   the last call straight into the address space (no request, no session).
@@ -29,12 +31,17 @@ BadCertificateUntrusted and the certificate is saved under ``pki_dir/rejected``
 for an operator to move across. With ``users`` set, a user name and password
 are required and anonymous sessions are refused. No client is ever given the
 Admin role, so the access levels hold for everyone.
+
+Limits: a request message may be at most :data:`MAX_MESSAGE_BYTES` (asyncua's
+own default is 100 MB); a bigger one is answered with an Error message
+(BadRequestTooLarge) and the connection is closed.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import dataclasses
 import hmac
 import logging
 import math
@@ -47,6 +54,7 @@ from urllib.parse import urlparse
 
 from asyncua import Server, ua
 from asyncua.common.callback import CallbackType, ServerItemCallback
+from asyncua.common.connection import TransportLimits
 from asyncua.common.utils import ServiceError
 from asyncua.crypto import uacrypto
 from asyncua.crypto.permission_rules import User, UserRole
@@ -91,6 +99,10 @@ SECURITY_POLICIES = {
 DEFAULT_SECURITY = ("None", "Basic256Sha256,Sign", "Basic256Sha256,SignAndEncrypt")
 CERT_SUFFIXES = (".der", ".pem", ".crt", ".cer")
 F32_MAX = 3.4028234663852886e38
+MAX_MESSAGE_BYTES = 4 * 1024 * 1024
+"""Largest request message taken (a Write of every tag is a few kB)."""
+CHUNK_BYTES = 65535
+"""Largest message chunk, either way (asyncua's default)."""
 
 Users = Mapping[str, str] | Callable[[str, str], bool]
 
@@ -411,6 +423,7 @@ class OpcUaServer:
             if tag.direction == TO_PLC:
                 self._inputs[nid] = tag.tag
         self._names = [v[0] for v in self._vars]
+        self._nodes = frozenset(seen)
         self._namespaces = dict(namespaces or {})
         self._server: Server | None = None
         self._clock: asyncio.Task | None = None
@@ -437,6 +450,12 @@ class OpcUaServer:
         users = _UserManager(self._users)
         users.require_secure = "None" not in self.policies
         server = Server(user_manager=users)
+        server.limits = TransportLimits(
+            max_recv_buffer=CHUNK_BYTES,
+            max_send_buffer=CHUNK_BYTES,
+            max_chunk_count=math.ceil(MAX_MESSAGE_BYTES / CHUNK_BYTES),
+            max_message_size=MAX_MESSAGE_BYTES,
+        )
         await server.init()
         # asyncua's own clock task makes stop() wait up to a second; ours is cancelled
         server.disable_clock()
@@ -470,6 +489,7 @@ class OpcUaServer:
             server.set_certificate_validator(trust)
         await server.set_application_uri(uri)
         await self._build(server)
+        server.subscribe_server_callback(CallbackType.PreWrite, self._refuse_arrays)
         server.subscribe_server_callback(CallbackType.PostWrite, self._on_write)
         await server.start()
         if server.bserver is not None:
@@ -528,6 +548,25 @@ class OpcUaServer:
             self._shown[name] = value
 
     # -- data path
+
+    def _refuse_arrays(self, event: ServerItemCallback, _dispatcher: Any) -> None:
+        """PreWrite: an array (or matrix) for a tag's scalar is a type mismatch.
+
+        asyncua compares variant types only, so ``[1.0, 2.0]`` as Float would land in
+        a REAL's node. Its value becomes a Null variant here, which asyncua then
+        refuses with BadTypeMismatch, as for any other type.
+        """
+        if not event.is_external:
+            return
+        for item in event.request_params.NodesToWrite:
+            if item.AttributeId != ua.AttributeIds.Value or item.NodeId not in self._nodes:
+                continue
+            dv = item.Value
+            v = dv.Value if dv is not None else None
+            if v is None or (dv.StatusCode is not None and dv.StatusCode.is_bad()):
+                continue  # no value, or a null write (its value is ignored)
+            if v.is_array or v.Dimensions or isinstance(v.Value, list | tuple):
+                item.Value = dataclasses.replace(dv, Value=ua.Variant(None, ua.VariantType.Null))
 
     def _on_write(self, event: ServerItemCallback, _dispatcher: Any) -> None:
         """PostWrite: the accepted input items of one client request go to the image at once."""
