@@ -19,6 +19,7 @@ would, so the alarms the PLC raises during the loss are on record.
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -153,6 +154,10 @@ def run(
     lateness = np.zeros(steps)
     compute = np.zeros(steps)
     watches_peer = hasattr(link, "alive")  # network links say whether the PLC is there
+    # what exists now lives through the run: keep it out of the collector, so that a full
+    # collection (100 ms and more over a loaded process) cannot stall a paced step
+    gc.collect()
+    gc.freeze()
     start = time.perf_counter()
     clock.start(dt_s)
     done = 0
@@ -187,6 +192,7 @@ def run(
             lateness[k] = bench.lateness_s = clock.wait()
     finally:
         wall = time.perf_counter() - start
+        gc.unfreeze()
     pacer = clock.pacer
     return RunStats(
         steps=done,

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import gc
 import signal
 import threading
 import time
@@ -102,6 +103,12 @@ class SoftPlc:
     async def run(self, report=None) -> None:
         """Start the servers and the task; serve until :meth:`stop` or a signal."""
         servers = await self._start_servers()
+        # The compiled program, the grammar and the address space are half a million objects
+        # that live as long as the process: a full collection over them takes ~140 ms, and
+        # scans and answers stop meanwhile (the bench sees the heartbeat stand). Kept out of
+        # the collector, only what the serving allocates is collected, in microseconds.
+        gc.collect()
+        gc.freeze()
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGINT, signal.SIGTERM):
             with contextlib.suppress(NotImplementedError, RuntimeError):
