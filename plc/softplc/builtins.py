@@ -231,12 +231,21 @@ def _pick(c: ExprCompiler, smaller: bool, codes: list[str]) -> str:
     return kept
 
 
+def _ordered_type(call: n.Call, args: list[Value]) -> t.Elementary:
+    """The type MIN, MAX and LIMIT compare in: numbers' common type, or TIME if all are."""
+    if all(t.is_kind(v.type, "int", "real") for v in args):
+        return _common(call, args)
+    if all(t.is_kind(v.type, "time") for v in args):
+        return t.TIME
+    raise error_at(StTypeError, f"{call.func.upper()} cannot mix TIME and numbers", call.pos)
+
+
 def _min_max(fn: str) -> Handler:
     def handler(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
         if len(args) < 2:
             raise error_at(StTypeError, f"{fn.upper()} takes at least 2 arguments", call.pos)
         _numeric(call, args, ("int", "real", "time"))
-        typ = _common(call, args) if all(t.is_kind(v.type, "int", "real") for v in args) else t.TIME
+        typ = _ordered_type(call, args)
         code = _pick(c, fn == "min", _operands(c, args, typ))
         return _selection(c, code, typ, args, call.pos)
 
@@ -245,7 +254,7 @@ def _min_max(fn: str) -> Handler:
 
 def _limit(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args, ("int", "real", "time"))
-    typ = _common(call, args) if all(t.is_kind(v.type, "int", "real") for v in args) else t.TIME
+    typ = _ordered_type(call, args)
     mn, x, mx = _operands(c, args, typ)
     return _selection(c, _pick(c, True, [_pick(c, False, [x, mn]), mx]), typ, args, call.pos)
 
@@ -267,6 +276,10 @@ def _mux(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
         raise error_at(StTypeError, f"MUX needs an integer selector, not {k.type}", call.pos)
     typ = _pick_type(call, inputs)
     codes = [c.coerce(v, typ, call.pos, "in MUX") for v in inputs]
+    if k.const is not None and not 0 <= k.const < len(inputs):
+        raise error_at(
+            StTypeError, f"MUX selector {k.const} outside 0..{len(inputs) - 1}", call.args[0].pos
+        )
     site = c.faults.add_site(Site(call.pos, c.label, "MUX", ((0, len(inputs) - 1),)))
     tmp = c.temp()
     check = f"{tmp} if 0 <= ({tmp} := {k.code}) <= {len(inputs) - 1} else _oob({site}, {tmp})"
@@ -296,7 +309,14 @@ def _shift(op: str) -> Handler:
         _numeric(call, args, ("int",))
         typ = t.base_of(args[0].type)
         typ = t.DWORD if typ.literal else typ
-        code = f"({args[0].code} {op} {args[1].code})"
+        shift = args[1]
+        count = shift.code
+        if op == "<<" and t.base_of(shift.type).hi > 0xFFFF:  # no 2**31-bit intermediate value
+            if shift.const is None:
+                count = f"min({count}, {typ.bits})"
+            elif shift.const > typ.bits:
+                count = str(typ.bits)
+        code = f"({args[0].code} {op} {count})"
         v = _result(c, code if op == ">>" else wrap_code(code, typ), typ, args, call.pos)
         return Value(v.code, v.type, v.const, True)
 

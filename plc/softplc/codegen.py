@@ -63,6 +63,7 @@ class Generator:
 
     def _declare(self, indent: int, target: str, var: Var) -> None:
         typ = self.model.var_type(var)
+        self.model.size(typ, var.decl.pos)
         init = var.decl.init
         self.out.origin = var.decl.pos
         whole = isinstance(t.base_of(typ), t.Elementary) or (
@@ -92,13 +93,14 @@ class Generator:
         return initial_code(self.model, self.faults, init, typ, pou)
 
     def _array_init(self, indent, target: str, typ: t.ArrayType, init: n.ArrayInit, pou) -> None:
+        total = sum(count for count, _ in init.items)
+        if total > typ.size:
+            raise error_at(
+                StTypeError, f"{total} initial values for {typ.size} array elements", init.pos
+            )
         items: list[n.Init | None] = []
         for count, item in init.items:
             items.extend([item] * count)
-        if len(items) > typ.size:
-            raise error_at(
-                StTypeError, f"{len(items)} initial values for {typ.size} array elements", init.pos
-            )
         if isinstance(typ.element, (t.Elementary, t.EnumType)):
             default = self.new_code(typ.element)
             codes = [default if i is None else self._scalar(i, typ.element, pou) for i in items]
@@ -179,6 +181,7 @@ class Generator:
         globals_line = self.out.reserve(indent)
         if pou.result is not None:
             result_type = self.model.var_type(pou.result)
+            self.model.size(result_type, pou.node.return_type.pos)
             self.out.line(indent, f"result = {self.new_code(result_type)}")
         for var in inputs:
             typ = t.base_of(self.model.var_type(var))

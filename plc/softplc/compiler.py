@@ -9,6 +9,7 @@ from types import CodeType
 
 from . import nodes as n
 from .codegen import Generator
+from .errors import StError
 from .expressions import ExprCompiler
 from .parser import parse_source
 from .runtime import CODE_FILE, Faults
@@ -51,4 +52,10 @@ def compile_sources(sources: list[Source]) -> CompiledCode:
     for number, origin in enumerate(generator.out.origins, start=1):
         if origin is not None:
             faults.lines[number] = origin
-    return CompiledCode(model, faults, source, compile(source, CODE_FILE, "exec"))
+    try:
+        code = compile(source, CODE_FILE, "exec")
+    except SyntaxError as exc:  # a Python limit: nesting of parentheses, blocks, indentation
+        origin = faults.lines.get(exc.lineno or 0)
+        where = (origin[0].file, origin[0].line, origin[0].column) if origin else ()
+        raise StError(f"too complex for the soft-PLC: {exc.msg}", *where) from None
+    return CompiledCode(model, faults, source, code)

@@ -17,6 +17,7 @@ BIN, WORD, FLOAT = 1, 1 << 32, 1 << 64  # packed operation counters
 _COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
 _ARITH = ("+", "-", "*", "/", "MOD")
 _FOLD_NS = helpers(Faults())
+MAX_CONST_BITS = 128  # integer constants, intermediate values included (exact, unwrapped)
 _SIMPLE = re.compile(r"[A-Za-z_][\w.]*")  # a name or attribute chain: no call, no index
 
 
@@ -237,6 +238,7 @@ class ExprCompiler:
     def _literal(self, e: n.Literal) -> Value:
         if e.type_name is None:
             typ = {"int": t.ANY_INT, "real": t.ANY_REAL, "bool": t.BOOL}.get(e.kind, t.STRING)
+            _check_size(e.value, e.pos, "integer literal")
             return Value(const_code(e.value), typ, e.value)
         typ = self.model.named_type(e.type_name, e.pos)
         if e.kind == "enum":
@@ -371,23 +373,27 @@ class ExprCompiler:
                     for v, (lo, _), s in zip(indices, typ.dims, strides, strict=True)
                 )
             )
-        checks, terms = [], []
+        checks, terms, raw = [], [], []
         for v, ie, (lo, hi), s in zip(indices, e.indices, typ.dims, strides, strict=True):
             unchecked = self._loop_index(ie, lo, hi)
             if unchecked is not None:
                 term = unchecked
+                raw.append(v.code)
             else:
                 tmp = self.temp()
                 checks.append(f"{lo} <= ({tmp} := {v.code}) <= {hi}")
                 term = tmp if lo == 0 else f"({tmp} - {lo})" if lo > 0 else f"({tmp} + {-lo})"
+                raw.append(tmp)
             terms.append(term if s == 1 else f"{term} * {s}")
         if not checks:
             return " + ".join(terms)
         site = self.faults.add_site(
             Site(e.pos, self.label, f"array '{describe(e.base)}'", typ.dims)
         )
-        raw = ", ".join(v.code for v in indices)
-        return f"{' + '.join(terms)} if {' and '.join(checks)} else _oob({site}, {raw})"
+        # every index evaluated once (then ``_oob`` reports their temporaries): the code
+        # of an index nested in an index must not appear twice, or it doubles per level
+        test = checks[0] if len(checks) == 1 else " & ".join(f"({c})" for c in checks)
+        return f"{' + '.join(terms)} if {test} else _oob({site}, {', '.join(raw)})"
 
     def _loop_index(self, ie: n.Expr, lo: int, hi: int) -> str | None:
         """Offset code of index ``ie`` from ``lo``, unchecked, if ``ie`` is ``k``, ``k + c`` or
@@ -423,6 +429,7 @@ class ExprCompiler:
             value = eval(code, dict(_FOLD_NS))
         except (ZeroDivisionError, ValueError, OverflowError) as exc:
             raise error_at(StTypeError, f"constant expression fails: {exc}", pos) from None
+        _check_size(value, pos, "constant expression")
         base = t.base_of(typ)
         if isinstance(base, t.Elementary) and base.kind in ("int", "time") and not base.literal:
             value = wrap_value(value, base) if base.kind == "time" else value
@@ -541,6 +548,13 @@ class ExprCompiler:
         if not same:
             raise error_at(StTypeError, f"cannot compare {a.type} with {b.type}", e.pos)
         return self._fold(f"({a.code} {op} {b.code})", t.BOOL, [a, b], e.pos)
+
+
+def _check_size(value: object, pos: n.Pos, what: str) -> None:
+    """Refuse an integer constant beyond ``MAX_CONST_BITS`` bits (no IEC type holds it; a
+    larger one would overflow a float and, past 4300 digits, Python's ``repr``)."""
+    if isinstance(value, int) and value.bit_length() > MAX_CONST_BITS:
+        raise error_at(StTypeError, f"{what} exceeds {MAX_CONST_BITS} bits", pos)
 
 
 def describe(e: n.Expr) -> str:

@@ -62,7 +62,7 @@ class ForLoops:
         self.expr.ops += 2 * WORD
         plain = self._plain(s.var)
         exits, folded = self._exits, None
-        if s.step is None and plain is not None:
+        if s.step is None and plain is not None and plain not in self.expr.loops:
             folded = self._unchecked(s, var, rng, (first, last), plain, indent)
         if folded is None:
             self._exits = exits

@@ -5,7 +5,7 @@ from __future__ import annotations
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark import Lark, Tree, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 from lark.exceptions import VisitError
 
 from . import nodes as n
@@ -18,6 +18,7 @@ _TOKEN_NAMES = {
     "RSQB": "']'", "COMMA": "','", "DOT": "'.'", "IDENT": "a name", "$END": "end of file",
     "INT_LIT": "an integer", "REAL_LIT": "a real number",
 }  # fmt: skip
+MAX_DEPTH = 150  # parse-tree levels; the regulator needs 21, the recursive compiler ~4 frames each
 
 
 @cache
@@ -39,6 +40,7 @@ def parse_source(src: Source) -> list[n.Item]:
         tree = _parser().parse(text)
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, src.name) from None
+    _check_depth(tree, src.name)
     try:
         items = AstBuilder(src.name, src.gvl).transform(tree)
     except VisitError as exc:
@@ -46,6 +48,23 @@ def parse_source(src: Source) -> list[n.Item]:
             raise exc.orig_exc from None
         raise
     return _flatten(items)
+
+
+def _check_depth(tree: Tree, file: str) -> None:
+    """Raise StSyntaxError at the first construct nested deeper than ``MAX_DEPTH`` levels
+    (expressions and statements), before the recursive transformer and compiler see it."""
+    stack = [(tree, 1, 1, 1)]
+    while stack:
+        node, depth, line, column = stack.pop()
+        line, column = getattr(node.meta, "line", line), getattr(node.meta, "column", column)
+        if depth > MAX_DEPTH:
+            raise StSyntaxError(
+                f"nested too deeply (more than {MAX_DEPTH} levels of statements and operators)",
+                file,
+                line,
+                column,
+            )
+        stack.extend((c, depth + 1, line, column) for c in node.children if isinstance(c, Tree))
 
 
 def _flatten(items: list) -> list[n.Item]:

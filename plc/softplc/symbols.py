@@ -10,6 +10,7 @@ from . import nodes as n
 from .errors import StNameError, StTypeError
 
 IN_KINDS = ("VAR_INPUT", "VAR_IN_OUT")
+MAX_ELEMENTS = 1 << 22  # scalars in one variable (FB instances and STRUCTs: their members)
 ConstEvaluator = Callable[[n.Expr, "PouInfo | None"], object]
 
 
@@ -95,6 +96,7 @@ class Model:
         self._type_defs: dict[str, n.TypeDef] = {}
         self._types: dict[str, t.IecType] = {}
         self._resolving: set[int] = set()
+        self._sizes: dict[str, int] = {}
         for item in items:
             self._register(item)
 
@@ -208,9 +210,39 @@ class Model:
         enum, value = t.EnumType(d.name, base), -1
         for name, expr in d.values:
             value = self._bound(expr, None) if expr is not None else value + 1
+            if not t.fits(value, base):
+                pos = expr.pos if expr is not None else d.pos
+                raise error_at(
+                    StTypeError, f"value {value} of '{name}' out of range of {base}", pos
+                )
             enum.values[key(name)] = value
             self.enum_values.setdefault(key(name), []).append((enum, value))
         return enum
+
+    def size(self, typ: t.IecType, pos: n.Pos) -> int:
+        """The scalars a variable of type ``typ`` declared at ``pos`` holds, at least 1.
+
+        Raises StTypeError beyond ``MAX_ELEMENTS`` or for a FUNCTION_BLOCK holding an
+        instance of itself (either would exhaust memory or recursion at instantiation).
+        """
+        if isinstance(typ, t.ArrayType):
+            count = typ.size * self.size(typ.element, pos)
+        elif isinstance(typ, t.StructType):
+            count = sum(self.size(ftype, pos) for _, ftype in typ.fields.values())
+        elif isinstance(typ, t.PouType):
+            count = self._sizes.get(key(typ.name))
+            if count is None:
+                with self._guard(typ, pos, f"{typ.kind} {typ.name} contains an instance of itself"):
+                    members = [v for v in typ.pou.vars.values() if v.kind != "VAR_TEMP"]
+                    count = sum(self.size(self.var_type(v), v.decl.pos) for v in members)
+                self._sizes[key(typ.name)] = count
+        else:
+            count = 1
+        if count > MAX_ELEMENTS:
+            raise error_at(
+                StTypeError, f"{typ} has {count} elements, more than {MAX_ELEMENTS}", pos
+            )
+        return max(count, 1)
 
     def _bound(self, expr: n.Expr, pou: PouInfo | None) -> int:
         value = self.evaluate(expr, pou)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from lark import Token, Transformer, v_args
 
 from . import nodes as n
@@ -101,7 +103,7 @@ class AstBuilder(Transformer):
         return n.ArrayInit(self._pos(meta), items)
 
     def repeat_item(self, meta, c):
-        return (parse_int(c[0]), c[1] if len(c) > 1 else None)
+        return (_decode(parse_int, c[0], self._tok(c[0])), c[1] if len(c) > 1 else None)
 
     def struct_init(self, meta, c):
         return n.StructInit(self._pos(meta), c)
@@ -185,7 +187,7 @@ class AstBuilder(Transformer):
         return (c[0], c[1] if len(c) > 1 else None)
 
     def signed_lit(self, meta, c):
-        value = parse_int(c[-1])
+        value = _decode(parse_int, c[-1], self._tok(c[-1]))
         return n.Literal(self._tok(c[0]), "int", -value if len(c) > 1 else value)
 
     def for_stmt(self, meta, c):
@@ -234,13 +236,13 @@ class AstBuilder(Transformer):
         pos, text = self._tok(tok), str(tok)
         kind = tok.type
         if kind in ("INT_LIT", "BASED_LIT"):
-            return n.Literal(pos, "int", parse_int(text))
+            return n.Literal(pos, "int", _decode(parse_int, text, pos))
         if kind == "REAL_LIT":
             return n.Literal(pos, "real", parse_real(text))
         if kind in ("TRUE", "FALSE"):
             return n.Literal(pos, "bool", kind == "TRUE")
         if kind == "STRING_LIT":
-            return n.Literal(pos, "string", parse_string(text))
+            return n.Literal(pos, "string", _decode(parse_string, text, pos))
         return typed_literal(pos, text)
 
 
@@ -260,6 +262,14 @@ def typed_literal(pos: n.Pos, text: str) -> n.Literal:
         if "#" not in digits and ("." in digits or "e" in digits.lower()):
             return n.Literal(pos, "real", sign * parse_real(digits), prefix)
         return n.Literal(pos, "int", sign * parse_int(digits), prefix)
+    except ValueError:
+        raise StSyntaxError(f"malformed literal '{text}'", *_where(pos)) from None
+
+
+def _decode(parse: Callable[[str], object], text: str, pos: n.Pos) -> object:
+    """``parse(text)``; a ValueError (``2#9``, ``16#_``, ``'$G'``) becomes an StSyntaxError."""
+    try:
+        return parse(str(text))
     except ValueError:
         raise StSyntaxError(f"malformed literal '{text}'", *_where(pos)) from None
 

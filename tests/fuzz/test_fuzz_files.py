@@ -24,7 +24,6 @@ import json
 import os
 import re
 import shutil
-import signal
 from collections.abc import Iterator
 from pathlib import Path
 from unittest import mock
@@ -41,6 +40,7 @@ from plc.tags import TAGS_FILE, load_tags
 from vessel_model import ParameterError, load_vessel
 from vessel_model.params import DATA_DIR
 
+from .guards import time_limit
 from .mutations import data_nudges, dump, mutated_file
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -61,26 +61,6 @@ YAML_ERRORS = (yaml.YAMLError, RecursionError, ValueError, TypeError)
 """What ``yaml.safe_load`` raises for a broken document (a bad date: a ValueError)."""
 YAML_BREAKS = re.compile("\r\n|\r|\n|\x85|\u2028|\u2029".encode())
 """What YAML 1.1 counts as a line break (so also its line numbers)."""
-
-
-class Hang(BaseException):
-    """A call did not return in its time limit (not caught by the product's handlers)."""
-
-
-@contextlib.contextmanager
-def time_limit(seconds: float) -> Iterator[None]:
-    """Raise :class:`Hang` in the body if it runs longer than ``seconds`` (main thread)."""
-
-    def expire(signum, frame):
-        raise Hang(f"no result after {seconds:g} s")
-
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 def cli(*args: str, limit: float = 20.0) -> tuple[int, str, str]:

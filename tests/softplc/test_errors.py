@@ -170,3 +170,190 @@ def test_single_file_and_folder_sources(tmp_path):
         prog = compile_st(spec).instance("Main")
         prog.scan()
         assert prog["x"] == 2
+
+
+# ---- regressions found by tests/fuzz/test_fuzz_st.py -------------------------------------
+
+
+def main(decls: str, body: str = "", extra: str = "") -> str:
+    """``PROGRAM Main`` with its VAR block from line 4 and its body from line 6."""
+    return f"{extra}\nPROGRAM Main\nVAR\n{decls}\nEND_VAR\n{body}\nEND_PROGRAM\n"
+
+
+@pytest.mark.parametrize(
+    ("body", "column", "literal"),
+    [
+        ("i := 2#1012;", 6, "2#1012"),  # a digit outside the base
+        ("i := 16#_;", 6, "16#_"),  # no digits
+        ("i := INT#3#12;", 6, "INT#3#12"),  # base 3
+        ("CASE i OF 8#9: i := 1; END_CASE", 11, "8#9"),
+        ("s := 'a$Gb';", 6, "'a$Gb'"),  # neither an escape letter nor two hex digits
+        ("s := 'a$4';", 6, "'a$4'"),
+    ],
+)
+def test_malformed_literal_is_a_syntax_error(body, column, literal):
+    """Was a lark VisitError (internal compiler error, no position)."""
+    err = compile_error(main("i : INT; s : STRING;", body))
+    assert isinstance(err, StSyntaxError)
+    assert (err.line, err.column, err.message) == (6, column, f"malformed literal '{literal}'")
+
+
+def test_huge_array_is_refused_at_its_declaration():
+    """Was a MemoryError (or the machine's memory exhausted) creating the instance."""
+    err = compile_error(main("a : ARRAY[-2147483649..599] OF LREAL;"))
+    assert isinstance(err, StTypeError) and where(err) == (4, 1)
+    assert err.message == (
+        "ARRAY[-2147483649..599] OF LREAL has 2147484249 elements, more than 4194304"
+    )
+
+
+def test_array_of_large_function_blocks_counts_their_members():
+    extra = "FUNCTION_BLOCK Big\nVAR x : ARRAY[0..9999] OF REAL; END_VAR\nEND_FUNCTION_BLOCK"
+    err = compile_error(main("a : ARRAY[1..1000] OF Big;", extra=extra))
+    assert isinstance(err, StTypeError) and where(err) == (6, 1)
+    assert err.message == "ARRAY[1..1000] OF Big has 10000000 elements, more than 4194304"
+
+
+def test_huge_repeat_count_in_an_initializer():
+    """Was a list of 2**31 copies built before the size check."""
+    err = compile_error(main("a : ARRAY[1..3] OF INT := [2147483647(1)];"))
+    assert isinstance(err, StTypeError) and where(err) == (4, 27)
+    assert err.message == "2147483647 initial values for 3 array elements"
+
+
+def test_function_block_containing_itself():
+    """Was a RecursionError creating the instance."""
+    extra = "FUNCTION_BLOCK A\nVAR\n  n : INT;\n  inner : A;\nEND_VAR\nEND_FUNCTION_BLOCK"
+    err = compile_error(main("a : A;", extra=extra))
+    assert isinstance(err, StTypeError) and where(err) == (4, 3)
+    assert err.message == "FUNCTION_BLOCK A contains an instance of itself"
+
+
+def test_function_blocks_containing_each_other():
+    extra = (
+        "FUNCTION_BLOCK A\nVAR b : B; END_VAR\nEND_FUNCTION_BLOCK\n"
+        "FUNCTION_BLOCK B\nVAR arr : ARRAY[1..2] OF A; END_VAR\nEND_FUNCTION_BLOCK"
+    )
+    err = compile_error(main("a : A;", extra=extra))
+    assert isinstance(err, StTypeError) and where(err) == (2, 5)
+    assert err.message == "FUNCTION_BLOCK B contains an instance of itself"
+
+
+def test_shift_left_by_a_huge_count_is_zero():
+    """Was a MemoryError folding the constant, and a 2**31-bit integer in every scan."""
+    prog = program(
+        "w : DWORD := 1; v : DWORD; c : DWORD; n : DINT := 2147483647; m : DINT := 3;",
+        "c := SHL(1, LINT#9223372036854775807);\nv := SHL(w, n);\nw := SHL(w, m);",
+    )
+    prog.scan()
+    assert (prog["c"], prog["v"], prog["w"]) == (0, 0, 8)
+
+
+def test_enumeration_value_out_of_its_base_type():
+    err = compile_error(main("e : E;", extra="TYPE E : (lo := -1, hi := 200) SINT; END_TYPE"))
+    assert isinstance(err, StTypeError) and where(err) == (1, 27)
+    assert err.message == "value 200 of 'hi' out of range of SINT"
+    err = compile_error(main("e : E;", extra="TYPE E : (lo := 127, hi) SINT; END_TYPE"))
+    assert where(err) == (1, 6) and err.message == "value 128 of 'hi' out of range of SINT"
+
+
+def test_constant_mux_selector_out_of_range():
+    """Was an IndexError folding the constant (the fold had no index sites)."""
+    err = compile_error(main("i : INT;", "i := MUX(2, 10, 20);"))
+    assert isinstance(err, StTypeError) and where(err) == (6, 10)
+    assert err.message == "MUX selector 2 outside 0..1"
+
+
+def test_nested_for_loops_on_the_same_variable():
+    """Was a KeyError: the inner loop dropped the outer one's index watch."""
+    prog = program(
+        "a : ARRAY[1..3] OF INT; k : INT;",
+        "FOR k := 1 TO 3 DO\n  a[k] := a[k] + 1;\n"
+        "  FOR k := 1 TO 2 DO a[k] := 5; END_FOR;\nEND_FOR;",
+    )
+    prog.scan()
+    assert prog["k"] == 4
+
+
+def test_nested_indices_compile_to_linear_code():
+    """Each index's code appeared twice in its checked access: 2**depth in size."""
+    src = main(
+        "a : ARRAY[1..5] OF INT := [5(1)]; i : INT;", "i := " + "a[" * 30 + "1" + "]" * 30 + ";"
+    )
+    project = compile_st(src)
+    assert len(project.python_source) < 20_000
+    prog = project.instance("Main")
+    prog.scan()
+    assert prog["i"] == 1
+
+
+def test_too_deep_nesting_is_a_syntax_error():
+    """Was a RecursionError in the transformer or the compiler."""
+    err = compile_error(main("i : INT;", "i := " + "ABS(" * 160 + "i" + ")" * 160 + ";"))
+    assert isinstance(err, StSyntaxError) and where(err) == (6, 298)
+    assert err.message == "nested too deeply (more than 150 levels of statements and operators)"
+
+
+@pytest.mark.parametrize(
+    ("decls", "body", "position", "limit"),
+    [
+        ("r : REAL;", "r := 0.0;\n  r := r" + " + r" * 60 + ";", (7, 3), "nested parentheses"),
+        (
+            "b : BOOL;",
+            "b := FALSE;\n" + "WHILE b DO\n" * 21 + "b := FALSE;\n" + "END_WHILE;\n" * 21,
+            (27, 1),
+            "statically nested blocks",
+        ),
+    ],
+)
+def test_python_limits_are_located_errors(decls, body, position, limit):
+    """Was a Python SyntaxError from compiling the generated code (no ST position)."""
+    err = compile_error(main(decls, body))
+    assert type(err) is StError and where(err) == position
+    assert err.message == f"too complex for the soft-PLC: too many {limit}"
+
+
+def test_duration_literal_overflowing_a_float():
+    """Was an OverflowError (round of an infinite float) in the transformer."""
+    err = compile_error(main("tm : TIME;", "tm := T#" + "9" * 400 + "d;"))
+    assert isinstance(err, StSyntaxError) and where(err) == (6, 7)
+    assert err.message.startswith("malformed literal 'T#999")
+
+
+@pytest.mark.parametrize(
+    ("body", "position", "message"),
+    [
+        ("r := " + "9" * 400 + ";", (6, 6), "integer literal exceeds 128 bits"),
+        ("li := 16#FFFFFFFF * 16#FFFFFFFF * 16#FFFFFFFF * 16#FFFFFFFF * 16#FFFFFFFF;", (6, 61),
+         "constant expression exceeds 128 bits"),
+    ],
+)  # fmt: skip
+def test_integer_constant_beyond_128_bits(body, position, message):
+    """Was an OverflowError converting to REAL, or past 4300 digits a ValueError of repr."""
+    err = compile_error(main("r : REAL; li : LINT;", body))
+    assert isinstance(err, StTypeError) and (where(err), err.message) == (position, message)
+
+
+def test_integer_intermediates_beyond_64_bits_still_fold():
+    prog = program("li : LINT;", "li := 16#FFFFFFFFFFFFFFFF * 4 / 8;")
+    prog.scan()
+    assert prog["li"] == (2**64 - 1) * 4 // 8
+
+
+@pytest.mark.parametrize(
+    ("body", "column"),
+    [("i := LIMIT(MN := 0.0, IN := 0.0, MX := T#5s);", 6), ("tm := MAX(tm, 5);", 7)],
+)
+def test_min_max_limit_cannot_mix_time_and_numbers(body, column):
+    """Was a TypeError folding the constant as a TIME (wrapping a float)."""
+    err = compile_error(main("i : INT; tm : TIME;", body))
+    assert isinstance(err, StTypeError) and where(err) == (6, column)
+    assert err.message == f"{body.split('(')[0].split()[-1]} cannot mix TIME and numbers"
+
+
+def test_min_max_limit_of_times():
+    prog = program(
+        "tm : TIME := T#3s; a : TIME; b : TIME;", "a := MAX(tm, T#5s);\nb := LIMIT(T#0s, tm, T#1s);"
+    )
+    prog.scan()
+    assert (prog["a"], prog["b"]) == (5000, 1000)
