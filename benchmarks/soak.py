@@ -34,6 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from hil_bench.scenario import load_scenario  # noqa: E402
 from hil_bench.session import run_scenario  # noqa: E402
+from plc.softplc.cli import quiet_protocol_libraries  # noqa: E402
 
 GROWTH_LIMIT = 0.10
 """Largest memory growth after the first tenth of the run."""
@@ -115,6 +116,7 @@ def main() -> int:
     parser.add_argument("--speed", type=float, default=10.0, help="wall-clock speed factor")
     parser.add_argument("--sample-s", type=float, default=5.0, help="memory sample interval")
     args = parser.parse_args()
+    quiet_protocol_libraries()  # the link counts its timeouts; the library need not print them
     scenario = load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml")
     scenario = dataclasses.replace(scenario, target="embedded", duration_s=args.sim_s)
     every = max(1, round(scenario.log_interval_s / scenario.dt_s))
