@@ -115,6 +115,7 @@ def main() -> int:
     parser.add_argument("--sim-s", type=float, default=21600.0, help="simulated duration (s)")
     parser.add_argument("--speed", type=float, default=10.0, help="wall-clock speed factor")
     parser.add_argument("--sample-s", type=float, default=5.0, help="memory sample interval")
+    parser.add_argument("--out", type=Path, help="keep the run folder here (default: dropped)")
     args = parser.parse_args()
     quiet_protocol_libraries()  # the link counts its timeouts; the library need not print them
     scenario = load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml")
@@ -124,7 +125,8 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         sampler.start()
         start = time.perf_counter()
-        result = run_scenario(scenario, Path(tmp) / "run", speed=args.speed, report=False)
+        out = args.out or Path(tmp) / "run"
+        result = run_scenario(scenario, out, speed=args.speed, report=args.out is not None)
         wall = time.perf_counter() - start
         sampler.stop()
         rows, gaps = log_gaps(result.folder / "log.csv", every)
@@ -132,6 +134,7 @@ def main() -> int:
     base, peak, growth = sampler.growth(1)
     plc_base, plc_peak, plc_growth = sampler.growth(2)
     want_rows = round(args.sim_s / scenario.dt_s) // every
+    failed = [r["name"] for r in result.summary["criteria"] if not r["passed"]]
     ok = (
         link["losses"] == 0
         and gaps == 0
@@ -148,7 +151,7 @@ def main() -> int:
     )
     print(json.dumps({
         "ok": ok, "sim_s": args.sim_s, "speed": args.speed, "wall_s": round(wall, 1),
-        "verdict": result.verdict, "missed_exchanges": link["missed_exchanges"],
+        "verdict": result.verdict, "failed": failed, "missed_exchanges": link["missed_exchanges"],
         "losses": link["losses"], "rows": rows, "rows_expected": want_rows, "step_gaps": gaps,
         "bench_rss_mb": [round(base, 1), round(peak, 1)],
         "bench_rss_growth_pct": round(100 * growth, 2),
