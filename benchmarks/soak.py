@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hil_bench.scenario import load_scenario  # noqa: E402
-from hil_bench.session import run_scenario  # noqa: E402
+from hil_bench.session import finish, run_scenario  # noqa: E402
 from plc.softplc.cli import quiet_protocol_libraries  # noqa: E402
 
 GROWTH_LIMIT = 0.10
@@ -126,9 +126,11 @@ def main() -> int:
         sampler.start()
         start = time.perf_counter()
         out = args.out or Path(tmp) / "run"
-        result = run_scenario(scenario, out, speed=args.speed, report=args.out is not None)
+        result = run_scenario(scenario, out, speed=args.speed, report=False)
         wall = time.perf_counter() - start
         sampler.stop()
+        if args.out is not None:  # drawn once the memory is measured: it reads the whole log
+            finish(out, wall_s=wall)
         rows, gaps = log_gaps(result.folder / "log.csv", every)
     link, timing = result.summary["link"], result.summary["timing"]
     base, peak, growth = sampler.growth(1)
