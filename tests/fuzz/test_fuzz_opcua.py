@@ -110,7 +110,11 @@ VALUES: dict[ua.VariantType, st.SearchStrategy] = {
     ua.VariantType.ByteString: st.binary(max_size=200),
     ua.VariantType.XmlElement: st.builds(ua.XmlElement, st.text(max_size=50)),
     ua.VariantType.NodeId: st.builds(ua.NodeId, st.integers(0, 2**32 - 1), words),
-    ua.VariantType.QualifiedName: st.builds(ua.QualifiedName, st.text(max_size=20), words),
+    # asyncua encodes a QualifiedName's namespace as a signed 16-bit number: a client
+    # cannot send one above 32767
+    ua.VariantType.QualifiedName: st.builds(
+        ua.QualifiedName, st.text(max_size=20), st.integers(0, 2**15 - 1)
+    ),
     ua.VariantType.LocalizedText: st.builds(ua.LocalizedText, st.text(max_size=20)),
     ua.VariantType.StatusCode: st.builds(ua.StatusCode, st.sampled_from([0, S.BadInternalError])),
 }  # fmt: skip
