@@ -32,7 +32,6 @@ tests at the end pin each bug the fuzzers found.
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import logging
 import socket
@@ -42,7 +41,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from pymodbus.client import ModbusTcpClient
 
@@ -51,34 +50,19 @@ from plc.modbus_codec import RegisterMap, plan_blocks
 from plc.softplc import modbus_server
 from plc.softplc.image import IoImage
 from plc.softplc.modbus_server import INBOX_BYTES, WRITE_BUFFER_BYTES, ModbusServer
-from plc.softplc.process import SoftPlc, SoftPlcConfig
+from plc.softplc.process import SoftPlcConfig
 from plc.softplc.task import TaskConfig
-from plc.tags import FROM_PLC, TO_PLC, load_tags
+from plc.tags import FROM_PLC
 
-FUZZ = settings(
-    derandomize=True,
-    database=None,
-    deadline=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+from .served import FUZZ, INPUTS, SENTINEL, TAGS, Checks, ServedPlc, serving
+
 ANSWER_S = 2.0
 """Longest wait for an answer or a close: beyond it the server hangs."""
 UNIT = 1
 ILLEGAL_FUNCTION, ILLEGAL_ADDRESS, ILLEGAL_VALUE, GATEWAY_PATH = 1, 2, 3, 0x0A
 
-TAGS = load_tags()
 MAP = RegisterMap(TAGS)
 OWNER = MAP.owner
-INPUTS = [t for t in TAGS if t.direction == TO_PLC]
-OUTPUTS = [t for t in TAGS if t.direction == FROM_PLC]
-
-
-def _sentinel(k: int, iec: str) -> float:
-    return {"REAL": 1000.25 + k, "BOOL": 1.0, "INT": 100.0 + k, "UDINT": 70000.0 + k}[iec]
-
-
-SENTINEL = {t.tag: _sentinel(k, t.iec_type) for k, t in enumerate(INPUTS)}
-SENTINEL["GVL_IO.iModeCmd"] = 0.0  # the DP stays in standby
 SENTINEL_WORDS: dict[int, int] = {}
 """Register -> word of every input register while the inputs hold the sentinel."""
 for _block in plan_blocks(INPUTS, 123):
@@ -358,56 +342,15 @@ def cut_points(data_size: int) -> st.SearchStrategy[list[int]]:
 # -- the PLC under test -------------------------------------------------------------------
 
 
-class _Plc(SoftPlc):
-    """A SoftPlc that keeps its servers where the test can see them."""
-
-    async def _start_servers(self) -> list:
-        self.servers = await super()._start_servers()
-        return self.servers
-
-
-class Bench:
+class Bench(Checks):
     """The running PLC, its Modbus server, the well-behaved client, and the checks."""
 
-    def __init__(self, plc: _Plc) -> None:
-        self.plc = plc
+    def __init__(self, plc: ServedPlc) -> None:
         self.server: ModbusServer = plc.servers[0]
         self.port = self.server.port
-        self.writes = 0
-        write_inputs = plc.image.write_inputs
-
-        def counted(values):
-            self.writes += 1
-            write_inputs(values)
-
-        plc.image.write_inputs = counted  # every write into the image, whichever client
-        self.link = ModbusLink(TAGS, "127.0.0.1", self.port, timeout_s=1.0, period_s=0.05,
-                               backoff_s=(0.05, 0.2))  # fmt: skip
-        self.t = 0.0
-        self.last_scans = 0
-        self.well_behaved()
-
-    def inputs(self) -> dict[str, float]:
-        return self.plc.image.read(SENTINEL)
-
-    def mark(self) -> tuple[int, int]:
-        """(image writes, scans) before an example."""
-        return self.writes, self.plc.task.stats.scans
-
-    def well_behaved(self) -> dict[str, float]:
-        """The bench's link writes the sentinel and reads fresh outputs (retried for 5 s)."""
-        deadline = time.monotonic() + 5.0
-        while True:
-            self.t += 0.05
-            out = self.link.exchange(self.t, SENTINEL)
-            if self.link.alive and out["SYS.udiScans"] > self.last_scans:
-                break
-            assert time.monotonic() < deadline, f"the good client failed: {self.link.last_error}"
-            time.sleep(0.02)
-        assert self.inputs() == SENTINEL
-        assert out["SYS.xStopped"] == 0.0
-        self.last_scans = out["SYS.udiScans"]
-        return out
+        link = ModbusLink(TAGS, "127.0.0.1", self.port, timeout_s=1.0, period_s=0.05,
+                          backoff_s=(0.05, 0.2))  # fmt: skip
+        super().__init__(plc, link)
 
     def check(self, before: tuple[int, int], writes: int = 0) -> None:
         """After an example: ``writes`` image writes, inputs as the sentinel unless written,
@@ -415,11 +358,7 @@ class Bench:
         assert self.writes - before[0] == writes, "a refused write reached the image"
         if writes == 0:
             assert self.inputs() == SENTINEL, "a refused write changed an input"
-        deadline = time.monotonic() + ANSWER_S
-        while self.plc.task.stats.scans <= before[1]:
-            assert time.monotonic() < deadline, "the PLC stopped scanning"
-            time.sleep(0.005)
-        self.well_behaved()
+        self.scanning_since(before, ANSWER_S)
         raw = ModbusTcpClient("127.0.0.1", port=self.port, timeout=ANSWER_S, retries=0)
         try:
             assert raw.connect()
@@ -435,17 +374,10 @@ def bench(loop_thread) -> Iterator[Bench]:
     level = log.level
     log.setLevel(logging.CRITICAL)  # a line for every frame it cannot decode
     config = SoftPlcConfig(task=TaskConfig(cycle_ms=10), modbus=("127.0.0.1", 0), opcua=None)
-    plc = _Plc(config)
-    run = asyncio.run_coroutine_threadsafe(plc.run(), loop_thread.loop)
-    deadline = time.monotonic() + 30.0
-    while not hasattr(plc, "servers"):
-        assert time.monotonic() < deadline and not run.done(), "the soft-PLC did not start"
-        time.sleep(0.01)
-    b = Bench(plc)
-    yield b
-    b.link.close()
-    plc.stop()
-    run.result(timeout=30.0)
+    with serving(loop_thread, config) as plc:
+        b = Bench(plc)
+        yield b
+        b.link.close()
     log.setLevel(level)
 
 

@@ -32,34 +32,29 @@ tests at the end pin each bug the fuzzers found.
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import logging
 import math
 import socket
 import struct
-import threading
 import time
 from collections.abc import Iterator
 from datetime import UTC, datetime
 
 import pytest
 from asyncua import Client, ua
-from hypothesis import HealthCheck, given, settings
+from conftest import LoopThread
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hil_bench.links.opcua import OpcUaLink
+from hil_bench.local_plc import free_port
 from plc.softplc.opcua_server import CHUNK_BYTES, MAX_MESSAGE_BYTES, VARIANT_TYPES, node_id
-from plc.softplc.process import SoftPlc, SoftPlcConfig
+from plc.softplc.process import SoftPlcConfig
 from plc.softplc.task import TaskConfig
-from plc.tags import FROM_PLC, TO_PLC, load_tags
 
-FUZZ = settings(
-    derandomize=True,
-    database=None,
-    deadline=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+from .served import FUZZ, INPUTS, OUTPUTS, SENTINEL, TAGS, Checks, ServedPlc, serving
+
 ANSWER_S = 5.0
 """Longest wait for an answer: beyond it the server hangs."""
 S = ua.StatusCodes
@@ -68,19 +63,10 @@ REFUSED_WRITE = {S.BadNodeIdUnknown, S.BadUserAccessDenied}
 REFUSED_BROWSE = {S.BadNodeIdUnknown, S.BadNodeIdInvalid}
 """A browse of a node that does not exist: asyncua says BadNodeIdInvalid."""
 
-TAGS = load_tags()
-INPUTS = [t for t in TAGS if t.direction == TO_PLC]
-OUTPUTS = [t for t in TAGS if t.direction == FROM_PLC]
 NODE = {t.tag: node_id(t) for t in TAGS}
 TAG_IDS = frozenset(t.opcua for t in TAGS)
 
 
-def _sentinel(k: int, iec: str) -> float:
-    return {"REAL": 1000.25 + k, "BOOL": 1.0, "INT": 100.0 + k, "UDINT": 70000.0 + k}[iec]
-
-
-SENTINEL = {t.tag: _sentinel(k, t.iec_type) for k, t in enumerate(INPUTS)}
-SENTINEL["GVL_IO.iModeCmd"] = 0.0  # the DP stays in standby
 SCRATCH = "GVL_IO.rWindSpeed"
 """The input that good items of a mixed request write."""
 
@@ -176,37 +162,6 @@ attribute_ids = st.one_of(st.sampled_from(NOT_A_VARIABLES), st.integers(28, 2**3
 # -- the PLC under test and its clients ---------------------------------------------------
 
 
-class _Plc(SoftPlc):
-    """A SoftPlc that keeps its servers where the test can see them."""
-
-    async def _start_servers(self) -> list:
-        self.servers = await super()._start_servers()
-        return self.servers
-
-
-class _Loop:
-    """An asyncio loop in a thread, for the raw client."""
-
-    def __init__(self) -> None:
-        self.loop = asyncio.new_event_loop()
-        self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
-        self.thread.start()
-
-    def run(self, coro, timeout: float = ANSWER_S * 4):
-        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(timeout)
-
-    def close(self) -> None:
-        self.loop.call_soon_threadsafe(self.loop.stop)
-        self.thread.join(5.0)
-        self.loop.close()
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def carried(tag: str, value: float) -> object:
     """The value as the tag's variant carries it."""
     iec = {t.tag: t.iec_type for t in TAGS}[tag]
@@ -215,28 +170,16 @@ def carried(tag: str, value: float) -> object:
     return bool(value) if iec == "BOOL" else int(value)
 
 
-class Bench:
+class Bench(Checks):
     """The running PLC, its OPC UA server, the well-behaved and the raw client, the checks."""
 
-    def __init__(self, plc: _Plc, url: str) -> None:
-        self.plc = plc
+    def __init__(self, plc: ServedPlc, url: str) -> None:
         self.server = plc.servers[0]
         self.aspace = self.server._server.iserver.aspace
         self.url = url
-        self.writes = 0
-        write_inputs = plc.image.write_inputs
-
-        def counted(values):
-            self.writes += 1
-            write_inputs(values)
-
-        plc.image.write_inputs = counted  # every write into the image, whichever client
-        self.client_loop = _Loop()
+        self.client_loop = LoopThread()
         self.client: Client | None = None
-        self.link = OpcUaLink(TAGS, url, timeout_s=2.0, backoff_s=(0.05, 0.2))
-        self.t = 0.0
-        self.last_scans = 0
-        self.well_behaved()
+        super().__init__(plc, OpcUaLink(TAGS, url, timeout_s=2.0, backoff_s=(0.05, 0.2)))
 
     def url_host_port(self) -> tuple[str, int]:
         return "127.0.0.1", self.server.port
@@ -285,30 +228,6 @@ class Bench:
 
     # the checks
 
-    def inputs(self) -> dict[str, float]:
-        return self.plc.image.read(SENTINEL)
-
-    def mark(self) -> tuple[int, int]:
-        """(image writes, scans) before an example."""
-        return self.writes, self.plc.task.stats.scans
-
-    def well_behaved(self) -> dict[str, float]:
-        """The bench's link writes the sentinel and reads fresh outputs (retried for 5 s)."""
-        deadline = time.monotonic() + 5.0
-        while True:
-            self.t += 0.05
-            refused = self.link.refused_writes
-            out = self.link.exchange(self.t, SENTINEL)
-            if self.link.alive and out["SYS.udiScans"] > self.last_scans:
-                break
-            assert time.monotonic() < deadline, f"the good client failed: {self.link.last_error}"
-            time.sleep(0.02)
-        assert self.link.refused_writes == refused
-        assert self.inputs() == SENTINEL
-        assert out["SYS.xStopped"] == 0.0
-        self.last_scans = out["SYS.udiScans"]
-        return out
-
     def check(self, before: tuple[int, int], writes: int = 0, inputs: dict | None = None):
         """After an example: ``writes`` image writes, the inputs as expected and shown so in
         the address space, the PLC scanning, the good client served correctly."""
@@ -318,11 +237,7 @@ class Bench:
         shown = self.read([(NODE[n], ua.AttributeIds.Value) for n in expected])
         for (name, value), dv in zip(expected.items(), shown, strict=True):
             assert dv.StatusCode.is_good() and dv.Value.Value == carried(name, value), (name, dv)
-        deadline = time.monotonic() + ANSWER_S
-        while self.plc.task.stats.scans <= before[1]:
-            assert time.monotonic() < deadline, "the PLC stopped scanning"
-            time.sleep(0.005)
-        self.well_behaved()
+        self.scanning_since(before, ANSWER_S)
 
 
 @pytest.fixture(scope="module")
@@ -335,19 +250,12 @@ def bench(loop_thread, tmp_path_factory) -> Iterator[Bench]:
         task=TaskConfig(cycle_ms=10), modbus=None, opcua=url,
         opcua_options={"security": ["None"], "pki_dir": tmp_path_factory.mktemp("pki")},
     )  # fmt: skip
-    plc = _Plc(config)
-    run = asyncio.run_coroutine_threadsafe(plc.run(), loop_thread.loop)
-    deadline = time.monotonic() + 30.0
-    while not hasattr(plc, "servers"):
-        assert time.monotonic() < deadline and not run.done(), "the soft-PLC did not start"
-        time.sleep(0.01)
-    b = Bench(plc, url)
-    yield b
-    b.link.close()
-    b.drop_raw()
-    b.client_loop.close()
-    plc.stop()
-    run.result(timeout=30.0)
+    with serving(loop_thread, config) as plc:
+        b = Bench(plc, url)
+        yield b
+        b.link.close()
+        b.drop_raw()
+        b.client_loop.close()
     log.setLevel(level)
 
 
