@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
+from dpkit.yamlfile import ParameterError
 from plc.tags import FROM_PLC, TO_PLC, Tag
 from vessel_model import Vessel
-from vessel_model.yamlfile import ParameterError
 
 OPERATOR = "operator."
 BENCH = "bench."

@@ -4,7 +4,7 @@ The folder is ``$DP_HIL_BENCH_PKI`` if set, else
 ``$XDG_CONFIG_HOME/dp-hil-bench/pki`` (``~/.config/dp-hil-bench/pki``), and holds
 ``own/cert.der`` and ``own/key.pem``. Give the certificate to the PLC's trust list
 (for the soft-PLC: copy it into its ``trusted/`` folder) before connecting over a
-secured endpoint. The generator is the soft-PLC's (:mod:`plc.softplc.certs`).
+secured endpoint. The generator is the soft-PLC's (:mod:`dpkit.certs`).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import os
 import socket
 from pathlib import Path
 
-from plc.softplc.certs import AppCertificate, config_dir, ensure_certificate
+from dpkit.certs import AppCertificate, config_dir, ensure_certificate
 
 CLIENT_NAME = "DP HIL bench"
 ENV_PKI = "DP_HIL_BENCH_PKI"

@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
 from hil_bench.live import LiveView
@@ -29,7 +30,6 @@ from hil_bench.targets import BrokenRunError, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE, load_tags
-from vessel_model.yamlfile import ParameterError
 
 PASSED, FAILED, BAD_INPUT, BROKEN, INTERRUPTED = 0, 1, 2, 3, 130
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 
-from plc.softplc.pacer import DeadlinePacer
+from dpkit.pacer import DeadlinePacer
 
 
 class FastClock:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import re
 from dataclasses import asdict, dataclass
 
+from dpkit.yamlfile import Section
 from plc.tags import FROM_PLC, Tag
-from vessel_model.yamlfile import Section
 
 SETTLE_S = 300.0
 HEADING_LIMIT_DEG = 15.0

@@ -13,11 +13,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from dpkit.yamlfile import LineDict, Section, plain
 from hil_bench.runner import Bench
 from vessel_model import Environment
 from vessel_model.params import VesselParameters
 from vessel_model.sensors import channels_of
-from vessel_model.yamlfile import LineDict, Section, plain
 
 SENSOR_FAULTS = ("freeze", "drift", "jump", "dropout", "restore")
 MODES = {"auto": 1.0, "standby": 0.0}

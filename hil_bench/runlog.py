@@ -3,7 +3,7 @@
 A run killed with SIGKILL is read from what it kept: a last line of ``log.csv`` or
 ``events.csv`` without its line end was being written when the run died and is
 dropped, and ``summary.json`` may be missing. Anything else that does not follow
-the format raises :class:`~vessel_model.yamlfile.ParameterError` naming the file
+the format raises :class:`~dpkit.yamlfile.ParameterError` naming the file
 and line.
 """
 
@@ -20,7 +20,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from vessel_model.yamlfile import ParameterError
+from dpkit.yamlfile import ParameterError
 
 BLOCK_BYTES = 8 << 20
 """How much of ``log.csv`` :func:`iter_log` parses at a time (bytes)."""

@@ -7,13 +7,13 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, alarm_tags, read_criteria
 from hil_bench.faults import Event, read_timeline
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE, load_tags
 from vessel_model import Environment
 from vessel_model.params import read_vessel_file
-from vessel_model.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 
 TARGETS = ("embedded", "sil", "softplc")
 """Targets by name: the soft-PLC as a child process over OPC UA (the default), the Python

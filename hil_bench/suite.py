@@ -11,11 +11,11 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.junit import CaseResult
 from hil_bench.scenario import Scenario
 from hil_bench.session import run_scenario
 from hil_bench.targets import BrokenRunError, mode_of
-from vessel_model.yamlfile import ParameterError
 
 
 def scenario_files(pattern: str) -> list[Path]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from vessel_model.yamlfile import ParameterError, Section, load_yaml
+from dpkit.yamlfile import ParameterError, Section, load_yaml
 
 TAGS_FILE = Path(__file__).resolve().parent / "tags.yaml"
 IEC_TYPES = {"BOOL": 1, "INT": 1, "UINT": 1, "WORD": 1, "DINT": 2, "UDINT": 2, "REAL": 2}

@@ -1,8 +1,8 @@
 """Vessel simulator: physics only (hull, environment, thrusters, power plant, sensors)."""
 
+from dpkit.yamlfile import ParameterError
 from vessel_model.environment import Current, Environment, Waves, Wind
 from vessel_model.vessel import DEFAULT_DT_S, Vessel, load_vessel
-from vessel_model.yamlfile import ParameterError
 
 __all__ = [
     "DEFAULT_DT_S",

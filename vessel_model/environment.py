@@ -6,7 +6,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from vessel_model.yamlfile import ParameterError, Section
+from dpkit.yamlfile import ParameterError, Section
 
 DEFAULT_WAVE_COMPONENTS = 100
 MAX_WAVE_COMPONENTS = 1000  # each costs work every step, and memory by the wave direction

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vessel_model.yamlfile import ParameterError
+from dpkit.yamlfile import ParameterError
 
 DOFS = ("surge", "sway", "yaw")
 

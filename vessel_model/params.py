@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
+from dpkit.yamlfile import ParameterError, Section, load_yaml
 from vessel_model.hull import HullParameters, crossflow_strips
 from vessel_model.hydro import HydroTables, load_hydro
 from vessel_model.power import BusTie, Consumer, Generator, PowerPlantParameters
 from vessel_model.sensors import SensorParameters
 from vessel_model.thrusters import ThrusterParameters
 from vessel_model.wind import Windage
-from vessel_model.yamlfile import ParameterError, Section, load_yaml
 
 DATA_DIR = Path(__file__).parent / "data"
 

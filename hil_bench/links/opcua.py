@@ -41,10 +41,10 @@ from asyncua.crypto import security_policies
 from asyncua.crypto.uacrypto import CertProperties
 from cryptography.hazmat.primitives.serialization import Encoding
 
+from dpkit.certs import load_certificate
+from dpkit.ua_codec import VARIANT_TYPES, node_id, ua_value
 from hil_bench.certs import AppCertificate, ensure_client_certificate
 from hil_bench.links.base import heartbeat_grace_s
-from plc.softplc.certs import load_certificate
-from plc.softplc.opcua_server import VARIANT_TYPES, node_id, ua_value
 from plc.tags import FROM_PLC, TO_PLC, Tag
 
 _log = logging.getLogger(__name__)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from vessel_model.yamlfile import Section, load_yaml
+from dpkit.yamlfile import Section, load_yaml
 
 PARAMS_FILE = Path(__file__).resolve().parents[1] / "params.yaml"
 

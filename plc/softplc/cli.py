@@ -13,11 +13,11 @@ from urllib.parse import urlparse
 
 from rich.console import Console
 
+from dpkit.yamlfile import ParameterError, Section, load_yaml
 from plc.softplc.errors import StError
 from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE
-from vessel_model.yamlfile import ParameterError, Section, load_yaml
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -61,29 +61,20 @@ from asyncua.crypto.permission_rules import User, UserRole
 from cryptography import x509
 from cryptography.hazmat.primitives.serialization import Encoding
 
-from plc.softplc.certs import (
+from dpkit.certs import (
     AppCertificate,
     config_dir,
     ensure_certificate,
     load_certificate,
     thumbprint,
 )
+from dpkit.ua_codec import VARIANT_TYPES, node_id, ua_value
 from plc.softplc.image import IoImage
-from plc.tags import TO_PLC, Tag
+from plc.tags import TO_PLC
 
 _log = logging.getLogger(__name__)
 
 DEFAULT_ENDPOINT = "opc.tcp://127.0.0.1:4840/dp"
-VARIANT_TYPES = {
-    "BOOL": ua.VariantType.Boolean,
-    "INT": ua.VariantType.Int16,
-    "UINT": ua.VariantType.UInt16,
-    "WORD": ua.VariantType.UInt16,
-    "DINT": ua.VariantType.Int32,
-    "UDINT": ua.VariantType.UInt32,
-    "REAL": ua.VariantType.Float,
-}
-"""IEC type to OPC UA variant type, as CODESYS maps them."""
 
 _P = ua.SecurityPolicyType
 SECURITY_POLICIES = {
@@ -98,62 +89,12 @@ SECURITY_POLICIES = {
 """Endpoint names (``Policy,Mode``) this server can offer."""
 DEFAULT_SECURITY = ("None", "Basic256Sha256,Sign", "Basic256Sha256,SignAndEncrypt")
 CERT_SUFFIXES = (".der", ".pem", ".crt", ".cer")
-F32_MAX = 3.4028234663852886e38
 MAX_MESSAGE_BYTES = 4 * 1024 * 1024
 """Largest request message taken (a Write of every tag is a few kB)."""
 CHUNK_BYTES = 65535
 """Largest message chunk, either way (asyncua's default)."""
 
 Users = Mapping[str, str] | Callable[[str, str], bool]
-
-
-# -- values ------------------------------------------------------------------------------
-
-
-def ua_value(iec_type: str) -> Callable[[Any], bool | int | float]:
-    """A converter from a tag value (a number) to the Python value of its OPC UA variant.
-
-    Integers round to nearest and wrap like an IEC integer register (a NaN or
-    infinity becomes 0); a REAL beyond the float32 range becomes ±inf, so the
-    value can always be encoded.
-    """
-    if iec_type == "BOOL":
-        return bool
-    if iec_type == "REAL":
-        return _real
-    bits, signed = {"INT": (16, True), "UINT": (16, False), "WORD": (16, False),
-                    "DINT": (32, True), "UDINT": (32, False)}[iec_type]  # fmt: skip
-    mask, top = (1 << bits) - 1, 1 << (bits - 1)
-
-    def integer(v: Any) -> int:
-        try:
-            i = round(v) & mask
-        except (ValueError, OverflowError):
-            return 0
-        return i - (mask + 1) if signed and i >= top else i
-
-    return integer
-
-
-def _real(v: Any) -> float:
-    v = float(v)
-    if -F32_MAX <= v <= F32_MAX or v != v:
-        return v
-    return math.copysign(math.inf, v)
-
-
-def node_id(tag: Tag) -> ua.NodeId:
-    """The tag's node id, parsed.
-
-    Raises
-    ------
-    ValueError
-        Naming the tag, if the string is not a node id.
-    """
-    try:
-        return ua.NodeId.from_string(tag.opcua)
-    except Exception as exc:
-        raise ValueError(f"tag {tag.tag}: {tag.opcua!r} is not an OPC UA node id ({exc})") from None
 
 
 def security_policies(names: Iterable[str]) -> list[str]:

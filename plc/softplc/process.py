@@ -22,8 +22,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from dpkit.pacer import wait_until
 from plc.softplc.image import IoImage
-from plc.softplc.pacer import wait_until
 from plc.softplc.project import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import PlcTask, TaskConfig

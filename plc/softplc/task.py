@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dpkit.yamlfile import Section
 from plc.softplc.tagged import TaggedProgram
-from vessel_model.yamlfile import Section
 
 CPU_US_PER_OP = {"PM591": {"binary": 0.002, "word": 0.004, "float": 0.004}}
 """Processing time per instruction (µs), AC500 PM59x (the paper's PM591)."""

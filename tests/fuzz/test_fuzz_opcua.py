@@ -43,13 +43,14 @@ from datetime import UTC, datetime
 
 import pytest
 from asyncua import Client, ua
-from conftest import LoopThread
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from loopthread import LoopThread
 
+from dpkit.ua_codec import VARIANT_TYPES, node_id
 from hil_bench.links.opcua import OpcUaLink
 from hil_bench.local_plc import free_port
-from plc.softplc.opcua_server import CHUNK_BYTES, MAX_MESSAGE_BYTES, VARIANT_TYPES, node_id
+from plc.softplc.opcua_server import CHUNK_BYTES, MAX_MESSAGE_BYTES
 from plc.softplc.process import SoftPlcConfig
 from plc.softplc.task import TaskConfig
 

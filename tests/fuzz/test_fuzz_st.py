@@ -23,7 +23,7 @@ Four fuzzers:
 * :func:`test_deep_nesting` nests one construct (parentheses, operators, IF, FOR, ...)
   up to a few hundred levels.
 
-The regression tests of the bugs these found are in ``tests/softplc/test_errors.py``.
+The regression tests of the bugs these found are in ``tests/plc/softplc/test_errors.py``.
 
 Reproducible for CI: ``derandomize=True`` and ``database=None``, so every run on every
 machine draws the same examples and no example database is read or written; ``deadline``

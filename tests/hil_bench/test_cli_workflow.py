@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from clirun import hil_bench
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "scenarios" / "paper_beam_sea.yaml"
 CALM_BOX = ROOT / "scenarios" / "calm_box.yaml"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

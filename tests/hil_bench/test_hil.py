@@ -27,7 +27,7 @@ from plc.tags import load_tags
 from vessel_model import load_vessel
 
 PAPER_CASE = load_scenario(
-    Path(__file__).resolve().parents[1] / "scenarios" / "paper_beam_sea.yaml"
+    Path(__file__).resolve().parents[2] / "scenarios" / "paper_beam_sea.yaml"
 ).environment
 """The paper's Section 5 environment, as its scenario file gives it."""
 SPEED = 10.0
@@ -131,7 +131,7 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
 
 def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):
     """The FAT workflow: a soft-PLC process, then `hil-bench run` with an opc.tcp:// target."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     with softplc("--speed", "20", modbus=False) as plc:
         case = tmp_path / "hil.yaml"
         case.write_text(

@@ -11,80 +11,16 @@ import resource
 import signal
 import subprocess
 import sys
-import threading
 import time
-from pathlib import Path
 
 import pytest
 from clirun import ROOT, hil_bench
+from liveruns import SPEED, column, events_of, run_in_thread, scenario_file, wait_for_rows
 from tcpproxy import TcpProxy
 
 from hil_bench.local_plc import softplc
 from hil_bench.probe import probe_opcua
-from hil_bench.scenario import load_scenario
-from hil_bench.session import run_scenario
 from plc.tags import load_tags
-
-SPEED = 5.0
-"""Wall-clock factor of these runs: 60 s simulated in 12 s."""
-DT_S = 0.05
-
-
-def _scenario(
-    folder: Path,
-    target: str,
-    duration_s: float = 60.0,
-    name: str = "held",
-    link: str = "",
-    speed: float = SPEED,
-) -> Path:
-    """Station keeping in light weather against ``target``, at ``speed``."""
-    path = folder / f"{name}.yaml"
-    path.write_text(
-        f"name: {name}\nvessel: psv\ntarget: '{target}'\nduration_s: {duration_s}\n"
-        f"dt_s: {DT_S}\nlink: {{speed: {speed}{link}}}\n"
-        "environment:\n  wind: {speed_kn: 10, from_deg: 90}\n  seed: 5\n"
-        "initial: {north_m: 0, east_m: 0, heading_deg: 0}\n"
-        "setpoint: {north_m: 0, east_m: 0, heading_deg: 0}\n"
-        "criteria: {settle_s: 20}\n",
-        encoding="utf-8",
-    )
-    return path
-
-
-def _run_in_thread(path: Path, out: Path) -> tuple[threading.Thread, dict]:
-    box: dict = {}
-
-    def go() -> None:
-        try:
-            box["result"] = run_scenario(load_scenario(path), out, report=True)
-        except BaseException as exc:  # handed to the test
-            box["error"] = exc
-
-    thread = threading.Thread(target=go)
-    thread.start()
-    return thread, box
-
-
-def _events(folder: Path) -> list[tuple[float, str, str]]:
-    with open(folder / "events.csv", newline="") as f:
-        return [(float(r["t_s"]), r["event"], r["detail"]) for r in csv.DictReader(f)]
-
-
-def _column(folder: Path, name: str) -> list[float]:
-    with open(folder / "log.csv", newline="") as f:
-        return [float(r[name]) for r in csv.DictReader(f)]
-
-
-def _wait_for_rows(folder: Path, rows: int, timeout_s: float = 60.0) -> None:
-    """Until the run's log holds ``rows`` rows: the run is under way."""
-    end = time.monotonic() + timeout_s
-    log = folder / "log.csv"
-    while time.monotonic() < end:
-        if log.exists() and log.read_text().count("\n") > rows:
-            return
-        time.sleep(0.1)
-    raise TimeoutError(f"{log} did not reach {rows} rows")
 
 
 def _criterion(summary: dict, name: str) -> dict:
@@ -96,8 +32,8 @@ def test_plc_killed_and_restarted_is_a_lost_plc_in_the_report(tmp_path):
         ports = {"opcua": plc["opcua"], "modbus": None}
         url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
         out = tmp_path / "run"
-        thread, box = _run_in_thread(_scenario(tmp_path, url), out)
-        _wait_for_rows(out, 100)  # 10 s simulated
+        thread, box = run_in_thread(scenario_file(tmp_path, url), out)
+        wait_for_rows(out, 100)  # 10 s simulated
         plc["process"].kill()
         killed_wall = time.monotonic()
         time.sleep(2.0)  # 10 s simulated without a PLC
@@ -106,7 +42,7 @@ def test_plc_killed_and_restarted_is_a_lost_plc_in_the_report(tmp_path):
     down_wall = time.monotonic() - killed_wall
     assert "error" not in box, box.get("error")
     summary = box["result"].summary
-    events = _events(out)
+    events = events_of(out)
     kinds = [k for _, k, _ in events]
     assert kinds[-1] == "run_end" and summary["complete"]
     lost = [t for t, k, _ in events if k == "plc_lost"]
@@ -116,7 +52,7 @@ def test_plc_killed_and_restarted_is_a_lost_plc_in_the_report(tmp_path):
     assert link["losses"] == 1 and link["first_loss_s"] == pytest.approx(lost[0], abs=0.11)
     # the PLC was gone for at least the 2 s of wall time (10 s simulated) it was down
     assert 2.0 * SPEED - 1.0 <= link["lost_s"] <= (down_wall + 3.0) * SPEED
-    alive = _column(out, "link.alive")
+    alive = column(out, "link.alive")
     assert 0.0 in alive and alive[-1] == 1.0
     held = _criterion(summary, "plc_link_held")
     assert held["passed"] is False and held["value"] == 1
@@ -139,8 +75,8 @@ def proxied_plc():
 def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(tmp_path, proxied_plc):
     proxy, url = proxied_plc
     out = tmp_path / "run"
-    thread, box = _run_in_thread(_scenario(tmp_path, url), out)
-    _wait_for_rows(out, 100)
+    thread, box = run_in_thread(scenario_file(tmp_path, url), out)
+    wait_for_rows(out, 100)
     proxy.stall()
     time.sleep(1.5)  # 7.5 s simulated: far beyond three 10 ms exchanges
     proxy.heal()
@@ -150,9 +86,9 @@ def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(tmp_pa
     link = summary["link"]
     assert link["losses"] >= 1 and link["missed_exchanges"] >= 3
     assert 1.0 * SPEED <= link["lost_s"] <= 4.0 * SPEED
-    kinds = [k for _, k, _ in _events(out)]
+    kinds = [k for _, k, _ in events_of(out)]
     assert "plc_lost" in kinds and "plc_back" in kinds and kinds[-1] == "run_end"
-    assert _column(out, "link.alive")[-1] == 1.0
+    assert column(out, "link.alive")[-1] == 1.0
     assert summary["verdict"] == "FAIL" and not _criterion(summary, "plc_link_held")["passed"]
 
 
@@ -163,8 +99,8 @@ def test_network_delay_within_the_tolerance_is_late_but_not_lost(tmp_path, proxi
     proxy, url = proxied_plc
     proxy.delay_s = 0.001
     out = tmp_path / "run"
-    path = _scenario(tmp_path, url, duration_s=40.0, link=", timeout_s: 0.05")
-    thread, box = _run_in_thread(path, out)
+    path = scenario_file(tmp_path, url, duration_s=40.0, link=", timeout_s: 0.05")
+    thread, box = run_in_thread(path, out)
     thread.join(120)
     assert "error" not in box, box.get("error")
     summary = box["result"].summary
@@ -185,7 +121,7 @@ def test_disk_full_for_the_log_stops_the_run_with_what_it_recorded(tmp_path):
     with ENOSPC. The run stops with status 3 and one line saying why; the log keeps whole
     rows only, and the summary is graded from them."""
     limit = 400_000
-    path = _scenario(tmp_path, "softplc", duration_s=600.0)
+    path = scenario_file(tmp_path, "softplc", duration_s=600.0)
     out = tmp_path / "run"
     proc = subprocess.run(
         [sys.executable, "-m", "hil_bench.cli", "run", str(path), "--out", str(out)],
@@ -211,14 +147,14 @@ def test_bench_killed_then_started_again_against_the_same_plc(tmp_path):
     tags = load_tags()
     with softplc("--speed", str(SPEED), modbus=False) as plc:
         url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
-        path = _scenario(tmp_path, url)
+        path = scenario_file(tmp_path, url)
         first = tmp_path / "first"
         bench = subprocess.Popen(
             [sys.executable, "-m", "hil_bench.cli", "run", str(path), "--out", str(first)],
             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         )  # fmt: skip
         try:
-            _wait_for_rows(first, 100)
+            wait_for_rows(first, 100)
         finally:
             bench.send_signal(signal.SIGKILL)
             bench.wait(10)

@@ -10,7 +10,7 @@ import pytest
 from hil_bench.scenario import load_scenario
 from vessel_model import ParameterError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "scenarios" / "paper_beam_sea.yaml"
 
 

@@ -20,8 +20,8 @@ from runfolder import (
     write_run,
 )
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
-from vessel_model.yamlfile import ParameterError
 
 
 def test_values_read_back_as_written(tmp_path):

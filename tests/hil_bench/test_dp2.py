@@ -24,7 +24,7 @@ from hil_bench.scenario import load_scenario
 from hil_bench.suite import run_suite
 from vessel_model import load_vessel
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DP2 = sorted((ROOT / "scenarios" / "dp2").glob("*.yaml"))
 CALM_BOX = ROOT / "scenarios" / "calm_box.yaml"
 SHORT_S = 700.0

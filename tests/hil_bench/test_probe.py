@@ -17,7 +17,7 @@ from hil_bench.probe import probe_modbus, probe_opcua
 from plc.modbus_codec import to_registers
 from plc.tags import load_tags
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_probe_reads_every_tag_on_both_protocols_and_writes_nothing():

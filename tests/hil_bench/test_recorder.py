@@ -30,7 +30,7 @@ from hil_bench.scenario import load_scenario
 from plc.tags import FROM_PLC, TAGS_FILE, load_tags
 from vessel_model import load_vessel
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TAGS = load_tags(TAGS_FILE)
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

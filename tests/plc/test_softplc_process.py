@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dpkit.pacer import DeadlinePacer
 from hil_bench.clock import FastClock, WallClock
-from plc.softplc.pacer import DeadlinePacer
 from plc.softplc.process import SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _plc(**task) -> SoftPlc:

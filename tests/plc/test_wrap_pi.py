@@ -14,7 +14,7 @@ import pytest
 from plc.reference.measurement import wrap_pi
 from plc.softplc import compile_st
 
-ST_DIR = Path(__file__).resolve().parents[1] / "plc" / "st"
+ST_DIR = Path(__file__).resolve().parents[2] / "plc" / "st"
 PROBE = """PROGRAM WRAP_PROBE
 VAR
     rIn : REAL;

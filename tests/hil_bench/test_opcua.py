@@ -16,9 +16,9 @@ import pytest
 from asyncua import Client, ua
 from asyncua.crypto import security_policies
 
+from dpkit.certs import application_uri, ensure_certificate
 from hil_bench.certs import client_pki_dir, ensure_client_certificate
 from hil_bench.links.opcua import OpcUaLink, OpcUaLinkError, OpcUaNodeError, from_url
-from plc.softplc.certs import application_uri, ensure_certificate
 from plc.softplc.image import IoImage
 from plc.softplc.opcua_server import OpcUaServer
 from plc.tags import FROM_PLC, TO_PLC, Tag, load_tags

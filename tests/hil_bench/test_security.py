@@ -15,15 +15,15 @@ import pytest
 from clirun import hil_bench
 from rich.console import Console
 
+from dpkit.certs import ensure_certificate
 from hil_bench.certs import ensure_client_certificate
 from hil_bench.scenario import load_scenario
 from hil_bench.session import run_scenario
 from plc.softplc import cli as softplc_cli
-from plc.softplc.certs import ensure_certificate
 from plc.softplc.modbus_server import ModbusServer
 from plc.softplc.opcua_server import OpcUaServer
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CALM_BOX = ROOT / "scenarios" / "calm_box.yaml"
 EXPLOIT = "!!python/object/apply:os.system ['touch {marker}']"
 

@@ -13,9 +13,9 @@ import re
 import pytest
 import yaml
 
+from dpkit.yamlfile import ParameterError
 from plc.reference import Regulator
 from plc.tags import FROM_PLC, TAGS_FILE, TO_PLC, check_against_program, load_tags
-from vessel_model.yamlfile import ParameterError
 
 WIDTH = {"BOOL": 1, "INT": 1, "UINT": 1, "WORD": 1, "DINT": 2, "UDINT": 2, "REAL": 2}
 

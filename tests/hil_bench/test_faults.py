@@ -28,7 +28,7 @@ from plc.tags import TAGS_FILE, load_tags
 from vessel_model import load_vessel
 from vessel_model.thrusters import S_ANGLE, S_N, S_PITCH, S_THRUST
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PSV = ROOT / "vessel_model" / "data" / "psv.yaml"
 TAGS = load_tags(TAGS_FILE)
 DT = 0.05

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from clirun import hil_bench
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_simulate_paper_case_prints_mean_loads():

@@ -23,7 +23,7 @@ from plc.tags import load_tags
 from vessel_model import load_vessel
 
 PAPER_CASE = load_scenario(
-    Path(__file__).resolve().parents[1] / "scenarios" / "paper_beam_sea.yaml"
+    Path(__file__).resolve().parents[2] / "scenarios" / "paper_beam_sea.yaml"
 ).environment
 """The paper's Section 5 environment, as its scenario file gives it."""
 LPP_M = 82.8

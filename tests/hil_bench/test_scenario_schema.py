@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 from clirun import hil_bench
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.scenario import load_scenario
-from vessel_model.yamlfile import ParameterError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted(
     (ROOT / "scenarios" / "dp2").glob("*.yaml")
 )

@@ -7,7 +7,7 @@ from __future__ import annotations
 import itertools
 import time
 
-from test_run_faults import SPEED, _run_in_thread, _scenario, _wait_for_rows
+from liveruns import SPEED, run_in_thread, scenario_file, wait_for_rows
 
 from hil_bench.local_plc import softplc
 from hil_bench.probe import probe_opcua
@@ -24,8 +24,8 @@ def test_readers_alongside_the_bench_leave_its_run_alone(tmp_path):
     with softplc("--speed", str(SPEED), modbus=False) as plc:
         url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
         out = tmp_path / "run"
-        thread, box = _run_in_thread(_scenario(tmp_path, url, duration_s=40.0), out)
-        _wait_for_rows(out, 50)
+        thread, box = run_in_thread(scenario_file(tmp_path, url, duration_s=40.0), out)
+        wait_for_rows(out, 50)
         seen = []
         while thread.is_alive() and len(seen) < 8:
             values, _ = probe_opcua(url, tags)
@@ -50,8 +50,8 @@ def test_one_bench_process_runs_against_two_soft_plcs_at_once(tmp_path):
         runs = []
         for name, plc in (("a", a), ("b", b)):
             url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
-            path = _scenario(tmp_path, url, 30.0, name, ", timeout_s: 0.1", float(speed))
-            runs.append(_run_in_thread(path, tmp_path / name))
+            path = scenario_file(tmp_path, url, 30.0, name, ", timeout_s: 0.1", float(speed))
+            runs.append(run_in_thread(path, tmp_path / name))
         for thread, _ in runs:
             thread.join(120)
         beats = [probe_opcua(f"opc.tcp://127.0.0.1:{p['opcua']}/dp", load_tags())[0]

@@ -16,7 +16,7 @@ from plc.softplc import compile_st
 from plc.tags import check_against_program, load_tags
 from vessel_model import ParameterError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
