@@ -4,23 +4,45 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from typing import Protocol
 
 from . import iectypes as t
 from . import nodes as n
 from .errors import StNameError, StTypeError
-from .expressions import ExprCompiler, Value, initial_code, op_class, wrap_code
-from .runtime import Site, f32_code
-from .symbols import PouInfo, error_at, key
+from .runtime import Faults, Site, f32_code
+from .scope import Scope
+from .symbols import Model, PouInfo, error_at, key
+from .values import Value, op_class, wrap_code
 
 _CONVERSION = re.compile(r"^(?:([A-Z]+)_)?TO_([A-Z]+)$")
 _MATH = {
     "SQRT": "sqrt", "LN": "log", "LOG": "log10", "EXP": "exp", "SIN": "sin", "COS": "cos",
     "TAN": "tan", "ASIN": "asin", "ACOS": "acos", "ATAN": "atan",
 }  # fmt: skip
-Handler = Callable[[ExprCompiler, n.Call, list[Value]], Value]
 
 
-def compile_call(c: ExprCompiler, call: n.Call) -> Value:
+class CallCompiler(Protocol):
+    """What a call needs of the expression compiler (:class:`~.expressions.ExprCompiler`)."""
+
+    model: Model
+    scope: Scope
+    faults: Faults
+    label: str
+    ops: int  # the packed operation count of the current block
+
+    def value(self, e: n.Expr) -> Value: ...
+    def coerce(self, v: Value, dst: t.IecType, pos: n.Pos, what: str) -> str: ...
+    def to_real(self, v: Value, dst: t.Elementary) -> str: ...
+    def fold(self, code: str, typ: t.IecType, parts: list[Value], pos: n.Pos) -> Value: ...
+    def power(self, e: n.Binary, a: Value, b: Value) -> Value: ...
+    def temp(self) -> str: ...
+    def initial(self, init: n.Expr, typ: t.IecType, pou: PouInfo | None) -> str: ...
+
+
+Handler = Callable[[CallCompiler, n.Call, list[Value]], Value]
+
+
+def compile_call(c: CallCompiler, call: n.Call) -> Value:
     """A function call in an expression."""
     name = call.func.upper()
     pou = c.model.pous.get(key(call.func))
@@ -46,7 +68,7 @@ def compile_call(c: ExprCompiler, call: n.Call) -> Value:
     raise error_at(StNameError, f"unknown function '{call.func}'", call.pos)
 
 
-def _arguments(c: ExprCompiler, call: n.Call, params: tuple[str, ...] | None) -> list[Value]:
+def _arguments(c: CallCompiler, call: n.Call, params: tuple[str, ...] | None) -> list[Value]:
     """Argument values in parameter order; ``params`` None: any number, positional only."""
     if any(a.output for a in call.args):
         raise error_at(StTypeError, f"{call.func} has no outputs", call.pos)
@@ -69,7 +91,7 @@ def _arguments(c: ExprCompiler, call: n.Call, params: tuple[str, ...] | None) ->
     return [c.value(by_name[p].value) for p in params]
 
 
-def _user_function(c: ExprCompiler, pou: PouInfo, call: n.Call) -> Value:
+def _user_function(c: CallCompiler, pou: PouInfo, call: n.Call) -> Value:
     inputs = pou.inputs
     if any(a.output for a in call.args):
         raise error_at(
@@ -93,7 +115,7 @@ def _user_function(c: ExprCompiler, pou: PouInfo, call: n.Call) -> Value:
         if arg is None:
             if var.decl.init is None or var.kind == "VAR_IN_OUT":
                 raise _arity(pou, call)
-            codes.append(initial_code(c.model, c.faults, var.decl.init, typ, pou))
+            codes.append(c.initial(var.decl.init, typ, pou))
             continue
         v = c.value(arg.value)
         if var.kind == "VAR_IN_OUT" and isinstance(t.base_of(typ), t.Elementary):
@@ -119,7 +141,7 @@ def _arity(pou: PouInfo, call: n.Call) -> StTypeError:
 
 
 def convert(
-    c: ExprCompiler, v: Value, src_name: str | None, dst: t.Elementary, pos: n.Pos
+    c: CallCompiler, v: Value, src_name: str | None, dst: t.Elementary, pos: n.Pos
 ) -> Value:
     """``SRC_TO_DST(v)`` (``src_name`` None: ``TO_DST``)."""
     src = t.base_of(v.type)
@@ -134,12 +156,12 @@ def convert(
         raise error_at(StTypeError, f"no conversion from {v.type} to {dst}", pos)
     code = _convert_code(c, v, src, dst)
     if v.const is not None:
-        return c._fold(code, dst, [v], pos)
+        return c.fold(code, dst, [v], pos)
     c.ops += op_class(dst if dst.kind == "real" or src.kind != "real" else src)
     return Value(code, dst)
 
 
-def _convert_code(c: ExprCompiler, v: Value, src: t.Elementary, dst: t.Elementary) -> str:
+def _convert_code(c: CallCompiler, v: Value, src: t.Elementary, dst: t.Elementary) -> str:
     if dst.kind == "bool":
         return f"({v.code} != 0)"
     if dst.kind == "real":
@@ -180,24 +202,24 @@ def _common(call: n.Call, args: list[Value]) -> t.Elementary:
     return t.REAL if typ == t.ANY_REAL else t.DINT if typ == t.ANY_INT else typ
 
 
-def _operands(c: ExprCompiler, args: list[Value], typ: t.Elementary) -> list[str]:
+def _operands(c: CallCompiler, args: list[Value], typ: t.Elementary) -> list[str]:
     if typ.kind == "real":
         return [c.to_real(v, typ) for v in args]
     return [v.code if v.wrapped else wrap_code(v.code, typ) for v in args]
 
 
-def _result(c: ExprCompiler, code: str, typ: t.IecType, args: list[Value], pos: n.Pos) -> Value:
-    return c._fold(code, typ, args or [Value(code, typ)], pos)
+def _result(c: CallCompiler, code: str, typ: t.IecType, args: list[Value], pos: n.Pos) -> Value:
+    return c.fold(code, typ, args or [Value(code, typ)], pos)
 
 
-def _selection(c: ExprCompiler, code: str, typ: t.IecType, args: list[Value], pos: n.Pos) -> Value:
+def _selection(c: CallCompiler, code: str, typ: t.IecType, args: list[Value], pos: n.Pos) -> Value:
     """Result of MIN/MAX/LIMIT: within range, as ``_operands`` wraps all but constants."""
     v = _result(c, code, typ, args, pos)
     fits = all(not isinstance(a.const, int) or t.fits(a.const, typ) for a in args)
     return Value(v.code, v.type, v.const, v.wrapped or (typ.kind != "time" and fits))
 
 
-def _abs(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _abs(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args)
     typ = _common(call, args)
     (code,) = _operands(c, args, typ)
@@ -206,7 +228,7 @@ def _abs(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
 
 
 def _math_fn(name: str) -> Handler:
-    def handler(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+    def handler(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
         _numeric(call, args)
         typ = t.LREAL if t.base_of(args[0].type) == t.LREAL else t.REAL
         code = f"_math.{_MATH[name]}({c.to_real(args[0], typ)})"
@@ -217,11 +239,11 @@ def _math_fn(name: str) -> Handler:
     return handler
 
 
-def _expt(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
-    return c._power(n.Binary(call.pos, "**", call.args[0].value, call.args[1].value), *args)
+def _expt(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
+    return c.power(n.Binary(call.pos, "**", call.args[0].value, call.args[1].value), *args)
 
 
-def _pick(c: ExprCompiler, smaller: bool, codes: list[str]) -> str:
+def _pick(c: CallCompiler, smaller: bool, codes: list[str]) -> str:
     """``min`` (``smaller``) or ``max`` of ``codes`` inline, as the builtins decide: left to
     right, an operand replacing the one kept only if strictly smaller (larger)."""
     kept = codes[0]
@@ -241,7 +263,7 @@ def _ordered_type(call: n.Call, args: list[Value]) -> t.Elementary:
 
 
 def _min_max(fn: str) -> Handler:
-    def handler(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+    def handler(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
         if len(args) < 2:
             raise error_at(StTypeError, f"{fn.upper()} takes at least 2 arguments", call.pos)
         _numeric(call, args, ("int", "real", "time"))
@@ -252,14 +274,14 @@ def _min_max(fn: str) -> Handler:
     return handler
 
 
-def _limit(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _limit(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args, ("int", "real", "time"))
     typ = _ordered_type(call, args)
     mn, x, mx = _operands(c, args, typ)
     return _selection(c, _pick(c, True, [_pick(c, False, [x, mn]), mx]), typ, args, call.pos)
 
 
-def _sel(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _sel(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     g, a, b = args
     if not t.is_kind(g.type, "bool"):
         raise error_at(StTypeError, f"SEL needs a BOOL selector, not {g.type}", call.args[0].pos)
@@ -268,7 +290,7 @@ def _sel(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
     return _result(c, f"({cb} if {g.code} else {ca})", typ, args, call.pos)
 
 
-def _mux(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _mux(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     if len(args) < 2:
         raise error_at(StTypeError, "MUX takes a selector and at least one input", call.pos)
     k, inputs = args[0], args[1:]
@@ -295,17 +317,17 @@ def _pick_type(call: n.Call, args: list[Value]) -> t.IecType:
     return first
 
 
-def _trunc(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _trunc(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args, ("real",))
     return _result(c, wrap_code(f"int({args[0].code})", t.DINT), t.DINT, args, call.pos)
 
 
-def _move(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _move(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     return args[0]
 
 
 def _shift(op: str) -> Handler:
-    def handler(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+    def handler(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
         _numeric(call, args, ("int",))
         typ = t.base_of(args[0].type)
         typ = t.DWORD if typ.literal else typ
@@ -323,7 +345,7 @@ def _shift(op: str) -> Handler:
     return handler
 
 
-def _time(c: ExprCompiler, call: n.Call, args: list[Value]) -> Value:
+def _time(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     return Value("_NOW", t.TIME)
 
 

@@ -6,11 +6,12 @@ from . import iectypes as t
 from . import nodes as n
 from .emitter import Emitter
 from .errors import StNameError, StTypeError
-from .expressions import ExprCompiler, clone_code, const_code, copy_code, initial_code
+from .expressions import ExprCompiler, clone_code, copy_code, initial_code
 from .runtime import Faults
 from .scope import Scope
 from .statements import StatementCompiler
 from .symbols import Model, PouInfo, Var, error_at, key, label
+from .values import const_code
 
 _DEFAULTS = {"bool": False, "int": 0, "real": 0.0, "time": 0, "string": ""}
 

@@ -2,38 +2,23 @@
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 
 from . import iectypes as t
 from . import nodes as n
+from .builtins import compile_call
 from .errors import StNameError, StTypeError
 from .runtime import Faults, Site, f32, f32_code, helpers
 from .scope import EnumValueRef, Scope, VarRef
 from .symbols import Gvl, Model, PouInfo, Var, error_at, key, label
+from .values import WORD, Value, const_code, op_class, wrap_code, wrap_value
 
-BIN, WORD, FLOAT = 1, 1 << 32, 1 << 64  # packed operation counters
 _COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
 _ARITH = ("+", "-", "*", "/", "MOD")
 _FOLD_NS = helpers(Faults())
 MAX_CONST_BITS = 128  # integer constants, intermediate values included (exact, unwrapped)
 _SIMPLE = re.compile(r"[A-Za-z_][\w.]*")  # a name or attribute chain: no call, no index
-
-
-@dataclass(frozen=True)
-class Value:
-    """A compiled expression.
-
-    ``const`` is its compile-time value (``None`` if not constant); ``wrapped`` tells an
-    integer value is certainly within its type's range (else a store must wrap it).
-    REAL values are always already rounded to float32.
-    """
-
-    code: str
-    type: t.IecType
-    const: object = None
-    wrapped: bool = True
 
 
 @dataclass
@@ -58,30 +43,6 @@ class Target:
     name: str
 
 
-def op_class(typ: t.IecType) -> int:
-    """The operation counter (BIN, WORD or FLOAT) for operations on ``typ``."""
-    if t.is_kind(typ, "bool"):
-        return BIN
-    return FLOAT if t.is_kind(typ, "real") else WORD
-
-
-def const_code(value: object) -> str:
-    """Python source of a constant."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return f"float('{value}')"
-    text = repr(value)
-    return f"({text})" if text.startswith("-") else text
-
-
-def wrap_code(code: str, typ: t.Elementary) -> str:
-    """Expression wrapping integer ``code`` two's-complement into ``typ``."""
-    mask = (1 << typ.bits) - 1
-    if typ.signed:
-        half = 1 << (typ.bits - 1)
-        return f"((({code}) + {half} & {mask}) - {half})"
-    return f"(({code}) & {mask})"
-
-
 def copy_code(dst: str, src: str, typ: t.IecType) -> str:
     """Statement copying the array or STRUCT value ``src`` into ``dst`` (evaluated first)."""
     if isinstance(typ, t.StructType):
@@ -98,12 +59,6 @@ def clone_code(code: str, typ: t.IecType) -> str:
     if isinstance(typ, t.ArrayType) and isinstance(typ.element, (t.Elementary, t.EnumType)):
         return f"list({code})"
     return f"_clone({code})"
-
-
-def wrap_value(value: int, typ: t.Elementary) -> int:
-    mask = (1 << typ.bits) - 1
-    value &= mask
-    return value - (1 << typ.bits) if typ.signed and value >> (typ.bits - 1) else value
 
 
 def initial_code(
@@ -144,6 +99,10 @@ class ExprCompiler:
         self._temps += 1
         return f"_t{self._temps}"
 
+    def initial(self, init: n.Expr, typ: t.IecType, pou: PouInfo | None) -> str:
+        """Code of the constant initial value ``init`` of a variable of type ``typ`` in ``pou``."""
+        return initial_code(self.model, self.faults, init, typ, pou)
+
     # ---- entry points -----------------------------------------------------
     def value(self, e: n.Expr) -> Value:
         """The typed Python expression of ``e``."""
@@ -159,8 +118,6 @@ class ExprCompiler:
             return self._unary(e)
         if isinstance(e, n.Binary):
             return self._binary(e)
-        from .builtins import compile_call
-
         return compile_call(self, e)
 
     def constant(self, e: n.Expr) -> Value:
@@ -420,7 +377,7 @@ class ExprCompiler:
         return f"({ref.code} {'+' if offset > 0 else '-'} {abs(offset)})"
 
     # ---- operators ----------------------------------------------------------
-    def _fold(self, code: str, typ: t.IecType, parts: list[Value], pos: n.Pos) -> Value:
+    def fold(self, code: str, typ: t.IecType, parts: list[Value], pos: n.Pos) -> Value:
         if any(p.const is None for p in parts):
             self.ops += op_class(parts[0].type if typ == t.BOOL else typ)
             wrapped = not t.is_kind(typ, "int", "time")
@@ -441,14 +398,14 @@ class ExprCompiler:
         typ = t.base_of(v.type)
         if e.op == "NOT":
             if t.is_kind(typ, "bool"):
-                return self._fold(f"(not {v.code})", t.BOOL, [v], e.pos)
+                return self.fold(f"(not {v.code})", t.BOOL, [v], e.pos)
             if t.is_kind(typ, "int") and not typ.literal:
                 code = f"(~{v.code})" if typ.signed else f"({v.code} ^ {typ.hi})"
-                return self._keep_wrapped(self._fold(code, typ, [v], e.pos), v.wrapped)
+                return self._keep_wrapped(self.fold(code, typ, [v], e.pos), v.wrapped)
             raise error_at(StTypeError, f"NOT needs a BOOL or integer, not {v.type}", e.pos)
         if not t.is_kind(typ, "int", "real"):
             raise error_at(StTypeError, f"cannot negate a {v.type}", e.pos)
-        result = self._fold(f"(-{v.code})", typ, [v], e.pos)
+        result = self.fold(f"(-{v.code})", typ, [v], e.pos)
         return self._keep_wrapped(result, True) if typ.kind == "real" else result
 
     @staticmethod
@@ -462,7 +419,7 @@ class ExprCompiler:
         if e.op in _COMPARE:
             return self._compare(e, a, b)
         if e.op == "**":
-            return self._power(e, a, b)
+            return self.power(e, a, b)
         ta, tb = t.base_of(a.type), t.base_of(b.type)
         if t.is_kind(ta, "time") or t.is_kind(tb, "time"):
             return self._time_arith(e, a, b)
@@ -478,7 +435,7 @@ class ExprCompiler:
             code = f"({ca} {e.op} {cb})"
             if typ == t.REAL:
                 code = f32_code(code, small_exact=e.op in ("+", "-"))
-            return self._fold(code, typ, [a, b], e.pos)
+            return self.fold(code, typ, [a, b], e.pos)
         return self._int_arith(e.op, a, b, typ, e.pos)
 
     def _as_real(self, v: Value, typ: t.Elementary) -> str:
@@ -487,13 +444,13 @@ class ExprCompiler:
     def _int_arith(self, op: str, a: Value, b: Value, typ: t.Elementary, pos: n.Pos) -> Value:
         if op == "MOD":
             return self._keep_wrapped(
-                self._fold(f"_imod({a.code}, {b.code})", typ, [a, b], pos), True
+                self.fold(f"_imod({a.code}, {b.code})", typ, [a, b], pos), True
             )
         if op == "/":
             small = typ.bits <= 32 and a.wrapped and b.wrapped and not typ.literal
             code = f"int({a.code} / {b.code})" if small else f"_idiv({a.code}, {b.code})"
-            return self._fold(code, typ, [a, b], pos)
-        return self._fold(f"({a.code} {op} {b.code})", typ, [a, b], pos)
+            return self.fold(code, typ, [a, b], pos)
+        return self.fold(f"({a.code} {op} {b.code})", typ, [a, b], pos)
 
     def _time_arith(self, e: n.Binary, a: Value, b: Value) -> Value:
         ka, kb = (
@@ -506,15 +463,15 @@ class ExprCompiler:
                 StTypeError, f"operator {e.op} not defined for {a.type} and {b.type}", e.pos
             )
         if e.op == "/":
-            return self._fold(f"_idiv({a.code}, {b.code})", t.TIME, [a, b], e.pos)
-        return self._fold(f"({a.code} {e.op} {b.code})", t.TIME, [a, b], e.pos)
+            return self.fold(f"_idiv({a.code}, {b.code})", t.TIME, [a, b], e.pos)
+        return self.fold(f"({a.code} {e.op} {b.code})", t.TIME, [a, b], e.pos)
 
-    def _power(self, e: n.Binary, a: Value, b: Value) -> Value:
+    def power(self, e: n.Binary, a: Value, b: Value) -> Value:
         if not (t.is_kind(a.type, "int", "real") and t.is_kind(b.type, "int", "real")):
             raise error_at(StTypeError, f"** needs numbers, not {a.type} and {b.type}", e.pos)
         typ = t.LREAL if t.LREAL in (t.base_of(a.type), t.base_of(b.type)) else t.REAL
         code = f"_pow({self.to_real(a, typ)}, {self.to_real(b, typ)})"
-        return self._fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
+        return self.fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
 
     def _logic(self, e: n.Binary, a: Value, b: Value) -> Value:
         ta, tb = t.base_of(a.type), t.base_of(b.type)
@@ -524,11 +481,11 @@ class ExprCompiler:
                 if e.op == "XOR"
                 else f"({a.code} {e.op.lower()} {b.code})"
             )
-            return self._fold(code, t.BOOL, [a, b], e.pos)
+            return self.fold(code, t.BOOL, [a, b], e.pos)
         if t.is_kind(ta, "int") and t.is_kind(tb, "int"):
             typ = t.common_int(ta, tb)
             op = {"AND": "&", "OR": "|", "XOR": "^"}[e.op]
-            result = self._fold(f"({a.code} {op} {b.code})", typ, [a, b], e.pos)
+            result = self.fold(f"({a.code} {op} {b.code})", typ, [a, b], e.pos)
             return self._keep_wrapped(result, a.wrapped and b.wrapped)
         raise error_at(
             StTypeError, f"{e.op} needs BOOL or integer operands, not {a.type} and {b.type}", e.pos
@@ -543,11 +500,11 @@ class ExprCompiler:
                 ca, cb = self._as_real(a, typ), self._as_real(b, typ)
             else:
                 ca, cb = a.code, b.code
-            return self._fold(f"({ca} {op} {cb})", t.BOOL, [Value(ca, typ, a.const), b], e.pos)
+            return self.fold(f"({ca} {op} {cb})", t.BOOL, [Value(ca, typ, a.const), b], e.pos)
         same = isinstance(ta, t.Elementary) and isinstance(tb, t.Elementary) and ta.kind == tb.kind
         if not same:
             raise error_at(StTypeError, f"cannot compare {a.type} with {b.type}", e.pos)
-        return self._fold(f"({a.code} {op} {b.code})", t.BOOL, [a, b], e.pos)
+        return self.fold(f"({a.code} {op} {b.code})", t.BOOL, [a, b], e.pos)
 
 
 def _check_size(value: object, pos: n.Pos, what: str) -> None:

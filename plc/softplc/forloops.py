@@ -14,9 +14,10 @@ from dataclasses import dataclass, field
 from . import iectypes as t
 from . import nodes as n
 from .errors import StTypeError
-from .expressions import WORD, LoopRange, Target, wrap_code
+from .expressions import LoopRange, Target
 from .scope import VarRef
 from .symbols import Var, error_at
+from .values import WORD, wrap_code
 
 Bounds = tuple[int | None, int | None]  # the constant start and stop, if constant
 

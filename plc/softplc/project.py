@@ -11,11 +11,11 @@ import numpy as np
 from . import iectypes as t
 from .compiler import CompiledCode, compile_sources
 from .errors import StError, StNameError, StTypeError
-from .expressions import WORD
 from .paths import Location, resolve, scalar_paths
 from .runtime import f32, helpers
 from .source import load_sources
 from .symbols import PouInfo, key
+from .values import WORD
 
 _TIME_MASK = 0xFFFFFFFF
 

@@ -7,9 +7,10 @@ from . import nodes as n
 from .builtins import compile_call
 from .emitter import Emitter
 from .errors import StNameError, StTypeError
-from .expressions import WORD, ExprCompiler, Target, Value, copy_code, describe, op_class
+from .expressions import ExprCompiler, Target, copy_code, describe
 from .forloops import ForCount, ForLoops
 from .symbols import PouInfo, error_at, key
+from .values import WORD, Value, op_class
 
 
 class StatementCompiler(ForLoops):
