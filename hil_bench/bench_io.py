@@ -1,15 +1,15 @@
-"""Between the vessel's frames and the PLC's tags, by the ``bench`` field of each tag."""
+"""Between the vessel's frames and the PLC's tags, by the ``bench`` field of each tag
+(and the ``bench_heartbeat`` role)."""
 
 from __future__ import annotations
 
 import math
 
 from dpkit.yamlfile import ParameterError
-from plc.tags import FROM_PLC, TO_PLC, Tag
+from plc.tags import BENCH_HEARTBEAT, FROM_PLC, TO_PLC, Tag
 from vessel_model import Vessel
 
 OPERATOR = "operator."
-BENCH = "bench."
 
 
 class BenchIO:
@@ -31,13 +31,13 @@ class BenchIO:
         self._heartbeat: list[str] = []
         self._to_command: list[tuple[str, int]] = []
         for t in tags:
-            if t.bench is None:
+            if t.role == BENCH_HEARTBEAT:
+                self._heartbeat.append(t.tag)
+            elif t.bench is None:
                 continue
-            if t.direction == TO_PLC:
+            elif t.direction == TO_PLC:
                 if t.bench.startswith(OPERATOR):
                     self._from_operator.append((t.tag, t.bench[len(OPERATOR) :]))
-                elif t.bench == BENCH + "heartbeat":
-                    self._heartbeat.append(t.tag)
                 elif t.bench in sensors.index:
                     self._from_sensor.append((t.tag, sensors.index[t.bench]))
                 else:

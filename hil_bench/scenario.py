@@ -8,12 +8,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
-from hil_bench.criteria import Criteria, alarm_tags, read_criteria
+from hil_bench.criteria import Criteria, read_criteria
 from hil_bench.faults import Event, read_timeline
 from plc.softplc.task import TaskConfig, read_task_config
-from plc.tags import TAGS_FILE, load_tags
+from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
 from vessel_model import Environment
-from vessel_model.params import read_vessel_file
+from vessel_model.params import VesselParameters, read_vessel_file
 
 TARGETS = ("embedded", "sil", "softplc")
 """Targets by name: the soft-PLC as a child process over OPC UA (the default), the Python
@@ -30,6 +30,16 @@ def check_target(target: str) -> str | None:
         return None
     return (f"expected {', '.join(TARGETS)}, modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH; "
             f"got {target!r}")  # fmt: skip
+
+
+def needed_roles(params: VesselParameters, criteria: dict) -> list[str]:
+    """The tag roles a run of the vessel ``params`` relies on: both heartbeats, each
+    thruster's thrust demand (drawn in the report) and, unless ``criteria`` turn
+    ``no_watchdog_trip`` off, the watchdog alarm and the task's stopped status."""
+    roles = [BENCH_HEARTBEAT, PLC_HEARTBEAT, *(f"demand:{t.name}" for t in params.thrusters)]
+    if criteria.get("no_watchdog_trip", True) is not False:
+        roles += ["alarm:watchdog", "status:stopped"]
+    return roles
 
 
 def _plc_timing(s: Section) -> TaskConfig:
@@ -200,13 +210,15 @@ def load_scenario(path: str | Path) -> Scenario:
         raise root.error("target", problem)
     link_section = root.section("link", {})
     link = _link_options(link_section)
-    try:
-        alarms = alarm_tags(load_tags(link.get("tags", TAGS_FILE)))
+    criteria_section = root.section("criteria", {})
+    try:  # the roles the bench, the grader and the report rely on
+        roles = load_roles(link.get("tags", TAGS_FILE))
+        roles.require_all(needed_roles(params, criteria_section.data))
     except ParameterError as exc:
         if "tags" not in link:
             raise
         raise link_section.error("tags", str(exc)) from None
-    criteria = read_criteria(root.section("criteria", {}), duration, params.tables.lpp_m, alarms)
+    criteria = read_criteria(criteria_section, duration, params.tables.lpp_m, roles.alarms)
     scenario = Scenario(
         name=root.text("name"),
         description=str(root.raw("description", "")).strip(),

@@ -35,7 +35,7 @@ from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, run
 from hil_bench.scenario import Scenario
 from hil_bench.targets import BrokenRunError, mode_of, open_target
-from plc.tags import TAGS_FILE, load_tags
+from plc.tags import TAGS_FILE, load_roles, load_tags
 from vessel_model import Vessel, load_vessel
 
 RUNS_DIR = Path("runs")
@@ -144,6 +144,7 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
         },
         "criteria": scenario.criteria.to_dict(),
         "alarms": alarm_tags(load_tags(scenario.link.get("tags", TAGS_FILE))),
+        "roles": load_roles(scenario.link.get("tags", TAGS_FILE)).to_dict(),
         "timeline": [
             {"at_s": e.at_s, "event": e.kind, "detail": e.describe()} for e in scenario.timeline
         ],

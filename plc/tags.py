@@ -1,8 +1,14 @@
-"""The signal interface (``plc/tags.yaml``): loading, validation, and checking against the ST."""
+"""The signal interface (``plc/tags.yaml``): loading, validation, and checking against the ST.
+
+A tag may declare its ``role``, so that the bench finds the signals it relies on by what
+they are, not by how they are spelled (see :class:`TagRoles`).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from dpkit.yamlfile import ParameterError, Section, load_yaml
@@ -34,6 +40,8 @@ class Tag:
         Absolute agreement required between ST and reference (outputs).
     runtime : bool
         A status value of the PLC runtime (scan count, cycle times), not of the program.
+    role : str or None
+        What the bench uses it for (:data:`ROLE_KINDS`), e.g. ``alarm:posref1``.
     """
 
     tag: str
@@ -45,6 +53,7 @@ class Tag:
     bench: str | None
     tolerance: float | None
     runtime: bool = False
+    role: str | None = None
 
     @property
     def registers(self) -> int:
@@ -53,17 +62,31 @@ class Tag:
 
 
 def load_tags(path: str | Path = TAGS_FILE) -> list[Tag]:
-    """Read and validate a tag file: names unique, types known, registers not overlapping.
+    """Read and validate a tag file: names unique, types known, registers not overlapping,
+    roles well formed, each on one tag and on a tag of the right direction and type.
 
     Raises
     ------
     ParameterError
         Naming the file, line and tag.
     """
+    return _read(path)[0]
+
+
+def load_roles(path: str | Path = TAGS_FILE) -> TagRoles:
+    """The roles of the tag file at ``path`` (loaded and checked as :func:`load_tags` does);
+    a missing role's error names the file and the line of its ``tags`` list."""
+    tags, where = _read(path)
+    return TagRoles.of(tags, where)
+
+
+def _read(path: str | Path) -> tuple[list[Tag], str]:
+    """The tags of ``path``, and ``FILE:LINE: tags`` where their list starts."""
     root = Section(load_yaml(path), str(path))
     prefix = root.text("opcua_prefix", "")
     tags: list[Tag] = []
     used: dict[int, str] = {}
+    roles: dict[str, str] = {}
     for s in root.sections("tags"):
         name = s.text("tag")
         s.path = f"{s.path} ({name})"
@@ -78,8 +101,15 @@ def load_tags(path: str | Path = TAGS_FILE) -> list[Tag]:
             bench=s.text("bench") if s.has("bench") else None,
             tolerance=s.number("tolerance", positive=True) if s.has("tolerance") else None,
             runtime=s.flag("runtime", False),
+            role=s.text("role") if s.has("role") else None,
         )
         s.done()
+        if t.role is not None:
+            if (problem := _role_problem(t)) is not None:
+                raise s.error("role", f"{name}: {problem}")
+            if (other := roles.get(t.role)) is not None:
+                raise s.error("role", f"{name}: role {t.role} is already {other}'s")
+            roles[t.role] = name
         if any(x.tag.lower() == name.lower() for x in tags):
             raise s.error("tag", f"duplicate tag {name}")
         if t.registers == 2 and t.modbus % 2:
@@ -90,7 +120,128 @@ def load_tags(path: str | Path = TAGS_FILE) -> list[Tag]:
             used[r] = name
         tags.append(t)
     root.done()
-    return tags
+    return tags, str(root.error("tags", "").args[0]).removesuffix(": ")
+
+
+PLC_HEARTBEAT, BENCH_HEARTBEAT = "plc_heartbeat", "bench_heartbeat"
+ROLE_KINDS = {
+    PLC_HEARTBEAT: (FROM_PLC, ("UDINT", "DINT", "UINT", "INT", "WORD")),
+    BENCH_HEARTBEAT: (TO_PLC, ("UDINT", "DINT", "UINT", "INT", "WORD")),
+    "alarm": (FROM_PLC, ("BOOL",)),
+    "demand": (FROM_PLC, ("REAL",)),
+    "status": (FROM_PLC, tuple(IEC_TYPES)),
+}
+"""Each role, with the direction and the IEC types its tag must have. ``alarm``, ``demand``
+and ``status`` take a name after a colon: ``alarm:posref1`` (the criterion's alarm name),
+``demand:az_ps`` (the thruster whose thrust demand it is), ``status:cycle_max_ms``."""
+_ROLE_NAME = re.compile(r"[a-z][a-z0-9_]*")
+
+
+def _role_problem(t: Tag) -> str | None:
+    """Why ``t.role`` is not a role ``t`` can have, or None."""
+    kind, sep, name = (t.role or "").partition(":")
+    named = kind not in (PLC_HEARTBEAT, BENCH_HEARTBEAT)
+    if kind not in ROLE_KINDS or named != bool(sep):
+        forms = ", ".join(k if k in (PLC_HEARTBEAT, BENCH_HEARTBEAT) else f"{k}:NAME"
+                          for k in ROLE_KINDS)  # fmt: skip
+        return f"role must be one of {forms}; got {t.role!r}"
+    if named and not _ROLE_NAME.fullmatch(name):
+        return f"role {t.role!r}: the name must be lower case letters, digits and _"
+    direction, types = ROLE_KINDS[kind]
+    if t.direction != direction:
+        return f"a {kind} tag must be {direction}"
+    if t.iec_type not in types:
+        return f"a {kind} tag must be {' or '.join(types)}, not {t.iec_type}"
+    return None
+
+
+class RoleError(ParameterError):
+    """A role the bench needs is declared by no tag of the tag file."""
+
+
+@dataclass(frozen=True)
+class TagRoles:
+    """The tags of a tag file by their declared ``role``.
+
+    Attributes
+    ----------
+    plc_heartbeat, bench_heartbeat : str or None
+        Tag of the PLC's heartbeat output and of the bench's heartbeat input.
+    alarms : dict
+        Alarm name (``posref1``) to its tag.
+    demands : dict
+        Thruster name (``az_ps``) to the tag of its thrust demand (kN).
+    status : dict
+        Runtime status name (``cycle_max_ms``) to its tag.
+    source : str
+        The tag file, for messages.
+    """
+
+    plc_heartbeat: str | None
+    bench_heartbeat: str | None
+    alarms: dict[str, str] = field(default_factory=dict)
+    demands: dict[str, str] = field(default_factory=dict)
+    status: dict[str, str] = field(default_factory=dict)
+    source: str = "the tag file"
+
+    @classmethod
+    def of(cls, tags: Iterable[Tag], source: str | Path = "the tag file") -> TagRoles:
+        """The roles declared by ``tags`` (loaded, so already checked)."""
+        found: dict[str, str] = {t.role: t.tag for t in tags if t.role is not None}
+        named: dict[str, dict[str, str]] = {"alarm": {}, "demand": {}, "status": {}}
+        for role, tag in found.items():
+            kind, _, name = role.partition(":")
+            if kind in named:
+                named[kind][name] = tag
+        return cls(
+            plc_heartbeat=found.get(PLC_HEARTBEAT),
+            bench_heartbeat=found.get(BENCH_HEARTBEAT),
+            alarms=named["alarm"],
+            demands=named["demand"],
+            status=named["status"],
+            source=str(source),
+        )
+
+    def get(self, role: str) -> str | None:
+        """The tag with ``role`` (``plc_heartbeat``, ``alarm:watchdog``, ...), or None."""
+        kind, _, name = role.partition(":")
+        if kind == PLC_HEARTBEAT:
+            return self.plc_heartbeat
+        if kind == BENCH_HEARTBEAT:
+            return self.bench_heartbeat
+        table = {"alarm": self.alarms, "demand": self.demands, "status": self.status}.get(kind)
+        return None if table is None else table.get(name)
+
+    def require_all(self, roles: Iterable[str]) -> None:
+        """:meth:`require` each of ``roles``."""
+        for role in roles:
+            self.require(role)
+
+    def require(self, role: str) -> str:
+        """The tag with ``role``.
+
+        Raises
+        ------
+        RoleError
+            Naming the role and the tag file, if no tag declares it.
+        """
+        tag = self.get(role)
+        if tag is None:
+            raise RoleError(
+                f"{self.source}: no tag has role {role}; "
+                f"declare it with `role: {role}` on the tag that carries it"
+            )
+        return tag
+
+    def to_dict(self) -> dict:
+        """As plain data, for ``run.json``."""
+        return {
+            PLC_HEARTBEAT: self.plc_heartbeat,
+            BENCH_HEARTBEAT: self.bench_heartbeat,
+            "alarms": dict(self.alarms),
+            "demands": dict(self.demands),
+            "status": dict(self.status),
+        }
 
 
 def check_against_program(tags: list[Tag], variables: dict[str, str], where: str = "tags") -> None:

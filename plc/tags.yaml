@@ -4,11 +4,16 @@
 # unit: engineering unit; modbus: holding register (%MW0.n on an AC500; REAL and
 # UDINT take two, word order is a link setting); opcua: node id as an AC500 V3 /
 # CODESYS symbol configuration publishes it; bench: the bench-side signal (vessel
-# sensor frame, vessel command frame, operator or bench); tolerance: absolute
+# sensor frame, vessel command frame or operator); tolerance: absolute
 # agreement of ST (float32) and reference (float64) outputs where relative 1e-5 is
 # not the right test: filter rounding of ~3e-5 of tau is multiplied by the
 # allocation's lever arms (x_bt / |y_az| = 3) into the thrusts and set-points.
 # runtime: a status value of the PLC runtime, served beside the program's variables.
+# role: what the bench relies on the tag for, so that a tag file with other variable
+# names works unchanged: plc_heartbeat, bench_heartbeat, alarm:NAME (the alarm name that
+# criteria.expected_alarms uses; alarm:watchdog feeds no_watchdog_trip), demand:THRUSTER
+# (the thrust demand of a thruster of the vessel file, drawn in the report), status:NAME
+# (a runtime status: scans, cycle_min_ms, cycle_mean_ms, cycle_max_ms, overruns, stopped).
 opcua_prefix: "ns=4;s=|var|AC500.Application."
 tags:
   - {tag: GVL_IO.rPosRef1North, type: REAL, dir: to_plc, unit: "m", modbus: 0, bench: pos1_north_m}
@@ -52,34 +57,34 @@ tags:
   - {tag: GVL_IO.rSpNorth, type: REAL, dir: to_plc, unit: "m", modbus: 40, bench: operator.north_m}
   - {tag: GVL_IO.rSpEast, type: REAL, dir: to_plc, unit: "m", modbus: 42, bench: operator.east_m}
   - {tag: GVL_IO.rSpHeading, type: REAL, dir: to_plc, unit: "deg", modbus: 44, bench: operator.heading_deg}
-  - {tag: GVL_IO.udiBenchHeartbeat, type: UDINT, dir: to_plc, unit: "count", modbus: 46, bench: bench.heartbeat}
+  - {tag: GVL_IO.udiBenchHeartbeat, type: UDINT, dir: to_plc, unit: "count", modbus: 46, role: bench_heartbeat}
   - {tag: GVL_IO.rAzPsRpmSp, type: REAL, dir: from_plc, unit: "rpm", modbus: 200, bench: az_ps_rpm_sp, tolerance: 0.5}
   - {tag: GVL_IO.rAzPsAngleSp, type: REAL, dir: from_plc, unit: "deg", modbus: 202, bench: az_ps_angle_sp_deg, tolerance: 0.5}
   - {tag: GVL_IO.rAzSbRpmSp, type: REAL, dir: from_plc, unit: "rpm", modbus: 204, bench: az_sb_rpm_sp, tolerance: 0.5}
   - {tag: GVL_IO.rAzSbAngleSp, type: REAL, dir: from_plc, unit: "deg", modbus: 206, bench: az_sb_angle_sp_deg, tolerance: 0.5}
   - {tag: GVL_IO.rBt1PitchSp, type: REAL, dir: from_plc, unit: "%", modbus: 208, bench: bt1_pitch_sp_pct, tolerance: 0.2}
   - {tag: GVL_IO.rBt2PitchSp, type: REAL, dir: from_plc, unit: "%", modbus: 210, bench: bt2_pitch_sp_pct, tolerance: 0.2}
-  - {tag: GVL_IO.rAzPsThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 212, tolerance: 0.5}
-  - {tag: GVL_IO.rAzSbThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 214, tolerance: 0.5}
-  - {tag: GVL_IO.rBt1ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 216, tolerance: 0.5}
-  - {tag: GVL_IO.rBt2ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 218, tolerance: 0.5}
-  - {tag: GVL_IO.udiPlcHeartbeat, type: UDINT, dir: from_plc, unit: "count", modbus: 220}
+  - {tag: GVL_IO.rAzPsThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 212, tolerance: 0.5, role: demand:az_ps}
+  - {tag: GVL_IO.rAzSbThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 214, tolerance: 0.5, role: demand:az_sb}
+  - {tag: GVL_IO.rBt1ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 216, tolerance: 0.5, role: demand:bt1}
+  - {tag: GVL_IO.rBt2ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 218, tolerance: 0.5, role: demand:bt2}
+  - {tag: GVL_IO.udiPlcHeartbeat, type: UDINT, dir: from_plc, unit: "count", modbus: 220, role: plc_heartbeat}
   - {tag: GVL_IO.iModeActive, type: INT, dir: from_plc, unit: "", modbus: 266}
   - {tag: GVL_IO.iFalConfig, type: INT, dir: from_plc, unit: "", modbus: 267}
-  - {tag: GVL_IO.xAlmPosition, type: BOOL, dir: from_plc, unit: "", modbus: 268}
-  - {tag: GVL_IO.xAlmHeading, type: BOOL, dir: from_plc, unit: "", modbus: 269}
-  - {tag: GVL_IO.xAlmPosRef1, type: BOOL, dir: from_plc, unit: "", modbus: 270}
-  - {tag: GVL_IO.xAlmPosRef2, type: BOOL, dir: from_plc, unit: "", modbus: 271}
-  - {tag: GVL_IO.xAlmPosRefLost, type: BOOL, dir: from_plc, unit: "", modbus: 272}
-  - {tag: GVL_IO.xAlmPosRefDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 273}
-  - {tag: GVL_IO.xAlmGyro1, type: BOOL, dir: from_plc, unit: "", modbus: 274}
-  - {tag: GVL_IO.xAlmGyro2, type: BOOL, dir: from_plc, unit: "", modbus: 275}
-  - {tag: GVL_IO.xAlmGyroLost, type: BOOL, dir: from_plc, unit: "", modbus: 276}
-  - {tag: GVL_IO.xAlmGyroDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 277}
-  - {tag: GVL_IO.xAlmWind, type: BOOL, dir: from_plc, unit: "", modbus: 278}
-  - {tag: GVL_IO.xAlmThruster, type: BOOL, dir: from_plc, unit: "", modbus: 279}
-  - {tag: GVL_IO.xAlmSaturation, type: BOOL, dir: from_plc, unit: "", modbus: 280}
-  - {tag: GVL_IO.xAlmWatchdog, type: BOOL, dir: from_plc, unit: "", modbus: 281}
+  - {tag: GVL_IO.xAlmPosition, type: BOOL, dir: from_plc, unit: "", modbus: 268, role: alarm:position}
+  - {tag: GVL_IO.xAlmHeading, type: BOOL, dir: from_plc, unit: "", modbus: 269, role: alarm:heading}
+  - {tag: GVL_IO.xAlmPosRef1, type: BOOL, dir: from_plc, unit: "", modbus: 270, role: alarm:posref1}
+  - {tag: GVL_IO.xAlmPosRef2, type: BOOL, dir: from_plc, unit: "", modbus: 271, role: alarm:posref2}
+  - {tag: GVL_IO.xAlmPosRefLost, type: BOOL, dir: from_plc, unit: "", modbus: 272, role: alarm:posreflost}
+  - {tag: GVL_IO.xAlmPosRefDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 273, role: alarm:posrefdisagree}
+  - {tag: GVL_IO.xAlmGyro1, type: BOOL, dir: from_plc, unit: "", modbus: 274, role: alarm:gyro1}
+  - {tag: GVL_IO.xAlmGyro2, type: BOOL, dir: from_plc, unit: "", modbus: 275, role: alarm:gyro2}
+  - {tag: GVL_IO.xAlmGyroLost, type: BOOL, dir: from_plc, unit: "", modbus: 276, role: alarm:gyrolost}
+  - {tag: GVL_IO.xAlmGyroDisagree, type: BOOL, dir: from_plc, unit: "", modbus: 277, role: alarm:gyrodisagree}
+  - {tag: GVL_IO.xAlmWind, type: BOOL, dir: from_plc, unit: "", modbus: 278, role: alarm:wind}
+  - {tag: GVL_IO.xAlmThruster, type: BOOL, dir: from_plc, unit: "", modbus: 279, role: alarm:thruster}
+  - {tag: GVL_IO.xAlmSaturation, type: BOOL, dir: from_plc, unit: "", modbus: 280, role: alarm:saturation}
+  - {tag: GVL_IO.xAlmWatchdog, type: BOOL, dir: from_plc, unit: "", modbus: 281, role: alarm:watchdog}
   - {tag: GVL_IO.rTauX, type: REAL, dir: from_plc, unit: "kN", modbus: 222, tolerance: 0.5}
   - {tag: GVL_IO.rTauY, type: REAL, dir: from_plc, unit: "kN", modbus: 224, tolerance: 0.5}
   - {tag: GVL_IO.rTauN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 226, tolerance: 20.0}
@@ -98,9 +103,9 @@ tags:
   - {tag: GVL_IO.rPosError, type: REAL, dir: from_plc, unit: "m", modbus: 252, tolerance: 0.001}
   - {tag: GVL_IO.rHeadingError, type: REAL, dir: from_plc, unit: "deg", modbus: 254, tolerance: 0.01}
   # Status of the PLC runtime (not of the program), as an AC500's system diagnostics show it.
-  - {tag: SYS.udiScans, type: UDINT, dir: from_plc, unit: "count", modbus: 256, runtime: true}
-  - {tag: SYS.rCycleMinMs, type: REAL, dir: from_plc, unit: "ms", modbus: 258, runtime: true}
-  - {tag: SYS.rCycleAvgMs, type: REAL, dir: from_plc, unit: "ms", modbus: 260, runtime: true}
-  - {tag: SYS.rCycleMaxMs, type: REAL, dir: from_plc, unit: "ms", modbus: 262, runtime: true}
-  - {tag: SYS.udiOverruns, type: UDINT, dir: from_plc, unit: "count", modbus: 264, runtime: true}
-  - {tag: SYS.xStopped, type: BOOL, dir: from_plc, unit: "", modbus: 282, runtime: true}
+  - {tag: SYS.udiScans, type: UDINT, dir: from_plc, unit: "count", modbus: 256, runtime: true, role: status:scans}
+  - {tag: SYS.rCycleMinMs, type: REAL, dir: from_plc, unit: "ms", modbus: 258, runtime: true, role: status:cycle_min_ms}
+  - {tag: SYS.rCycleAvgMs, type: REAL, dir: from_plc, unit: "ms", modbus: 260, runtime: true, role: status:cycle_mean_ms}
+  - {tag: SYS.rCycleMaxMs, type: REAL, dir: from_plc, unit: "ms", modbus: 262, runtime: true, role: status:cycle_max_ms}
+  - {tag: SYS.udiOverruns, type: UDINT, dir: from_plc, unit: "count", modbus: 264, runtime: true, role: status:overruns}
+  - {tag: SYS.xStopped, type: BOOL, dir: from_plc, unit: "", modbus: 282, runtime: true, role: status:stopped}

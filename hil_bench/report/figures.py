@@ -7,7 +7,6 @@ run's ``run.json``.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable
 
 import numpy as np
@@ -29,24 +28,12 @@ from hil_bench.runlog import RunData
 _KIND_TITLE = {"azimuth": "azimuth", "tunnel": "bow (tunnel)"}
 
 
-def camel_case(name: str) -> str:
-    """A thruster name as the PLC's tags spell it: ``az_ps`` -> ``AzPs``, ``bt1`` -> ``Bt1``."""
-    return "".join(part[:1].upper() + part[1:] for part in name.split("_"))
-
-
 def plc_thrust_demand(run: RunData, thruster: str) -> str | None:
-    """The ``plc.*ThrustSp`` column that holds the PLC's thrust demand for ``thruster``.
-
-    The tag's last part, less its IEC type prefix (``r`` for REAL) and the ``ThrustSp``
-    suffix, must be the thruster's name in CamelCase: ``az_ps`` -> ``GVL_IO.rAzPsThrustSp``.
-    """
-    want = camel_case(thruster).lower()
-    for name in run.columns:
-        if name.startswith("plc.") and name.endswith("ThrustSp"):
-            stem = name.rsplit(".", 1)[-1].removesuffix("ThrustSp")
-            if re.sub(r"^[a-z]+", "", stem).lower() == want:
-                return name
-    return None
+    """The ``plc.*`` column of the PLC's thrust demand for ``thruster``, by the tag that
+    ``run.json`` records with the role ``demand:<thruster>``; None if not logged."""
+    tag = run.meta.get("roles", {}).get("demands", {}).get(thruster)
+    name = f"plc.{tag}"
+    return name if tag is not None and name in run.columns else None
 
 
 def trajectory(runs: Styled) -> Figure:

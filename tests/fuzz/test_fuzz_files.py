@@ -35,10 +35,10 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from hil_bench.cli import main
-from hil_bench.scenario import load_scenario
-from plc.tags import TAGS_FILE, load_tags
+from hil_bench.scenario import load_scenario, needed_roles
+from plc.tags import TAGS_FILE, load_roles, load_tags
 from vessel_model import ParameterError, load_vessel
-from vessel_model.params import DATA_DIR
+from vessel_model.params import DATA_DIR, read_vessel_file
 
 from .guards import time_limit
 from .mutations import data_nudges, dump, mutated_file
@@ -308,16 +308,20 @@ def test_mutated_tag_file_through_the_command_line(scenario_copy: Path, data, ho
     )
     with written(tags, data), written(scenario, text.encode()):
         try:
-            load_tags(tags)
+            roles = load_roles(tags)
             good = True
         except ParameterError:
             good = False
+        try:  # and declares every role a run of the psv needs
+            complete = good and roles.require_all(needed_roles(read_vessel_file("psv"), {})) is None
+        except ParameterError:
+            complete = False
         if how == "validate":
             status, out, err = cli("validate", str(scenario))
         else:  # no such scheme: refused after the tags are read, without any network
             status, out, err = cli("probe", "nowhere://x", "--tags", str(tags))
     assert "Traceback" not in out + err
-    if how == "validate" and good:
+    if how == "validate" and complete:
         assert status == 0, out + err
     elif how == "validate":  # the scenario's file, line and key, then the tag file's message
         check_cli_error(status, out, err, {scenario: text.encode()}, scenario)

@@ -144,16 +144,18 @@ def test_error_limits_from_criteria(runs):
     assert horizontal(hdg_ax) == pytest.approx([-15.0, 15.0])
 
 
-def test_plc_thrust_demand_from_thruster_name():
-    class Run:
-        columns = dict.fromkeys(
-            ["plc.GVL_IO.rAzPsThrustSp", "plc.GVL_IO.rBt1ThrustSp", "plc.GVL_IO.rAzPsPitchSp"]
-        )
+def test_plc_thrust_demand_by_the_recorded_role():
+    class Run:  # a FAT engineer's tag names: nothing in them spells the thruster
+        def __init__(self) -> None:
+            demands = {"az_ps": "GVL_IO.rDemandPort", "bt1": "GVL_IO.rBowOne"}
+            self.meta = {"roles": {"demands": demands}}
+            self.columns = dict.fromkeys(["plc.GVL_IO.rDemandPort", "plc.GVL_IO.rAzPsThrustSp"])
 
-    assert plc_thrust_demand(Run, "az_ps") == "plc.GVL_IO.rAzPsThrustSp"
-    assert plc_thrust_demand(Run, "bt1") == "plc.GVL_IO.rBt1ThrustSp"
-    assert plc_thrust_demand(Run, "bt2") is None
-    assert plc_thrust_demand(Run, "az") is None  # not a prefix match
+    run = Run()
+
+    assert plc_thrust_demand(run, "az_ps") == "plc.GVL_IO.rDemandPort"
+    assert plc_thrust_demand(run, "bt1") is None  # declared, not logged
+    assert plc_thrust_demand(run, "az_sb") is None  # no role
 
 
 def test_thrusters_come_from_run_json(tmp_path):

@@ -15,7 +15,16 @@ import yaml
 
 from dpkit.yamlfile import ParameterError
 from plc.reference import Regulator
-from plc.tags import FROM_PLC, TAGS_FILE, TO_PLC, check_against_program, load_tags
+from plc.tags import (
+    FROM_PLC,
+    TAGS_FILE,
+    TO_PLC,
+    RoleError,
+    TagRoles,
+    check_against_program,
+    load_roles,
+    load_tags,
+)
 
 WIDTH = {"BOOL": 1, "INT": 1, "UINT": 1, "WORD": 1, "DINT": 2, "UDINT": 2, "REAL": 2}
 
@@ -202,3 +211,93 @@ def test_real_file_against_a_program_built_from_the_regulator(tags) -> None:
     program[outputs[0]] = "LREAL"
     with pytest.raises(ParameterError, match=re.escape(outputs[0])):
         check_against_program(tags, program)
+
+
+# ------------------------------------------------------------------ roles
+def test_roles_of_the_real_file_as_declared(tags, raw) -> None:
+    declared = {e["role"]: e["tag"] for e in raw["tags"] if "role" in e}
+    roles = TagRoles.of(tags)
+    assert roles.plc_heartbeat == declared["plc_heartbeat"] == "GVL_IO.udiPlcHeartbeat"
+    assert roles.bench_heartbeat == declared["bench_heartbeat"] == "GVL_IO.udiBenchHeartbeat"
+    for kind, table in (("alarm", roles.alarms), ("demand", roles.demands),
+                        ("status", roles.status)):  # fmt: skip
+        assert table == {r.split(":")[1]: t for r, t in declared.items() if r.startswith(kind)}
+    # every alarm output of the regulator feeds an alarm name, every thrust demand a thruster
+    alarm_outputs = [n for n in Regulator.tags()[1] if n.startswith("GVL_IO.xAlm")]
+    assert len(alarm_outputs) == 14
+    assert sorted(roles.alarms.values()) == sorted(alarm_outputs)
+    assert roles.alarms["posref1"] == "GVL_IO.xAlmPosRef1"
+    assert roles.demands == {
+        "az_ps": "GVL_IO.rAzPsThrustSp",
+        "az_sb": "GVL_IO.rAzSbThrustSp",
+        "bt1": "GVL_IO.rBt1ThrustSp",
+        "bt2": "GVL_IO.rBt2ThrustSp",
+    }
+    assert set(roles.status.values()) == {t.tag for t in tags if t.runtime}
+
+
+def test_roles_of_the_real_file_name_the_vessels_thrusters(tags) -> None:
+    from vessel_model.params import read_vessel_file
+
+    names = {t.name for t in read_vessel_file("psv").thrusters}
+    assert set(TagRoles.of(tags).demands) == names
+
+
+ROLED = """\
+tags:
+  - {tag: GVL_IO.udiBeat, type: UDINT, dir: from_plc, unit: "", modbus: 10, role: plc_heartbeat}
+  - {tag: GVL_IO.udiMine, type: UDINT, dir: to_plc, unit: "", modbus: 0, role: bench_heartbeat}
+  - {tag: GVL_IO.xRefOneBad, type: BOOL, dir: from_plc, unit: "", modbus: 12, role: alarm:posref1}
+  - {tag: GVL_IO.rPortDemand, type: REAL, dir: from_plc, unit: "kN", modbus: 14, role: demand:az_ps}
+  - {tag: GVL_IO.rOther, type: REAL, dir: from_plc, unit: "kN", modbus: 16}
+"""
+
+
+def test_roles_of_a_file_with_other_names(tmp_path) -> None:
+    roles = load_roles(_write(tmp_path, ROLED))
+    assert (roles.plc_heartbeat, roles.bench_heartbeat) == ("GVL_IO.udiBeat", "GVL_IO.udiMine")
+    assert roles.alarms == {"posref1": "GVL_IO.xRefOneBad"}
+    assert roles.demands == {"az_ps": "GVL_IO.rPortDemand"}
+    assert roles.status == {}
+    assert roles.require("demand:az_ps") == "GVL_IO.rPortDemand"
+    assert roles.get("alarm:watchdog") is None
+
+
+def test_a_missing_role_names_the_role_and_file(tmp_path) -> None:
+    path = _write(tmp_path, ROLED)
+    roles = load_roles(path)
+    for role in ("alarm:watchdog", "demand:bt1", "status:stopped"):
+        with pytest.raises(RoleError) as exc:
+            roles.require(role)
+        assert str(exc.value).startswith(f"{path}:1: tags: no tag has role {role};")
+    assert isinstance(exc.value, ParameterError)  # the command line's one error line
+    with pytest.raises(RoleError, match="plc_heartbeat"):
+        TagRoles.of([]).require("plc_heartbeat")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "line", "words"),
+    [
+        ("role: plc_heartbeat", "role: heartbeat", 2, "must be one of"),
+        ("role: alarm:posref1", "role: alarm", 4, "must be one of"),
+        ("role: plc_heartbeat", "role: plc_heartbeat:x", 2, "must be one of"),
+        ("role: alarm:posref1", "role: alarm:PosRef1", 4, "lower case"),
+        ("modbus: 16}", "modbus: 16, role: demand:az_ps}", 6, "already GVL_IO.rPortDemand's"),
+        ("type: BOOL, dir: from_plc", "type: BOOL, dir: to_plc", 4, "must be from_plc"),
+        ("type: BOOL, dir: from_plc", "type: INT, dir: from_plc", 4, "must be BOOL, not INT"),
+        (
+            'dir: to_plc, unit: "", modbus: 0',
+            'dir: from_plc, unit: "", modbus: 0',
+            3,
+            "must be to_plc",
+        ),
+    ],
+)
+def test_a_bad_role_names_file_line_and_tag(tmp_path, old, new, line, words) -> None:
+    assert old in ROLED
+    path = _write(tmp_path, ROLED.replace(old, new, 1))
+    with pytest.raises(ParameterError) as exc:
+        load_tags(path)
+    msg = str(exc.value)
+    assert msg.startswith(f"{path}:{line}: tags[{line - 2}] (")
+    assert ".role: " in msg and words in msg

@@ -53,6 +53,11 @@ def camel(name: str) -> str:
     return "".join(part.capitalize() for part in name.split("_"))
 
 
+def demand_tag(name: str) -> str:
+    """The tag of thruster ``name``'s thrust demand, as ``run.json``'s roles record it."""
+    return f"GVL_IO.r{camel(name)}ThrustSp"
+
+
 def _sine(t: np.ndarray, amp: float, period_s: float, phase: float = 0.0) -> np.ndarray:
     return amp * np.sin(2.0 * math.pi * t / period_s + phase)
 
@@ -133,9 +138,7 @@ def signals(
     for gen in GENERATORS:
         cols[f"power.{gen['name']}_load_kw"] = 2000.0 + _sine(t, 400.0, 200.0, ord(gen["bus"]))
     for thr in thrusters:
-        cols[f"plc.GVL_IO.r{camel(thr['name'])}ThrustSp"] = (
-            cols[f"thr.{thr['name']}.thrust_kn"] + 3.0
-        )
+        cols[f"plc.{demand_tag(thr['name'])}"] = cols[f"thr.{thr['name']}.thrust_kn"] + 3.0
     for i in range(extra_plc_tags):
         cols[f"plc.GVL_IO.rSpare{i}"] = _sine(t, 1.0 + i, 60.0 + i)
     link_up = np.where((t >= COMMS_LOSS_S[0]) & (t < COMMS_LOSS_S[1]), 0.0, 1.0)
@@ -178,6 +181,8 @@ def write_run(
         "vessel": {"name": "psv", "lpp_m": LPP_M, "thrusters": thrusters, "buses": BUSES,
                    "generators": GENERATORS},
         "criteria": CRITERIA,
+        "roles": {"demands": {thr["name"]: demand_tag(thr["name"]) for thr in thrusters},
+                  "alarms": {"posref1": "GVL_IO.xAlmPosRef1"}},
     }  # fmt: skip
     (run_dir / "scenario.yaml").write_text(f"name: {scenario}\n", encoding="utf-8")
     (run_dir / "run.json").write_text(json.dumps(meta, indent=2), encoding="utf-8")
