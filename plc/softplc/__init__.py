@@ -6,7 +6,14 @@
 >>> prog.scan()                                         # doctest: +SKIP
 """
 
-from .errors import StError, StNameError, StRuntimeError, StSyntaxError, StTypeError
+from .errors import (
+    StError,
+    StNameError,
+    StRuntimeError,
+    StSyntaxError,
+    StTypeError,
+    StWatchdogError,
+)
 from .project import ProgramInstance, Project, compile_st
 
 __all__ = [
@@ -17,5 +24,6 @@ __all__ = [
     "StRuntimeError",
     "StSyntaxError",
     "StTypeError",
+    "StWatchdogError",
     "compile_st",
 ]

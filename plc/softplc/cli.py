@@ -12,6 +12,7 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 from rich.console import Console
+from rich.markup import escape
 
 from dpkit.yamlfile import ParameterError, Section, load_yaml
 from plc.softplc.errors import StError
@@ -107,6 +108,8 @@ def report(plc: SoftPlc, console: Console) -> None:
         f"{(st.exec_min_ms if st.scans else 0):.3f}/{st.exec_avg_ms:.3f}/{st.exec_max_ms:.3f} ms"
         f"  overruns {st.overruns}"
     )
+    if st.fault:
+        console.print(f"[red]{escape(st.fault)}[/]")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -192,5 +192,5 @@ class Generator:
             if var.kind == "VAR_TEMP" or (self_code is None and var.kind == "VAR"):
                 self._declare(indent, var.py, var)
         StatementCompiler(expr, self.out, ret).block(pou.node.body, indent)
-        stored = ", ".join(["_OPS", *sorted(scope.stored_globals)])
+        stored = ", ".join(["_OPS", "_TICK", *sorted(scope.stored_globals)])
         self.out.fill(globals_line, f"global {stored}")

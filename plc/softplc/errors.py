@@ -46,3 +46,12 @@ class StNameError(StTypeError):
 
 class StRuntimeError(StError):
     """A fault during a scan: division by zero, index out of bounds, ..."""
+
+
+class StWatchdogError(StRuntimeError):
+    """A scan ran past its watchdog budget (an AC500 stops with E2); located at the loop
+    where the budget ran out, ``pou`` naming its POU."""
+
+    def __init__(self, message: str, pou: str, *where: str | int | None) -> None:
+        self.pou = pou
+        super().__init__(message, *where)

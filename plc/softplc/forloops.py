@@ -5,6 +5,10 @@ once, before it, or folded into the enclosing block when the bounds are constant
 EXIT or RETURN can leave the loop, it counts P x iterations so far at the jump, and the
 loop's normal end P x all of them; that needs a plain loop variable the body never
 assigns, else the body counts per iteration. Every path counts what it did before.
+
+A loop pays its iterations into the scan budget (:mod:`~plc.softplc.watchdog`) on entry,
+after its count, or per iteration if a jump can leave it early; a loop of constant bounds
+with no loop inside and at most ``TICK_WORK`` iterations pays nothing.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from .expressions import LoopRange, Target
 from .scope import VarRef
 from .symbols import Var, error_at
 from .values import WORD, wrap_code
+from .watchdog import TICK_WORK
 
 Bounds = tuple[int | None, int | None]  # the constant start and stop, if constant
 
@@ -61,6 +66,7 @@ class ForLoops:
                 end = f"{stop} + (1 if ({tmp} := {step}) > 0 else -1)"
                 self.out.line(indent, f"{rng} = range({start}, {end}, {tmp})")
         self.expr.ops += 2 * WORD
+        self._compiled_loops += 1
         plain = self._plain(s.var)
         exits, folded = self._exits, None
         if s.step is None and plain is not None and plain not in self.expr.loops:
@@ -91,16 +97,20 @@ class ForLoops:
         out.origin = s.pos
         exits = self._exits
         before = out.reserve(indent)
+        entry = out.reserve(indent)
         watch = plain is not None and plain not in loops
         if watch:
             loops[plain] = LoopRange(unchecked=False)
         record = ForCount()
         out.line(indent, f"for {var.code} in {rng}:")
+        each = out.reserve(indent + 1)
         self._loops += 1
         self._counts.append(record)
+        compiled = self._compiled_loops
         counter, ops, empty = self._open(s.body, indent + 1, extra=2 * WORD)
         self._counts.pop()
         self._loops -= 1
+        self._pay(s, rng, bounds, (entry, each), bool(record.partials), compiled)
         fixed = plain is not None and not loops[plain].modified and s.step is None
         if watch:
             del loops[plain]
@@ -121,6 +131,25 @@ class ForLoops:
             return ops * max(0, last - first + 1)
         out.fill(before, f"_OPS += {ops} * len({rng})")
         return 0
+
+    def _pay(
+        self, s: n.For, rng: str, bounds: Bounds, lines: tuple[int, int], jumps: bool, loops: int
+    ) -> None:
+        """Fill the line paying the loop's work into the scan budget: per iteration (the
+        second of ``lines``) if ``jumps`` can leave it early, else its iterations on entry
+        (the first), unless they are a few constant ones and no loop compiled in the body
+        (``loops`` is the number compiled before it)."""
+        entry, each = lines
+        if jumps:
+            self.out.fill(each, self._tick(s, "FOR loop", "1"))
+            return
+        first, last = bounds
+        if s.step is not None or first is None or last is None:
+            self.out.fill(entry, self._tick(s, "FOR loop", f"len({rng})"))
+            return
+        count = max(0, last - first + 1)
+        if count > TICK_WORK or (count and self._compiled_loops != loops):
+            self.out.fill(entry, self._tick(s, "FOR loop", str(count)))
 
     def _unchecked(
         self, s: n.For, var: Target, rng: str, bounds: Bounds, plain: Var, indent: int

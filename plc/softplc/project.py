@@ -15,7 +15,8 @@ from .paths import Location, resolve, scalar_paths
 from .runtime import f32, helpers
 from .source import load_sources
 from .symbols import PouInfo, key
-from .values import WORD
+from .values import unpack_ops
+from .watchdog import Costs, ScanBudget, cpu_costs
 
 _TIME_MASK = 0xFFFFFFFF
 
@@ -88,6 +89,10 @@ class ProgramInstance:
     ``scan()`` first advances ``time_ms`` by ``cycle_ms``, then executes the program once
     with that time: the first scan runs at ``time_ms == cycle_ms``. Timers (TON, ...) and
     ``TIME()`` read the time of the scan being executed.
+
+    A scan past its budget raises :class:`StWatchdogError` at the loop where it ran out;
+    the budget is 3 × ``cycle_ms`` of modelled PM591 time (the default task's E2) until
+    :meth:`set_budget` says otherwise.
     """
 
     def __init__(self, project: Project, program: PouInfo, cycle_ms: int) -> None:
@@ -99,6 +104,8 @@ class ProgramInstance:
         self._program = program
         self._faults = compiled.faults
         self._ns = helpers(compiled.faults)
+        self.budget = ScanBudget(self._ns, compiled.faults, 3.0 * self.cycle_ms, cpu_costs("PM591"))
+        self._begin = self.budget.begin
         exec(compiled.code, self._ns)
         self._root = self._ns[f"prg_{key(program.name)}"]
         self._body = self._root.body
@@ -111,6 +118,7 @@ class ProgramInstance:
         ns = self._ns
         ns["_NOW"] = self.time_ms & _TIME_MASK
         ns["_OPS"] = 0
+        self._begin()
         try:
             self._body()
         except StError:
@@ -120,6 +128,11 @@ class ProgramInstance:
         finally:
             self._ops = ns["_OPS"]
 
+    def set_budget(self, limit_ms: float, costs: Costs | None) -> None:
+        """Stop a scan past ``limit_ms``: of modelled time at ``costs`` (µs per binary,
+        word and float operation), or of wall time if ``costs`` is None."""
+        self.budget.limit_ms, self.budget.costs = limit_ms, costs
+
     @property
     def last_scan_ops(self) -> dict[str, int]:
         """Operations executed by the last scan, by category: binary, word, float."""
@@ -128,8 +141,7 @@ class ProgramInstance:
     @property
     def last_scan_counts(self) -> tuple[int, int, int]:
         """:attr:`last_scan_ops` as a tuple (binary, word, float), for the task's hot path."""
-        ops = self._ops
-        return ops & (WORD - 1), (ops >> 32) & (WORD - 1), ops >> 64
+        return unpack_ops(self._ops)
 
     def variables(self) -> dict[str, str]:
         """Every addressable scalar path → IEC type name (see ``Project.variables``)."""

@@ -9,6 +9,7 @@ from .emitter import Emitter
 from .errors import StNameError, StTypeError
 from .expressions import ExprCompiler, Target, copy_code, describe
 from .forloops import ForCount, ForLoops
+from .runtime import Site
 from .symbols import PouInfo, error_at, key
 from .values import WORD, Value, op_class
 
@@ -33,6 +34,7 @@ class StatementCompiler(ForLoops):
         self._loops = 0
         self._exits = False  # a jump (RETURN, EXIT, CONTINUE) so far in the current block
         self._counts: list[ForCount | None] = []  # the loops around, innermost last
+        self._compiled_loops = 0  # loops compiled so far (one inside a body makes it grow)
 
     def block(self, stmts: list[n.Stmt], indent: int, extra: int = 0) -> None:
         """A straight-line block, counting its operations once per execution.
@@ -51,6 +53,11 @@ class StatementCompiler(ForLoops):
         ops, self.expr.ops = self.expr.ops, saved
         self._exits = exits or self._exits
         return counter, ops, self.out.last == counter
+
+    def _tick(self, s: n.Stmt, what: str, work: str) -> str:
+        """The line paying ``work`` into the scan budget (see :mod:`~.watchdog`)."""
+        site = self.expr.faults.add_site(Site(s.pos, self.expr.label, what, ()))
+        return f"if (_TICK := _TICK - {work}) < 0: _watch({site})"
 
     def _settle(self, counter: int, ops: int, empty: bool) -> None:
         if ops:
@@ -245,7 +252,7 @@ class StatementCompiler(ForLoops):
         cond = self.expr.condition(s.cond, "WHILE condition")
         cond_ops, self.expr.ops = self.expr.ops, saved + self.expr.ops
         self.out.line(indent, f"while {cond}:")
-        self._loop_body(s.body, indent + 1, extra=cond_ops)
+        self._loop_body(s, indent + 1, cond_ops, "WHILE loop")
 
     def _repeat(self, s: n.Repeat, indent: int) -> None:
         first = self.expr.temp()
@@ -256,12 +263,15 @@ class StatementCompiler(ForLoops):
         cond_ops, self.expr.ops = self.expr.ops, saved
         self.out.line(indent, f"while {first} or not {cond}:")
         self.out.line(indent + 1, f"{first} = False")
-        self._loop_body(s.body, indent + 1, extra=cond_ops)
+        self._loop_body(s, indent + 1, cond_ops, "REPEAT loop")
 
-    def _loop_body(self, body: list[n.Stmt], indent: int, extra: int = 0) -> None:
-        """The body of a WHILE or REPEAT, counted per iteration."""
+    def _loop_body(self, s: n.While | n.Repeat, indent: int, cond_ops: int, what: str) -> None:
+        """The body of a WHILE or REPEAT, counted and paid into the budget per iteration;
+        an iteration counts its condition and one WORD operation, the jump back."""
+        self._compiled_loops += 1
+        self.out.line(indent, self._tick(s, what, "1"))
         self._loops += 1
         self._counts.append(None)
-        self.block(body, indent, extra)
+        self.block(s.body, indent, cond_ops + WORD)
         self._counts.pop()
         self._loops -= 1

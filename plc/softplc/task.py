@@ -9,8 +9,9 @@ or modelled as executed operations × the CPU's per-instruction times, scaled.
 A scan longer than the watchdog time counts; ``sensitivity`` of them in a row,
 or one scan longer than ``sensitivity`` × the watchdog time, stop the PLC (AC500
 error E2) at the moment the watchdog fires, and its outputs go to their safe
-values. Frames travel on one ordered stream (as on TCP): a frame never
-overtakes an earlier one.
+values. A scan that would run past that limit (a loop that never ends) is stopped
+by the instance's scan budget at that same limit, with E2 alike. Frames travel on
+one ordered stream (as on TCP): a frame never overtakes an earlier one.
 
 The task knows nothing of wall clocks: the caller says what time it is. In
 SIL-ST that is simulation time; on the network it is the wall clock.
@@ -26,10 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from dpkit.yamlfile import Section
+from plc.softplc.errors import StWatchdogError
 from plc.softplc.tagged import TaggedProgram
-
-CPU_US_PER_OP = {"PM591": {"binary": 0.002, "word": 0.004, "float": 0.004}}
-"""Processing time per instruction (µs), AC500 PM59x (the paper's PM591)."""
+from plc.softplc.watchdog import CPU_US_PER_OP, cpu_costs, modelled_us
 
 
 @dataclass(frozen=True)
@@ -121,6 +121,7 @@ class TaskStats:
     exec_sum_ms: float = 0.0
     overruns: int = 0
     stopped: bool = False
+    fault: str = ""  # why a scan was stopped by the watchdog (POU, file:line), if one was
 
     @property
     def exec_avg_ms(self) -> float:
@@ -159,11 +160,15 @@ class PlcTask:
         self._overruns_in_row = 0
         self._safe = {name: 0.0 for name in program.outputs}
         self._safe.update(safe_outputs or {})
-        costs = CPU_US_PER_OP[config.cpu]
-        self._cost_us = (costs["binary"], costs["word"], costs["float"])
+        self._cost_us = cpu_costs(config.cpu)
         self._measured = config.execution == "measured"
         wd_ms = config.cycle_ms if config.watchdog_ms is None else config.watchdog_ms
         self._watchdog_s = wd_ms / 1000.0
+        # a scan past sensitivity x watchdog stops the PLC: the instance stops it there
+        # (at scale 0 the time is 0 and never does; a loop that never ends still stops)
+        scale = config.execution_scale or 1.0
+        limit_ms = config.watchdog_sensitivity * wd_ms / scale
+        program.instance.set_budget(limit_ms, None if self._measured else self._cost_us)
         self._last_arrival_s = -math.inf
 
     def _delay_s(self, fixed_ms: float, jitter_ms: float) -> float:
@@ -191,17 +196,21 @@ class PlcTask:
         prog = self.program
         prog.write(self._latched)
         instance = prog.instance
-        if self._measured:
-            wall = time.perf_counter()
-            instance.scan(now_ms=round(start_s * 1000.0))
-            exec_s = time.perf_counter() - wall
-        else:
-            instance.scan(now_ms=round(start_s * 1000.0))
-            binary, word, real = instance.last_scan_counts
-            c = self._cost_us
-            exec_s = (binary * c[0] + word * c[1] + real * c[2]) * 1e-6
-        exec_s *= self.config.execution_scale
         st = self.stats
+        try:
+            if self._measured:
+                wall = time.perf_counter()
+                instance.scan(now_ms=round(start_s * 1000.0))
+                exec_s = time.perf_counter() - wall
+            else:
+                instance.scan(now_ms=round(start_s * 1000.0))
+                exec_s = modelled_us(instance.last_scan_counts, self._cost_us) * 1e-6
+        except StWatchdogError as exc:  # E2 while the scan runs, at the same limit
+            st.overruns += 1
+            st.fault = str(exc)
+            self._stop(start_s + self.config.watchdog_sensitivity * self._watchdog_s)
+            return
+        exec_s *= self.config.execution_scale
         st.scans += 1
         exec_ms = exec_s * 1000.0
         st.exec_min_ms = min(st.exec_min_ms, exec_ms)

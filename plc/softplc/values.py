@@ -10,6 +10,11 @@ from . import iectypes as t
 BIN, WORD, FLOAT = 1, 1 << 32, 1 << 64  # packed operation counters
 
 
+def unpack_ops(ops: int) -> tuple[int, int, int]:
+    """Packed operation counts as (binary, word, float)."""
+    return ops & (WORD - 1), (ops >> 32) & (WORD - 1), ops >> 64
+
+
 @dataclass(frozen=True)
 class Value:
     """A compiled expression.

@@ -737,3 +737,71 @@ def test_softplc_link_on_the_scan_grid_lags_one_cycle(real_tags):
         assert link.task.stats.scans == k
         assert out["GVL_IO.udiPlcHeartbeat"] == k - 1
     assert 0 < link.task.stats.exec_min_ms < 20
+
+
+# ---------------------------------------------------------------------------------------
+# A scan that never ends: the scan budget stops it, the task goes to E2
+# ---------------------------------------------------------------------------------------
+
+# y echoes x each scan; while go is set, a WHILE loop (line 12) never ends
+RUNAWAY_SRC = """
+VAR_GLOBAL
+    x : REAL;
+    go : BOOL;
+    y : REAL;
+    cnt : UDINT;
+END_VAR
+PROGRAM Main
+VAR i : DINT; END_VAR
+cnt := cnt + 1;
+y := x;
+WHILE go DO
+    i := i + 1;
+END_WHILE;
+END_PROGRAM
+"""
+RUNAWAY_TAGS = [
+    mk_tag("GVL.x"),
+    mk_tag("GVL.go", "BOOL"),
+    mk_tag("GVL.y", "REAL", FROM_PLC),
+    mk_tag("GVL.cnt", "UDINT", FROM_PLC),
+]
+
+
+@pytest.mark.parametrize("execution", ["modelled", "measured"])
+def test_a_scan_that_never_ends_stops_the_task_with_e2(execution):
+    task = make_task(
+        compile_st(RUNAWAY_SRC),
+        RUNAWAY_TAGS,
+        safe_outputs={"GVL.y": -1.0},
+        cycle_ms=10,
+        execution=execution,
+    )
+    task.write_inputs(0.0, {"GVL.x": 4.0, "GVL.go": False})
+    task.advance(0.025)  # scans at 10 and 20 ms
+    task.write_inputs(0.025, {"GVL.go": True})
+    task.advance(0.2)  # the scan at 30 ms runs away; the watchdog fires at 30 + 3 x 10 ms
+    st = task.stats
+    assert (st.scans, st.overruns, st.stopped) == (2, 1, True)
+    assert "PROGRAM Main" in st.fault and ":12:" in st.fault  # the WHILE loop's line
+    assert task.status()["SYS.xStopped"] is True
+    assert task.read_outputs(0.059) == {"GVL.y": 4.0, "GVL.cnt": 2}  # the 20 ms scan's
+    assert task.read_outputs(0.06) == {"GVL.y": -1.0, "GVL.cnt": 0.0}  # safe from E2 on
+    task.write_inputs(0.2, {"GVL.go": False})
+    task.advance(1.0)  # stopped: no scan runs again
+    assert task.program.instance["GVL.cnt"] == 3 and st.scans == 2
+    assert task.read_outputs(1.0) == {"GVL.y": -1.0, "GVL.cnt": 0.0}
+
+
+def test_a_long_for_within_the_watchdog_leaves_the_task_running(loop_project):
+    # 30 000 iterations (INT n) of 2 word + 2 float operations: 0.48 ms of a 50 ms watchdog
+    task = make_task(loop_project, LOOP_TAGS, cycle_ms=50)
+    task.write_inputs(0.0, {"GVL.n": 30_000, "GVL.x": 1.5})
+    task.advance(0.2)
+    st = task.stats
+    assert (st.scans, st.overruns, st.stopped, st.fault) == (4, 0, False, "")
+    assert task.program.instance["acc"] == 4 * 30_000
+    ops = task.program.instance.last_scan_ops
+    assert ops["float"] == 2 * 30_000 + 1  # and the store y := x
+    assert st.exec_max_ms == pytest.approx(hand_exec_ms(ops))
+    assert task.read_outputs(0.21) == {"GVL.y": 1.5, "GVL.cnt": 4}  # the 200 ms scan's
