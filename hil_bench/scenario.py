@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
-from hil_bench.criteria import Criteria, read_criteria
+from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
@@ -218,7 +218,10 @@ def load_scenario(path: str | Path) -> Scenario:
         if "tags" not in link:
             raise
         raise link_section.error("tags", str(exc)) from None
-    criteria = read_criteria(criteria_section, duration, params.tables.lpp_m, roles.alarms)
+    plc = _plc_timing(root.section("plc", {}))
+    criteria = read_criteria(
+        criteria_section, Defaults(duration, params.tables.lpp_m, roles.alarms, plc)
+    )
     scenario = Scenario(
         name=root.text("name"),
         description=str(root.raw("description", "")).strip(),
@@ -230,7 +233,7 @@ def load_scenario(path: str | Path) -> Scenario:
         initial_eta=eta,
         setpoint=setpoint,
         target=target,
-        plc=_plc_timing(root.section("plc", {})),
+        plc=plc,
         link=link,
         timeline=read_timeline(root, duration, params, env_section.data),
         criteria=criteria,

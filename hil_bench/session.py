@@ -23,12 +23,13 @@ from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from hil_bench.atomic import write_text_atomic
 from hil_bench.criteria import Criteria, alarm_tags
 from hil_bench.faults import Timeline
-from hil_bench.grading import PASSING, Grader, first_fault_s
+from hil_bench.grading import PASSING, Grader, first_fault_s, wallclock_speed
 from hil_bench.live import LiveView
 from hil_bench.recorder import LogWriteError, Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
@@ -233,7 +234,7 @@ def run_scenario(
     _write_json(folder / "run.json", meta)
     faults = [(e.at_s, e.kind, "") for e in scenario.timeline]
     grader = Grader(log_columns(vessel, tags), scenario.criteria, meta["vessel"], meta["alarms"],
-                    first_fault_s(faults))  # fmt: skip
+                    first_fault_s(faults), wallclock_speed(meta))  # fmt: skip
     bench = Bench(vessel, {})
     every = max(1, round(scenario.log_interval_s / scenario.dt_s))
     start = time.perf_counter()
@@ -298,8 +299,7 @@ def run_scenario(
 
 def criteria_of(meta: dict) -> Criteria:
     """The criteria a run's ``run.json`` recorded."""
-    c = meta["criteria"]
-    return Criteria(**{**c, "expected_alarms": tuple(c["expected_alarms"])})
+    return Criteria.from_dict(meta["criteria"])
 
 
 def finish(
@@ -326,7 +326,7 @@ def finish(
     if grader is None:
         names, blocks = iter_log(folder)
         grader = Grader(names, criteria_of(meta), meta["vessel"], meta["alarms"],
-                        first_fault_s(events))  # fmt: skip
+                        first_fault_s(events), wallclock_speed(meta))  # fmt: skip
         for block in blocks:
             grader.feed(block)
     verdict, rows = grader.result() if grader.rows else ("FAIL", [])
@@ -353,6 +353,10 @@ def finish(
     }
     if stats is not None:
         summary["timing"]["overruns"] = stats.overruns
+        if stats.steps:  # per step, where the log has the mean of each interval
+            summary["timing"]["compute_step_p99_ms"] = 1e3 * float(
+                np.percentile(stats.compute_s, 99)
+            )
     _write_json(folder / "summary.json", _finite(summary))
     path = folder / "report.html"
     if report:

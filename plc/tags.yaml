@@ -85,6 +85,7 @@ tags:
   - {tag: GVL_IO.xAlmThruster, type: BOOL, dir: from_plc, unit: "", modbus: 279, role: alarm:thruster}
   - {tag: GVL_IO.xAlmSaturation, type: BOOL, dir: from_plc, unit: "", modbus: 280, role: alarm:saturation}
   - {tag: GVL_IO.xAlmWatchdog, type: BOOL, dir: from_plc, unit: "", modbus: 281, role: alarm:watchdog}
+  - {tag: GVL_IO.xAlmNumeric, type: BOOL, dir: from_plc, unit: "", modbus: 283, role: alarm:numeric}
   - {tag: GVL_IO.rTauX, type: REAL, dir: from_plc, unit: "kN", modbus: 222, tolerance: 0.5}
   - {tag: GVL_IO.rTauY, type: REAL, dir: from_plc, unit: "kN", modbus: 224, tolerance: 0.5}
   - {tag: GVL_IO.rTauN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 226, tolerance: 20.0}

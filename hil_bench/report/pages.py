@@ -77,7 +77,8 @@ FIGURES: tuple[FigureSpec, ...] = (
     ),
     FigureSpec(
         "timing",
-        "Timing: step lateness histogram, exchange round trip, PLC task cycle (mean light, max).",
+        "Timing: step lateness histogram, how far behind schedule the bench was (with the "
+        "realtime_held bound), exchange round trip, PLC task cycle (mean light, max).",
         timing_panel,
         rtt_notes,
     ),

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 from plc.reference.control import interp, limit
-from plc.reference.measurement import scans
+from plc.reference.measurement import real_finite, scans
 
 
 def solve3(
@@ -129,7 +129,7 @@ class ForceAllocation:
             fx, fy, t_bt = self._heading_first(tau, fx, fy, t_bt, x_bt, az_ok, cap_bt, p)
         for k in range(2):
             mag = math.hypot(fx[k], fy[k])
-            if mag > p.reverse_band_kn:
+            if mag > p.reverse_band_kn and real_finite(mag):  # the kept angle stays a number
                 self.angle[k] = math.atan2(fy[k], fx[k])
                 thrust = mag
             else:  # small demand: keep the angle, push only along it

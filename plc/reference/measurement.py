@@ -14,6 +14,18 @@ TWO_PI = 2.0 * math.pi
 WRAP_LIMIT_RAD = 1.0e6
 """Beyond this (or not finite) a value is no angle and ``wrap_pi`` leaves it as it is."""
 
+REAL_INF_FROM = 2.0**128 - 2.0**104
+"""Magnitude from which a float rounds to an infinite REAL (float32 max plus half an ulp)."""
+
+
+def real_finite(x: float) -> bool:
+    """Whether ``x`` is a finite number as a REAL holds it; the ST's ``FC_IsFinite``.
+
+    NaN fails the comparison (every comparison with NaN is false), and so does every
+    value that float32 rounding makes infinite.
+    """
+    return abs(x) < REAL_INF_FROM
+
 
 def wrap_pi(a: float) -> float:
     """Wrap to [−π, π) by whole turns; the ST's ``FC_WrapPi``.
@@ -33,13 +45,15 @@ def wrap_pi(a: float) -> float:
 
 
 class RefCheck:
-    """Health of one redundant reference: flag, freeze, jump, recovery (``FB_RefCheck``).
+    """Health of one redundant reference: flag, number, freeze, jump, recovery (``FB_RefCheck``).
 
-    A reference is *usable* when its flag is good, its value changed within the
-    freeze time, and its last change was no bigger than the jump limit; once
-    rejected it comes back only after the recovery time of good behaviour.
-    Times are counted in scans, so that the ST and this reference decide on
-    the same scan.
+    A reference is *usable* when its flag is good, its values are finite, its value
+    changed within the freeze time, and its last change was no bigger than the jump
+    limit; once rejected it comes back only after the recovery time of good behaviour.
+    A scan whose values are NaN or infinite is a gap: the last finite values are
+    kept and the gap is timed like a held value, so that the jump test on return
+    measures against them. Times are counted in scans, so that the ST and this
+    reference decide on the same scan.
     """
 
     def __init__(self) -> None:
@@ -63,7 +77,8 @@ class RefCheck:
         With ``angular``, v1 is an angle in degrees and its change is taken on the
         circle.
         """
-        if self.started and v1 == self.last1 and v2 == self.last2:
+        finite = real_finite(v1) and real_finite(v2)
+        if not finite or (self.started and v1 == self.last1 and v2 == self.last2):
             self.still_n = min(self.still_n + 1, 1_000_000)
         else:
             if self.started:
@@ -75,12 +90,14 @@ class RefCheck:
                     d1 += 360.0
                 e1 = d1 - rate1 * span
                 e2 = v2 - self.last2 - rate2 * span
-                self.jumped = math.sqrt(e1 * e1 + e2 * e2) > jump
+                # not (<=): a prediction that is no number counts as a jump
+                self.jumped = not math.sqrt(e1 * e1 + e2 * e2) <= jump
             self.still_n = 0
-        self.started = True
-        self.last1 = v1
-        self.last2 = v2
-        ok = good and self.still_n < freeze_n and not self.jumped
+        if finite:
+            self.started = True
+            self.last1 = v1
+            self.last2 = v2
+        ok = good and finite and self.still_n < freeze_n and not self.jumped
         self.good_n = min(self.good_n + 1, 1_000_000) if ok else 0
         if not ok:
             self.rejected = True
@@ -96,16 +113,24 @@ def scans(seconds: float, cycle_s: float) -> int:
 
 
 class LowPass2:
-    """Two cascaded first-order stages; velocity is (x1 − x2)/T (``FB_LowPass2``)."""
+    """Two cascaded first-order stages; velocity is (x1 − x2)/T (``FB_LowPass2``).
+
+    Numbers only: an input that is not finite is not followed (the states hold), and
+    states that a step takes beyond the REAL range start again at rest at the input;
+    :attr:`fault` says so for the call.
+    """
 
     def __init__(self) -> None:
         self.x1 = 0.0
         self.x2 = 0.0
+        self.fault = False
 
     def reset(self, value: float) -> None:
-        """Start at rest at ``value``."""
-        self.x1 = value
-        self.x2 = value
+        """Start at rest at ``value`` (a value that is not finite is not taken)."""
+        self.fault = not real_finite(value)
+        if not self.fault:
+            self.x1 = value
+            self.x2 = value
 
     def update(self, u: float, a: float, wrap: bool = False) -> float:
         """One step with gain a = 1 − exp(−dt/T); returns the turn taken off (rad).
@@ -113,8 +138,15 @@ class LowPass2:
         With ``wrap`` (a heading), both states are moved by a whole turn when the
         output leaves [−π, π), and that shift is returned.
         """
+        self.fault = not real_finite(u)
+        if self.fault:
+            return 0.0
         self.x1 = self.x1 + a * (u - self.x1)
         self.x2 = self.x2 + a * (self.x1 - self.x2)
+        if not (real_finite(self.x1) and real_finite(self.x2)):
+            self.fault = True
+            self.x1 = u
+            self.x2 = u
         shift = 0.0
         if wrap and self.x2 >= math.pi:
             shift = TWO_PI
@@ -201,13 +233,18 @@ class Gyros:
 
 
 class WindSensor:
-    """Anemometer check and mean-wind filter on the wind vector (``FB_WindSensor``)."""
+    """Anemometer check and mean-wind filter on the wind vector (``FB_WindSensor``).
+
+    A filtered wind that a step takes beyond the REAL range starts again at calm,
+    with :attr:`fault` for the call.
+    """
 
     def __init__(self) -> None:
         self.check = RefCheck()
         self.u = 0.0
         self.v = 0.0
         self.valid = False
+        self.fault = False
 
     def update(self, speed: float, from_rel_deg: float, good: bool, p) -> None:
         """Filter the relative wind as a vector; hold it while the sensor is unusable."""
@@ -220,3 +257,7 @@ class WindSensor:
             g = math.radians(from_rel_deg)
             self.u = self.u + a * (speed * math.cos(g) - self.u)
             self.v = self.v + a * (speed * math.sin(g) - self.v)
+        self.fault = not (real_finite(self.u) and real_finite(self.v))
+        if self.fault:
+            self.u = 0.0
+            self.v = 0.0

@@ -3,6 +3,12 @@
 It takes the PLC's inputs and gives its outputs by the same tag names (the ST
 paths in ``plc/tags.yaml``), one call per PLC scan. It runs SIL in fast time and
 is the oracle the ST program is tested against.
+
+No NaN or infinity reaches a set-point: a sensor or thruster feedback value that is
+not a finite REAL is rejected like a failed one (its alarm rises); an operator
+set-point that is not leaves the last one in force; and an internal state or
+demand found beyond the REAL range is reset to a safe value, with ``xAlmNumeric``
+for that scan.
 """
 
 from __future__ import annotations
@@ -10,12 +16,13 @@ from __future__ import annotations
 import math
 
 from plc.reference.allocation import ForceAllocation, thrust_to_setpoints
-from plc.reference.control import MovingAverage, ReferenceFilter, wind_feedforward
+from plc.reference.control import MovingAverage, ReferenceFilter, wind_feedforward_checked
 from plc.reference.measurement import (
     Gyros,
     LowPass2,
     PositionReferences,
     WindSensor,
+    real_finite,
     scans,
     wrap_pi,
 )
@@ -42,7 +49,7 @@ OUTPUTS = (
     "udiPlcHeartbeat", "iModeActive", "iFalConfig",
     "xAlmPosition", "xAlmHeading", "xAlmPosRef1", "xAlmPosRef2", "xAlmPosRefLost",
     "xAlmPosRefDisagree", "xAlmGyro1", "xAlmGyro2", "xAlmGyroLost", "xAlmGyroDisagree",
-    "xAlmWind", "xAlmThruster", "xAlmSaturation", "xAlmWatchdog",
+    "xAlmWind", "xAlmThruster", "xAlmSaturation", "xAlmWatchdog", "xAlmNumeric",
     "rTauX", "rTauY", "rTauN", "rTauAvgX", "rTauAvgY", "rTauAvgN",
     "rTauWindX", "rTauWindY", "rTauWindN", "rEstNorth", "rEstEast", "rEstHeading",
     "rRefNorth", "rRefEast", "rRefHeading", "rPosError", "rHeadingError",
@@ -59,6 +66,15 @@ def _compass_deg(angle_rad: float) -> float:
     """An angle in [−π, π) as degrees in [0, 360)."""
     deg = math.degrees(angle_rad)
     return deg + 360.0 if deg < 0.0 else deg
+
+
+def _thruster_usable(i: dict[str, float], t: str) -> bool:
+    """Ready, flagged valid, and every REAL of its feedback finite (``FC_ThrusterUsable``)."""
+    steer = "Angle" if t.startswith("Az") else "Pitch"
+    return (
+        bool(i[f"x{t}Ready"]) and bool(i[f"x{t}Valid"])
+        and all(real_finite(i[f"r{t}{sig}"]) for sig in ("Rpm", steer, "Power"))
+    )  # fmt: skip
 
 
 class Regulator:
@@ -87,6 +103,10 @@ class Regulator:
         self.wd_n = 0
         self.hold_n = 0
         self.mode = STANDBY
+        self.sp = (0.0, 0.0, 0.0)
+        """The operator's set-point in force (m, m, rad)."""
+        self.num_fault = False
+        """A state or demand was not finite this scan."""
         self.out = dict.fromkeys(OUTPUTS, 0.0)
 
     @staticmethod
@@ -123,14 +143,17 @@ class Regulator:
                     o[k] = 0.0
             return
         self.hold_n = 0
+        self.num_fault = False
         self._measure(i)
         was_auto = o["iModeActive"] == AUTO
         o["iModeActive"] = AUTO if (i["iModeCmd"] == AUTO and self.have_est) else STANDBY
+        x = self.lp
+        start = (x[0].x2, x[1].x2, wrap_pi(x[2].x2))  # the vessel: where the reference starts
         if o["iModeActive"] == AUTO:
             if not was_auto:  # entering auto: the reference starts at the vessel
-                x = self.lp
-                self.ref.reset(x[0].x2, x[1].x2, wrap_pi(x[2].x2))
-            self._control(i)
+                self.ref.reset(*start)
+                self.sp = start
+            self._control(i, start)
         else:
             self._standby()
         self._diagnostics()
@@ -157,6 +180,7 @@ class Regulator:
             (self.lp[1].x1 - self.lp[1].x2) / p.filter_t_s, p,
         )  # fmt: skip
         self.wind.update(i["rWindSpeed"], i["rWindDirRel"], bool(i["xWindValid"]), p)
+        self.num_fault |= self.wind.fault
         o["xAlmPosRef1"] = not self.posrefs.checks[0].usable
         o["xAlmPosRef2"] = not self.posrefs.checks[1].usable
         o["xAlmPosRefLost"] = not self.posrefs.valid
@@ -182,6 +206,7 @@ class Regulator:
         self.lp[0].update(self.u_hold[0], a)
         self.lp[1].update(self.u_hold[1], a)
         self.u_hold[2] -= self.lp[2].update(self.u_hold[2], a, wrap=True)
+        self.num_fault |= any(lp.fault for lp in self.lp)
 
     def _standby(self) -> None:
         o = self.out
@@ -196,11 +221,17 @@ class Regulator:
         o["xAlmThruster"] = False
         o["xAlmSaturation"] = False
 
-    def _control(self, i: dict[str, float]) -> None:
+    def _control(self, i: dict[str, float], start: tuple[float, float, float]) -> None:
         p = self.p
         o = self.out
         x = self.lp
-        self.ref.update(i["rSpNorth"], i["rSpEast"], math.radians(i["rSpHeading"]), p)
+        sp = (i["rSpNorth"], i["rSpEast"], i["rSpHeading"])
+        if all(real_finite(v) for v in sp):
+            self.sp = (sp[0], sp[1], math.radians(sp[2]))
+        else:  # a set-point that is not a number: the last one holds
+            self.num_fault = True
+        self.ref.update(*self.sp, p, start=start)
+        self.num_fault |= self.ref.fault
         psi = wrap_pi(x[2].x2)
         tf = p.filter_t_s
         e = (x[0].x2 - self.ref.pos[0], x[1].x2 - self.ref.pos[1], wrap_pi(psi - self.ref.pos[2]))
@@ -213,18 +244,28 @@ class Regulator:
         c = math.cos(psi)
         s = math.sin(psi)
         pd_body = (c * pd[0] + s * pd[1], -s * pd[0] + c * pd[1], pd[2])
-        tw = wind_feedforward(self.wind.u, self.wind.v, p)
+        tw, tw_fault = wind_feedforward_checked(self.wind.u, self.wind.v, p)
+        self.num_fault |= tw_fault
         avg = self.avg.out
         tau = (
             pd_body[0] + avg[0] + tw[0],
             pd_body[1] + avg[1] + tw[1],
             pd_body[2] + avg[2] + tw[2],
         )
-        ready = tuple(bool(i[f"x{t}Ready"]) and bool(i[f"x{t}Valid"]) for t in THRUSTERS)
+        if not all(real_finite(v) for v in tau):  # a demand beyond the REAL range: none
+            self.num_fault = True
+            tau = (0.0, 0.0, 0.0)
+        ready = tuple(_thruster_usable(i, t) for t in THRUSTERS)
         angle_fb = (math.radians(i["rAzPsAngle"]), math.radians(i["rAzSbAngle"]))
         self.fal.update(tau, ready, angle_fb, p)
         ach = self.fal.achieved  # what the thrusters were set to give: no wind-up
         self.avg.update((ach[0] - tw[0], ach[1] - tw[1], ach[2] - tw[2]), p)
+        self.num_fault |= self.avg.fault
+        if not all(real_finite(v) for v in (*self.fal.az_thrust, *self.fal.bt_thrust)):
+            # a thrust that is not a number is no thrust (interp would make it full)
+            self.num_fault = True
+            self.fal.az_thrust = [0.0, 0.0]
+            self.fal.bt_thrust = [0.0, 0.0]
         sp = thrust_to_setpoints(self.fal, p)
         for k, name in enumerate(
             (
@@ -260,3 +301,4 @@ class Regulator:
         o["rHeadingError"] = math.degrees(wrap_pi(x[2].x2 - self.ref.pos[2]))
         o["xAlmPosition"] = o["rPosError"] > p.position_alarm_m
         o["xAlmHeading"] = abs(o["rHeadingError"]) > p.heading_alarm_deg
+        o["xAlmNumeric"] = self.num_fault

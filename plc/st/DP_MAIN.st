@@ -5,6 +5,11 @@ PROGRAM DP_MAIN
      controller Eq. (2): tau_R = R(psi)^T [-(Kp e + Kd e')] + tau_PD + tau_W,
      force allocation Eqs. (3)-(6) with degraded modes, thrust allocation by
      combinator curves, and supervision (modes, alarms, heartbeat, watchdog).
+   No NaN or infinity reaches a set-point: every REAL input is checked for
+   being a number (a sensor or thruster feedback that is not is rejected like a
+   failed one, with its alarm); an operator set-point that is not leaves the
+   last one in force; and any internal state or demand found beyond the REAL
+   range is reset to a safe value, with xAlmNumeric for that scan.
    The I/O image is GVL_IO, the parameters GVL_PAR. *)
 VAR
     fbGyros : FB_Gyros;
@@ -41,6 +46,9 @@ VAR
     axReady : ARRAY[1..4] OF BOOL;
     arAngleFb : ARRAY[1..2] OF REAL;
     arStart : ARRAY[1..3] OF REAL;
+    arAzKn : ARRAY[1..2] OF REAL;          (* azimuth thrusts to set (kN) *)
+    arBtKn : ARRAY[1..2] OF REAL;          (* tunnel thrusts to set (kN) *)
+    xNumFault : BOOL;                      (* a state or demand was no number this scan *)
     rC : REAL;
     rS : REAL;
     k : INT;
@@ -81,6 +89,7 @@ END_VAR
     diHoldN := 0;
 
     (* ---- measurement handling ---- *)
+    xNumFault := FALSE;
     rEstPsi := FC_WrapPi(afbLp[3].rX2);
     arGyroDeg[1] := GVL_IO.rGyro1Heading;
     arGyroDeg[2] := GVL_IO.rGyro2Heading;
@@ -135,7 +144,9 @@ END_VAR
         afbLp[2](rIn := arHold[2], rGain := rGain, xReset := FALSE, xWrap := FALSE);
         afbLp[3](rIn := arHold[3], rGain := rGain, xReset := FALSE, xWrap := TRUE);
         arHold[3] := arHold[3] - afbLp[3].rShift;
+        xNumFault := afbLp[1].xFault OR afbLp[2].xFault OR afbLp[3].xFault;
     END_IF;
+    xNumFault := xNumFault OR fbWind.xFault;
 
     (* ---- mode ---- *)
     xWasAuto := GVL_IO.iModeActive = AUTO;
@@ -145,19 +156,26 @@ END_VAR
         GVL_IO.iModeActive := STANDBY;
     END_IF;
 
+    arStart[1] := afbLp[1].rX2;            (* the vessel: where the reference starts *)
+    arStart[2] := afbLp[2].rX2;
+    arStart[3] := FC_WrapPi(afbLp[3].rX2);
     IF GVL_IO.iModeActive = AUTO THEN
         IF NOT xWasAuto THEN
             (* entering auto: the reference starts at the vessel *)
-            arStart[1] := afbLp[1].rX2;
-            arStart[2] := afbLp[2].rX2;
-            arStart[3] := FC_WrapPi(afbLp[3].rX2);
             fbRef(xReset := TRUE, arStart := arStart);
+            arSp := arStart;
         END_IF;
         (* ---- controller, Eq. (2) ---- *)
-        arSp[1] := GVL_IO.rSpNorth;
-        arSp[2] := GVL_IO.rSpEast;
-        arSp[3] := GVL_IO.rSpHeading * DEG;
-        fbRef(arSetpoint := arSp, xReset := FALSE);
+        IF FC_IsFinite(GVL_IO.rSpNorth) AND FC_IsFinite(GVL_IO.rSpEast)
+                AND FC_IsFinite(GVL_IO.rSpHeading) THEN
+            arSp[1] := GVL_IO.rSpNorth;
+            arSp[2] := GVL_IO.rSpEast;
+            arSp[3] := GVL_IO.rSpHeading * DEG;
+        ELSE
+            xNumFault := TRUE;  (* a set-point that is no number: the last one holds *)
+        END_IF;
+        fbRef(arSetpoint := arSp, arStart := arStart, xReset := FALSE);
+        xNumFault := xNumFault OR fbRef.xFault;
         rPsi := FC_WrapPi(afbLp[3].rX2);
         rTf := GVL_PAR.rFilterTs;
         arE[1] := afbLp[1].rX2 - fbRef.arPos[1];
@@ -173,12 +191,23 @@ END_VAR
         arTau[1] := (rC * arPd[1] + rS * arPd[2]) + fbAvg.arOut[1] + fbWindFF.arTau[1];
         arTau[2] := (-rS * arPd[1] + rC * arPd[2]) + fbAvg.arOut[2] + fbWindFF.arTau[2];
         arTau[3] := arPd[3] + fbAvg.arOut[3] + fbWindFF.arTau[3];
+        xNumFault := xNumFault OR fbWindFF.xFault;
+        IF NOT (FC_IsFinite(arTau[1]) AND FC_IsFinite(arTau[2]) AND FC_IsFinite(arTau[3])) THEN
+            xNumFault := TRUE;  (* a demand beyond the REAL range: none this scan *)
+            FOR k := 1 TO 3 DO
+                arTau[k] := REAL#0.0;
+            END_FOR;
+        END_IF;
 
         (* ---- force and thrust allocation ---- *)
-        axReady[1] := GVL_IO.xAzPsReady AND GVL_IO.xAzPsValid;
-        axReady[2] := GVL_IO.xAzSbReady AND GVL_IO.xAzSbValid;
-        axReady[3] := GVL_IO.xBt1Ready AND GVL_IO.xBt1Valid;
-        axReady[4] := GVL_IO.xBt2Ready AND GVL_IO.xBt2Valid;
+        axReady[1] := FC_ThrusterUsable(GVL_IO.xAzPsReady, GVL_IO.xAzPsValid, GVL_IO.rAzPsRpm,
+            GVL_IO.rAzPsAngle, GVL_IO.rAzPsPower);
+        axReady[2] := FC_ThrusterUsable(GVL_IO.xAzSbReady, GVL_IO.xAzSbValid, GVL_IO.rAzSbRpm,
+            GVL_IO.rAzSbAngle, GVL_IO.rAzSbPower);
+        axReady[3] := FC_ThrusterUsable(GVL_IO.xBt1Ready, GVL_IO.xBt1Valid, GVL_IO.rBt1Rpm,
+            GVL_IO.rBt1Pitch, GVL_IO.rBt1Power);
+        axReady[4] := FC_ThrusterUsable(GVL_IO.xBt2Ready, GVL_IO.xBt2Valid, GVL_IO.rBt2Rpm,
+            GVL_IO.rBt2Pitch, GVL_IO.rBt2Power);
         arAngleFb[1] := GVL_IO.rAzPsAngle * DEG;
         arAngleFb[2] := GVL_IO.rAzSbAngle * DEG;
         fbFal(arTau := arTau, axReady := axReady, arAngleFb := arAngleFb, xReset := FALSE);
@@ -186,20 +215,32 @@ END_VAR
             arSample[k] := fbFal.arAchieved[k] - fbWindFF.arTau[k];
         END_FOR;
         fbAvg(arSample := arSample, xReset := FALSE);
-        GVL_IO.rAzPsRpmSp := FC_Interp(fbFal.arAzThrust[1], GVL_PAR.iAzCurveN,
+        xNumFault := xNumFault OR fbAvg.xFault;
+        (* a thrust that is no number is no thrust (FC_Interp would make it full) *)
+        arAzKn := fbFal.arAzThrust;
+        arBtKn := fbFal.arBtThrust;
+        IF NOT (FC_IsFinite(arAzKn[1]) AND FC_IsFinite(arAzKn[2]) AND FC_IsFinite(arBtKn[1])
+                AND FC_IsFinite(arBtKn[2])) THEN
+            xNumFault := TRUE;
+            FOR k := 1 TO 2 DO
+                arAzKn[k] := REAL#0.0;
+                arBtKn[k] := REAL#0.0;
+            END_FOR;
+        END_IF;
+        GVL_IO.rAzPsRpmSp := FC_Interp(arAzKn[1], GVL_PAR.iAzCurveN,
             GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
         GVL_IO.rAzPsAngleSp := fbFal.arAngle[1] / DEG;
-        GVL_IO.rAzSbRpmSp := FC_Interp(fbFal.arAzThrust[2], GVL_PAR.iAzCurveN,
+        GVL_IO.rAzSbRpmSp := FC_Interp(arAzKn[2], GVL_PAR.iAzCurveN,
             GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
         GVL_IO.rAzSbAngleSp := fbFal.arAngle[2] / DEG;
-        GVL_IO.rBt1PitchSp := FC_Interp(fbFal.arBtThrust[1], GVL_PAR.iBtCurveN,
+        GVL_IO.rBt1PitchSp := FC_Interp(arBtKn[1], GVL_PAR.iBtCurveN,
             GVL_PAR.arBtCurveKn, GVL_PAR.arBtCurvePct);
-        GVL_IO.rBt2PitchSp := FC_Interp(fbFal.arBtThrust[2], GVL_PAR.iBtCurveN,
+        GVL_IO.rBt2PitchSp := FC_Interp(arBtKn[2], GVL_PAR.iBtCurveN,
             GVL_PAR.arBtCurveKn, GVL_PAR.arBtCurvePct);
-        GVL_IO.rAzPsThrustSp := fbFal.arAzThrust[1];
-        GVL_IO.rAzSbThrustSp := fbFal.arAzThrust[2];
-        GVL_IO.rBt1ThrustSp := fbFal.arBtThrust[1];
-        GVL_IO.rBt2ThrustSp := fbFal.arBtThrust[2];
+        GVL_IO.rAzPsThrustSp := arAzKn[1];
+        GVL_IO.rAzSbThrustSp := arAzKn[2];
+        GVL_IO.rBt1ThrustSp := arBtKn[1];
+        GVL_IO.rBt2ThrustSp := arBtKn[2];
         GVL_IO.iFalConfig := fbFal.iConfig;
         (* any thruster not ready, or an allocation without yaw or surge control *)
         GVL_IO.xAlmThruster := fbFal.xDegraded
@@ -213,9 +254,6 @@ END_VAR
         GVL_IO.rTauWindN := fbWindFF.arTau[3];
     ELSE
         (* ---- standby: no thrust, the reference follows the vessel ---- *)
-        arStart[1] := afbLp[1].rX2;
-        arStart[2] := afbLp[2].rX2;
-        arStart[3] := FC_WrapPi(afbLp[3].rX2);
         fbRef(xReset := TRUE, arStart := arStart);
         fbAvg(xReset := TRUE);
         fbFal(xReset := TRUE);
@@ -259,4 +297,5 @@ END_VAR
     GVL_IO.rHeadingError := FC_WrapPi(afbLp[3].rX2 - fbRef.arPos[3]) / DEG;
     GVL_IO.xAlmPosition := GVL_IO.rPosError > GVL_PAR.rPosAlarmM;
     GVL_IO.xAlmHeading := ABS(GVL_IO.rHeadingError) > GVL_PAR.rHeadAlarmDeg;
+    GVL_IO.xAlmNumeric := xNumFault;
 END_PROGRAM

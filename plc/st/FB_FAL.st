@@ -12,7 +12,9 @@ FUNCTION_BLOCK FB_FAL
      0 nothing ready
    1-3 switch by Eq. (6) with the margin a on entering and leaving and a
    minimum dwell. Past the thrusters' limits, N is kept and X and Y are scaled
-   back by a common factor (heading first). *)
+   back by a common factor (heading first). An azimuth angle is only taken
+   from a finite thrust vector, so that the angle kept between scans is always
+   a number, whatever the demand was. *)
 VAR_INPUT
     arTau : ARRAY[1..3] OF REAL;        (* kN, kN, kN.m *)
     axReady : ARRAY[1..4] OF BOOL;      (* az_ps, az_sb, bt1, bt2 *)
@@ -178,7 +180,7 @@ END_VAR
     (* ---- azimuths: thrust >= 0 and an angle ---- *)
     FOR k := 1 TO 2 DO
         rMag := SQRT(arFx[k] * arFx[k] + arFy[k] * arFy[k]);
-        IF rMag > GVL_PAR.rReverseBandKn THEN
+        IF rMag > GVL_PAR.rReverseBandKn AND FC_IsFinite(rMag) THEN
             arAngle[k] := FC_Atan2(arFy[k], arFx[k]);
             rThrust := rMag;
         ELSE

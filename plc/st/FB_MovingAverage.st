@@ -2,13 +2,16 @@ FUNCTION_BLOCK FB_MovingAverage
 (* tau_PD of Eq. (2): the mean, over the window, of the forces the thrusters were
    set to give less the wind feed-forward. Samples are averaged into bins of
    rAvgBinS; the output is the sum of the last N bins over N (history starts
-   at zero), summed in LREAL and limited to what the thrusters can give. *)
+   at zero), summed in LREAL and limited to what the thrusters can give.
+   A sample that is NaN or infinite counts as zero, with xFault for the scan:
+   the sums then hold finite REALs only, which LREAL cannot overflow. *)
 VAR_INPUT
     arSample : ARRAY[1..3] OF REAL;     (* kN, kN, kN.m *)
     xReset : BOOL;
 END_VAR
 VAR_OUTPUT
     arOut : ARRAY[1..3] OF REAL;
+    xFault : BOOL;
 END_VAR
 VAR
     alrBins : ARRAY[0..599, 1..3] OF LREAL;
@@ -23,6 +26,7 @@ VAR
     lrMean : LREAL;
     xClear : BOOL := TRUE;
 END_VAR
+    xFault := FALSE;
     IF xReset AND xClear THEN
         RETURN;  (* already cleared: standby costs nothing *)
     ELSIF xReset THEN
@@ -45,7 +49,11 @@ END_VAR
     diPerBin := MAX(1, FC_Scans(GVL_PAR.rAvgBinS));
     iBins := DINT_TO_INT(MIN(600, MAX(1, REAL_TO_DINT(GVL_PAR.rAvgWindowS / GVL_PAR.rAvgBinS))));
     FOR k := 1 TO 3 DO
-        alrAcc[k] := alrAcc[k] + REAL_TO_LREAL(arSample[k]);
+        IF FC_IsFinite(arSample[k]) THEN
+            alrAcc[k] := alrAcc[k] + REAL_TO_LREAL(arSample[k]);
+        ELSE
+            xFault := TRUE;
+        END_IF;
     END_FOR;
     diCount := diCount + 1;
     IF diCount >= diPerBin THEN

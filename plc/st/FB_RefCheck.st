@@ -1,8 +1,11 @@
 FUNCTION_BLOCK FB_RefCheck
-(* Health of one redundant reference: flag, freeze, jump and recovery.
-   Usable when its flag is good, its value changed within the freeze time, and
-   its last change was within rJump of what the predicted rates explain; once
-   rejected it comes back only after diRecoverN scans of good behaviour. *)
+(* Health of one redundant reference: flag, number, freeze, jump and recovery.
+   Usable when its flag is good, its values are numbers (not NaN, not
+   infinite), its value changed within the freeze time, and its last change was
+   within rJump of what the predicted rates explain; once rejected it comes
+   back only after diRecoverN scans of good behaviour. A scan whose values are
+   no number is a gap: the last numbers are kept, and the gap is timed like a
+   held value, so that the jump test on return measures against them. *)
 VAR_INPUT
     xGood : BOOL;
     rV1 : REAL;
@@ -30,8 +33,10 @@ VAR
     rD1 : REAL;
     rE1 : REAL;
     rE2 : REAL;
+    xFinite : BOOL;
 END_VAR
-    IF xStarted AND rV1 = rLast1 AND rV2 = rLast2 THEN
+    xFinite := FC_IsFinite(rV1) AND FC_IsFinite(rV2);
+    IF NOT xFinite OR (xStarted AND rV1 = rLast1 AND rV2 = rLast2) THEN
         diStillN := MIN(diStillN + 1, 1000000);
     ELSE
         IF xStarted THEN
@@ -44,14 +49,17 @@ END_VAR
             END_IF;
             rE1 := rD1 - rRate1 * rSpan;
             rE2 := rV2 - rLast2 - rRate2 * rSpan;
-            xJumped := SQRT(rE1 * rE1 + rE2 * rE2) > rJump;
+            (* NOT (... <= ...): a prediction that is no number counts as a jump *)
+            xJumped := NOT (SQRT(rE1 * rE1 + rE2 * rE2) <= rJump);
         END_IF;
         diStillN := 0;
     END_IF;
-    xStarted := TRUE;
-    rLast1 := rV1;
-    rLast2 := rV2;
-    xOk := xGood AND diStillN < diFreezeN AND NOT xJumped;
+    IF xFinite THEN
+        xStarted := TRUE;
+        rLast1 := rV1;
+        rLast2 := rV2;
+    END_IF;
+    xOk := xGood AND xFinite AND diStillN < diFreezeN AND NOT xJumped;
     IF xOk THEN
         diGoodN := MIN(diGoodN + 1, 1000000);
     ELSE

@@ -1,22 +1,28 @@
 FUNCTION_BLOCK FB_RefFilter
 (* Critically damped second-order reference with speed limits: the desired
-   north, east (m) and heading (rad) follow the operator's set-point smoothly. *)
+   north, east (m) and heading (rad) follow the operator's set-point smoothly.
+   A step that leaves the REAL range (a velocity or position that is no number)
+   starts the reference again at rest at arStart, and says so in xFault: what
+   LIMIT makes of a NaN (compilers differ) is never kept. *)
 VAR_INPUT
     arSetpoint : ARRAY[1..3] OF REAL;   (* m, m, rad *)
     xReset : BOOL;                      (* start at rest at arStart *)
-    arStart : ARRAY[1..3] OF REAL;
+    arStart : ARRAY[1..3] OF REAL;      (* where to start, and to restart on a fault *)
 END_VAR
 VAR_OUTPUT
     arPos : ARRAY[1..3] OF REAL;
     arVel : ARRAY[1..3] OF REAL;
+    xFault : BOOL;
 END_VAR
 VAR
     arErr : ARRAY[1..3] OF REAL;
     arMax : ARRAY[1..3] OF REAL;
     rW : REAL;
     rAcc : REAL;
+    rVelNext : REAL;
     k : INT;
 END_VAR
+    xFault := FALSE;
     IF xReset THEN
         FOR k := 1 TO 3 DO
             arPos[k] := arStart[k];
@@ -33,8 +39,17 @@ END_VAR
     arMax[3] := GVL_PAR.rRefMaxYawRateDeg * 0.0174532925199433;
     FOR k := 1 TO 3 DO
         rAcc := rW * rW * arErr[k] - 2.0 * rW * arVel[k];
-        arVel[k] := LIMIT(-arMax[k], arVel[k] + rAcc * GVL_PAR.rCycleS, arMax[k]);
+        rVelNext := arVel[k] + rAcc * GVL_PAR.rCycleS;
+        xFault := xFault OR NOT FC_IsFinite(rVelNext);
+        arVel[k] := LIMIT(-arMax[k], rVelNext, arMax[k]);
         arPos[k] := arPos[k] + arVel[k] * GVL_PAR.rCycleS;
+        xFault := xFault OR NOT FC_IsFinite(arPos[k]);
     END_FOR;
+    IF xFault THEN
+        FOR k := 1 TO 3 DO
+            arPos[k] := arStart[k];
+            arVel[k] := REAL#0.0;
+        END_FOR;
+    END_IF;
     arPos[3] := FC_WrapPi(arPos[3]);
 END_FUNCTION_BLOCK

@@ -1,12 +1,15 @@
 FUNCTION_BLOCK FB_WindFF
 (* tau_W of Eq. (2): minus the wind load of the filtered relative wind, from the
-   vessel's coefficient tables (0..180 deg off the bow, mirrored to port). *)
+   vessel's coefficient tables (0..180 deg off the bow, mirrored to port).
+   A load that is no number (a wind beyond the REAL range, or not a number) gives
+   no feed-forward, and xFault for the scan. *)
 VAR_INPUT
     rU : REAL;              (* filtered relative wind: speed * COS(from) (m/s) *)
     rV : REAL;              (* speed * SIN(from) (m/s) *)
 END_VAR
 VAR_OUTPUT
     arTau : ARRAY[1..3] OF REAL;   (* kN, kN, kN.m *)
+    xFault : BOOL;
 END_VAR
 VAR
     rSpeed : REAL;
@@ -14,7 +17,9 @@ VAR
     rSide : REAL;
     rQ : REAL;
     rG : REAL;
+    k : INT;
 END_VAR
+    xFault := FALSE;
     rSpeed := SQRT(rU * rU + rV * rV);
     IF rSpeed < 0.001 THEN
         arTau[1] := 0.0;
@@ -35,4 +40,10 @@ END_VAR
         * FC_Interp(rAng, GVL_PAR.iWindN, GVL_PAR.arWindDeg, GVL_PAR.arWindY);
     arTau[3] := -rG * rQ * rSide
         * FC_Interp(rAng, GVL_PAR.iWindN, GVL_PAR.arWindDeg, GVL_PAR.arWindN);
+    xFault := NOT (FC_IsFinite(arTau[1]) AND FC_IsFinite(arTau[2]) AND FC_IsFinite(arTau[3]));
+    IF xFault THEN
+        FOR k := 1 TO 3 DO
+            arTau[k] := REAL#0.0;
+        END_FOR;
+    END_IF;
 END_FUNCTION_BLOCK

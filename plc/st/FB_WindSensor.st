@@ -1,7 +1,9 @@
 FUNCTION_BLOCK FB_WindSensor
 (* Anemometer check and mean-wind filter on the relative wind vector
    (speed times cos and sin of the direction it comes from, off the bow).
-   The filtered wind is held while the sensor is unusable. *)
+   The filtered wind is held while the sensor is unusable (a speed or direction
+   that is no number makes it unusable). A filtered wind that a step takes out
+   of the REAL range starts again at calm; xFault says so for the scan. *)
 VAR_INPUT
     rSpeed : REAL;          (* m/s *)
     rFromRelDeg : REAL;     (* deg *)
@@ -11,6 +13,7 @@ VAR_OUTPUT
     rU : REAL;
     rV : REAL;
     xValid : BOOL;
+    xFault : BOOL;
 END_VAR
 VAR
     fbCheck : FB_RefCheck;
@@ -21,10 +24,16 @@ END_VAR
         xAngular := FALSE, rJump := 1.0E6, diFreezeN := FC_Scans(GVL_PAR.rWindFreezeS),
         diRecoverN := FC_Scans(GVL_PAR.rGyroRecoverS));
     xValid := fbCheck.xUsable;
+    xFault := FALSE;
     IF xValid THEN
         rA := 1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rWindFilterTs);
         rG := rFromRelDeg * 0.0174532925199433;
         rU := rU + rA * (rSpeed * COS(rG) - rU);
         rV := rV + rA * (rSpeed * SIN(rG) - rV);
+        IF NOT (FC_IsFinite(rU) AND FC_IsFinite(rV)) THEN
+            xFault := TRUE;
+            rU := REAL#0.0;
+            rV := REAL#0.0;
+        END_IF;
     END_IF;
 END_FUNCTION_BLOCK

@@ -72,6 +72,7 @@ VAR_GLOBAL
     xAlmThruster : BOOL; (* - *)
     xAlmSaturation : BOOL; (* - *)
     xAlmWatchdog : BOOL; (* - *)
+    xAlmNumeric : BOOL; (* - *)
     rTauX : REAL; (* kN *)
     rTauY : REAL; (* kN *)
     rTauN : REAL; (* kN·m *)

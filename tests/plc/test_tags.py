@@ -224,7 +224,7 @@ def test_roles_of_the_real_file_as_declared(tags, raw) -> None:
         assert table == {r.split(":")[1]: t for r, t in declared.items() if r.startswith(kind)}
     # every alarm output of the regulator feeds an alarm name, every thrust demand a thruster
     alarm_outputs = [n for n in Regulator.tags()[1] if n.startswith("GVL_IO.xAlm")]
-    assert len(alarm_outputs) == 14
+    assert len(alarm_outputs) == 15  # 14 of sensors, position and plant; numeric (issue 16)
     assert sorted(roles.alarms.values()) == sorted(alarm_outputs)
     assert roles.alarms["posref1"] == "GVL_IO.xAlmPosRef1"
     assert roles.demands == {
