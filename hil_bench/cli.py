@@ -20,7 +20,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from dpkit.yamlfile import ParameterError
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
-from hil_bench.live import LiveView
+from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.probe import probe_modbus, probe_opcua
 from hil_bench.scenario import Scenario, check_target, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
@@ -107,7 +107,9 @@ def _run(args: argparse.Namespace, console: Console) -> int:
             args.out,
             speed=speed,
             overrides=changed,
-            view=lambda bench: LiveView(console, scenario.duration_s, bench),
+            view=lambda bench: LiveView(
+                console, scenario.duration_s, bench, lag_max_s=lag_bound_s(scenario, speed)
+            ),
         )
     except RunInterrupted as stop:
         _show(stop.result, console)

@@ -1,76 +1,645 @@
-"""The ``criteria`` section of a scenario: the DP design criteria a run is graded against."""
+"""The DP design criteria a run is graded against, one class each.
+
+A criterion reads its own key of a scenario's ``criteria`` section (with its default),
+feeds on the log block by block (:meth:`Criterion.feed`) and gives its rows of
+``summary.json`` (:meth:`Criterion.rows`). A row is passed, failed, or *not graded*
+(``passed`` null, with a ``note`` saying why: a fast-time run for ``realtime_held``, a
+log without the column it needs); a row not graded counts neither way.
+
+Adding a criterion is one class here, one entry in :data:`CRITERIA` (the order of the
+rows) and its key in the README's criteria table.
+"""
 
 from __future__ import annotations
 
-import re
-from dataclasses import asdict, dataclass
+import copy
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from typing import Any, ClassVar
+
+import numpy as np
 
 from dpkit.yamlfile import Section
-from plc.tags import FROM_PLC, Tag
+from hil_bench.quantiles import QuantileSketch
+from plc.softplc.task import TaskConfig
+from plc.tags import Tag, TagRoles
 
 SETTLE_S = 300.0
 HEADING_LIMIT_DEG = 15.0
 EXPECTS = ("pass", "fail")
-_ALARM = re.compile(r"\.xAlm(\w+)$")
+LIMIT_MARGIN = 1.001
+"""Set-points and loads may exceed their rating by this factor (float32 and rounding)."""
+LATE_FRACTION = 0.01
+"""Default share of log intervals that may hold a step later than one PLC task cycle."""
+FAST_TIME = "not graded: fast time"
 
 
 def alarm_tags(tags: list[Tag]) -> dict[str, str]:
-    """Alarm name (lower case, e.g. ``posref1``) to its output tag (``GVL_IO.xAlmPosRef1``)."""
-    out = {}
-    for t in tags:
-        m = _ALARM.search(t.tag)
-        if m and t.direction == FROM_PLC:
-            out[m.group(1).lower()] = t.tag
-    return out
+    """Alarm name (``posref1``) to its output tag, from the tags' ``alarm:NAME`` roles."""
+    return dict(TagRoles.of(tags).alarms)
+
+
+# ----------------------------------------------------------------- what criteria see
+@dataclass(frozen=True)
+class Defaults:
+    """What a criterion's default may depend on, when a scenario is read.
+
+    Attributes
+    ----------
+    duration_s : float
+    lpp_m : float
+        The vessel's length between perpendiculars.
+    alarms : mapping
+        Alarm name to its tag (the tag file's ``alarm:`` roles).
+    plc : TaskConfig
+        The emulated PLC task (cycle and watchdog).
+    """
+
+    duration_s: float
+    lpp_m: float
+    alarms: Mapping[str, str]
+    plc: TaskConfig
 
 
 @dataclass(frozen=True)
+class Log:
+    """The log a criterion feeds on, and the run it comes from.
+
+    Attributes
+    ----------
+    columns : mapping
+        Column name to its index in a block.
+    vessel : mapping
+        ``thrusters`` (``name``, ``kind``, ``max_rpm``) and ``generators`` (``name``,
+        ``rated_kw``), as in ``run.json``.
+    alarms : mapping
+        Alarm name to its PLC tag.
+    settle_s : float
+        Position and heading are graded from this time on (s).
+    faults_from_s : float
+        Expected alarms count from this time on (the first fault, s).
+    speed : float or None
+        The wall-clock factor of a HIL run (simulated s per wall s); None in fast time.
+    """
+
+    columns: Mapping[str, int]
+    vessel: Mapping
+    alarms: Mapping[str, str]
+    settle_s: float = 0.0
+    faults_from_s: float = 0.0
+    speed: float | None = None
+
+
+@dataclass(frozen=True)
+class Rows:
+    """One block of log rows: ``data`` (rows × columns), its times ``t`` (s) and
+    ``settled`` (rows at or after ``settle_s``)."""
+
+    data: np.ndarray
+    t: np.ndarray
+    settled: np.ndarray
+
+
+def row(name: str, limit, value, at_s, passed: bool | None, note: str | None = None) -> dict:
+    """A row of ``summary.json``; ``passed`` None is a row not graded (with its ``note``)."""
+    value = float(value) if value is not None else math.nan
+    out = {
+        "name": name,
+        "limit": limit,
+        "value": value if math.isfinite(value) else None,
+        "at_s": None if at_s is None else round(at_s, 6),
+        "passed": None if passed is None else bool(passed),
+    }
+    if note is not None:
+        out["note"] = note
+    return out
+
+
+def missing(name: str, column: str) -> dict:
+    """The row of a criterion whose log has no ``column``."""
+    return row(name, None, None, None, None, f"not graded: the log has no column {column}")
+
+
+class Criterion:
+    """One criterion: its setting (the value of its key), its feeding and its rows.
+
+    Subclasses are dataclasses of their settings; :meth:`start` sets up the feeding state
+    on a copy (:meth:`fresh`), so the scenario's criterion is never changed by grading.
+    """
+
+    key: ClassVar[str]
+    station_keeping: ClassVar[bool] = False
+    """Whether a miss means station keeping was lost (``expect: fail`` predicts those)."""
+
+    @classmethod
+    def read(cls, s: Section, d: Defaults) -> Criterion | None:
+        """The criterion from its key of ``s`` (default if absent); None if switched off."""
+        raise NotImplementedError
+
+    @classmethod
+    def from_value(cls, value: Any) -> Criterion | None:
+        """The criterion from its value in ``run.json`` (as :meth:`value` wrote it)."""
+        raise NotImplementedError
+
+    def value(self) -> Any:
+        """The setting as plain data, for ``run.json``."""
+        raise NotImplementedError
+
+    def fresh(self, log: Log) -> Criterion:
+        """A copy ready to be fed ``log``."""
+        out = copy.copy(self)
+        out.start(log)
+        return out
+
+    def start(self, log: Log) -> None:
+        """Pick the columns and zero the state."""
+        raise NotImplementedError
+
+    def feed(self, rows: Rows) -> None:
+        """Take the next rows."""
+        raise NotImplementedError
+
+    def rows(self) -> list[dict]:
+        """The rows of ``summary.json``."""
+        raise NotImplementedError
+
+
+class _Flag(Criterion):
+    """A criterion switched on (``true``, the default) or off, with no setting."""
+
+    @classmethod
+    def read(cls, s: Section, d: Defaults) -> Criterion | None:
+        return cls.from_value(s.flag(cls.key, True))
+
+    @classmethod
+    def from_value(cls, value: Any) -> Criterion | None:
+        return cls() if value else None
+
+    def value(self) -> Any:
+        return True
+
+
+# ------------------------------------------------------------- station keeping
+@dataclass
+class _WorstValue(Criterion):
+    """The largest absolute value of a log column after settling, against a limit."""
+
+    limit: float
+    column: ClassVar[str]
+    max_limit: ClassVar[float | None] = None
+    station_keeping: ClassVar[bool] = True
+
+    @classmethod
+    def default(cls, d: Defaults) -> float:
+        raise NotImplementedError
+
+    @classmethod
+    def read(cls, s: Section, d: Defaults) -> Criterion | None:
+        return cls(s.number(cls.key, cls.default(d), positive=True, max_value=cls.max_limit))
+
+    @classmethod
+    def from_value(cls, value: Any) -> Criterion | None:
+        return cls(float(value))
+
+    def value(self) -> Any:
+        return self.limit
+
+    def start(self, log: Log) -> None:
+        self._k = log.columns[self.column]
+        self._worst = -math.inf
+        self._at_s: float | None = None
+
+    def _values(self, rows: Rows) -> np.ndarray:
+        return np.abs(rows.data[rows.settled, self._k])
+
+    def feed(self, rows: Rows) -> None:
+        x = self._values(rows)
+        if len(x) and np.isfinite(x).any():
+            k = int(np.nanargmax(x))
+            if x[k] > self._worst:
+                self._worst, self._at_s = float(x[k]), float(rows.t[rows.settled][k])
+
+    def rows(self) -> list[dict]:
+        ok = math.isfinite(self._worst) and self._worst <= self.limit  # none after settling fails
+        return [row(self.key, self.limit, self._worst, self._at_s, ok)]
+
+
+@dataclass
+class PositionMax(_WorstValue):
+    """``position_max_m``: the true low-frequency position error (m); Lpp/4 by default."""
+
+    key: ClassVar[str] = "position_max_m"
+    column: ClassVar[str] = "error.position_m"
+
+    @classmethod
+    def default(cls, d: Defaults) -> float:
+        return d.lpp_m / 4.0
+
+
+@dataclass
+class PositionP95(PositionMax):
+    """``position_p95_m``: the 95th percentile of the position error after settling (m),
+    from a :class:`QuantileSketch` (within 0.5 %)."""
+
+    key: ClassVar[str] = "position_p95_m"
+
+    def start(self, log: Log) -> None:
+        self._k = log.columns[self.column]
+        self._sketch = QuantileSketch()
+
+    def feed(self, rows: Rows) -> None:
+        self._sketch.add(self._values(rows))
+
+    def rows(self) -> list[dict]:
+        p95 = self._sketch.percentile(95.0)
+        return [row(self.key, self.limit, p95, None, math.isfinite(p95) and p95 <= self.limit)]
+
+
+@dataclass
+class HeadingMax(_WorstValue):
+    """``heading_max_deg``: the heading error (deg); 15° by default."""
+
+    key: ClassVar[str] = "heading_max_deg"
+    column: ClassVar[str] = "error.heading_deg"
+    max_limit: ClassVar[float | None] = 180.0
+
+    @classmethod
+    def default(cls, d: Defaults) -> float:
+        return HEADING_LIMIT_DEG
+
+
+# ------------------------------------------------------------------ the plant
+class _Count:
+    """How many rows a condition held, and when first."""
+
+    def __init__(self) -> None:
+        self.n = 0
+        self.at_s: float | None = None
+
+    def add(self, t: np.ndarray, on: np.ndarray) -> None:
+        n = int(on.sum())
+        if n and self.at_s is None:
+            self.at_s = float(t[np.argmax(on)])
+        self.n += n
+
+    def row(self, name: str) -> dict:
+        return row(name, None, self.n, self.at_s, self.n == 0)
+
+
+@dataclass
+class ThrustersWithinLimits(_Flag):
+    """``thrusters_within_limits``: set-points within each thruster's range, and no
+    generator loaded beyond its rating (log rows in breach)."""
+
+    key: ClassVar[str] = "thrusters_within_limits"
+
+    def start(self, log: Log) -> None:
+        limits = []
+        for th in log.vessel["thrusters"]:
+            if th["kind"] == "azimuth":
+                limits.append((f"cmd.{th['name']}_rpm_sp", th["max_rpm"]))
+            else:
+                limits.append((f"cmd.{th['name']}_pitch_sp_pct", 100.0))
+        limits += [(f"power.{g['name']}_load_kw", g["rated_kw"]) for g in log.vessel["generators"]]
+        self._missing = next((n for n, _ in limits if n not in log.columns), None)
+        self._limits = [(log.columns[n], lim * LIMIT_MARGIN) for n, lim in limits
+                        if n in log.columns]  # fmt: skip
+        self._count = _Count()
+
+    def feed(self, rows: Rows) -> None:
+        bad = np.zeros(len(rows.t), dtype=bool)
+        for k, limit in self._limits:
+            bad |= np.abs(np.nan_to_num(rows.data[:, k])) > limit
+        self._count.add(rows.t, bad)
+
+    def rows(self) -> list[dict]:
+        if self._missing is not None:  # a limit not checked is not a limit met
+            return [missing(self.key, self._missing)]
+        return [self._count.row(self.key)]
+
+
+@dataclass
+class NoWatchdogTrip(_Flag):
+    """``no_watchdog_trip``: neither the PLC's comms watchdog alarm (role ``alarm:watchdog``)
+    rises nor its task stops (E2), at any time (log rows)."""
+
+    key: ClassVar[str] = "no_watchdog_trip"
+    stopped_column: ClassVar[str] = "plc.SYS.xStopped"
+
+    def start(self, log: Log) -> None:
+        self._alarm = log.columns.get(f"plc.{log.alarms.get('watchdog', '')}")
+        self._stopped = log.columns.get(self.stopped_column)
+        self._before: bool | None = None
+        self._count = _Count()
+
+    def feed(self, rows: Rows) -> None:
+        """An alarm standing at the first row is the PLC's state before the bench connected
+        (no heartbeat yet), not a trip."""
+        block = rows.data
+        trip = np.zeros(len(block), dtype=bool)
+        if self._alarm is not None:
+            on = np.nan_to_num(block[:, self._alarm]) > 0.5
+            before = self._before if self._before is not None else on[0]
+            trip |= on & ~np.concatenate(([before], on[:-1]))
+            self._before = bool(on[-1])
+        if self._stopped is not None:
+            trip |= np.nan_to_num(block[:, self._stopped]) > 0.5
+        self._count.add(rows.t, trip)
+
+    def rows(self) -> list[dict]:
+        if self._alarm is None:
+            return [missing(self.key, "plc.<alarm:watchdog tag>")]
+        return [self._count.row(self.key)]
+
+
+# ------------------------------------------------------------------ the link
+@dataclass
+class ValidCommands(_Flag):
+    """``valid_commands``: no set-point from the PLC was NaN or infinite (the bench held the
+    last good one); the value is how many were refused."""
+
+    key: ClassVar[str] = "valid_commands"
+    column: ClassVar[str] = "link.invalid_outputs"
+
+    def start(self, log: Log) -> None:
+        self._k = log.columns.get(self.column)
+        self._total = 0.0
+        self._first_s: float | None = None
+
+    def feed(self, rows: Rows) -> None:
+        if self._k is None:
+            return
+        x = np.nan_to_num(rows.data[:, self._k])  # a running count
+        if x[-1] > self._total:
+            if self._first_s is None:
+                self._first_s = float(rows.t[np.argmax(x > 0)])
+            self._total = float(x[-1])
+
+    def rows(self) -> list[dict]:
+        if self._k is None:
+            return [missing(self.key, self.column)]
+        return [row(self.key, None, self._total, self._first_s, self._total == 0)]
+
+
+class Outages:
+    """Spans where a flag is off: how many, the first start, and their total length (s)."""
+
+    def __init__(self) -> None:
+        self.losses = 0
+        self.first_s: float | None = None
+        self.dead_s = 0.0
+        self.lost_at_s: float | None = None
+        self._before = True
+
+    def add(self, t: np.ndarray, on: np.ndarray) -> None:
+        prev = np.concatenate(([self._before], on[:-1]))
+        for k in np.flatnonzero(on != prev):
+            if on[k]:
+                self.dead_s += float(t[k]) - self.lost_at_s
+                self.lost_at_s = None
+            else:
+                self.losses += 1
+                self.lost_at_s = float(t[k])
+                if self.first_s is None:
+                    self.first_s = self.lost_at_s
+        self._before = bool(on[-1])
+
+
+@dataclass
+class PlcLinkHeld(_Flag):
+    """``plc_link_held``: a network PLC was never lost (no run of missed exchanges beyond the
+    link's tolerance); the value is how many times it was."""
+
+    key: ClassVar[str] = "plc_link_held"
+    column: ClassVar[str] = "link.alive"
+
+    def start(self, log: Log) -> None:
+        self._k = log.columns.get(self.column)
+        self._outages = Outages()
+
+    def feed(self, rows: Rows) -> None:
+        if self._k is not None:
+            self._outages.add(rows.t, np.nan_to_num(rows.data[:, self._k], nan=1.0) > 0.5)
+
+    def rows(self) -> list[dict]:
+        if self._k is None:
+            return [missing(self.key, self.column)]
+        n = self._outages.losses
+        return [row(self.key, None, n, self._outages.first_s, n == 0)]
+
+
+# ------------------------------------------------------------------ real time
+@dataclass
+class RealtimeHeld(Criterion):
+    """``realtime_held``: a wall-clock (HIL) run kept its schedule, so the PLC never acted on
+    inputs older than a real plant would give it.
+
+    The bench's step k is due at ``k·dt / speed`` on the wall clock (absolute deadlines), so
+    a step's lateness is how far the bench is behind its schedule; the PLC, keeping its own
+    time, then reads a vessel ``lateness × speed`` of its time in the past. Two bounds, in
+    the PLC's time:
+
+    - ``lag_max_ms`` (default ``watchdog_sensitivity × watchdog_ms``, the watchdog time
+      being the task cycle unless set: 150 ms for a 50 ms task): no step may lag more. An
+      AC500 whose cycle runs later than that is stopped by its watchdog (E2), so it never
+      acts on older inputs;
+    - ``late_ms`` (default one task cycle): a log interval whose worst step lagged more
+      than that fed the PLC at least one scan of stale inputs; at most ``late_fraction``
+      (default 0.01) of the intervals may.
+
+    Written ``true`` (the default: the bounds above), ``false``, or a mapping of any of
+    ``lag_max_ms``, ``late_ms`` and ``late_fraction``. A fast-time run is not graded.
+    """
+
+    lag_max_ms: float
+    late_ms: float
+    late_fraction: float = LATE_FRACTION
+    key: ClassVar[str] = "realtime_held"
+    column: ClassVar[str] = "timing.lateness_ms"
+
+    @classmethod
+    def read(cls, s: Section, d: Defaults) -> Criterion | None:
+        watchdog_ms = d.plc.cycle_ms if d.plc.watchdog_ms is None else d.plc.watchdog_ms
+        lag_ms = d.plc.watchdog_sensitivity * watchdog_ms
+        value = s.raw(cls.key, True)
+        if isinstance(value, bool):
+            return cls(lag_ms, float(d.plc.cycle_ms)) if value else None
+        if not isinstance(value, dict):
+            raise s.error(cls.key, f"expected true, false or a mapping, got {value!r}")
+        m = s.section(cls.key)
+        out = cls(
+            m.number("lag_max_ms", lag_ms, positive=True),
+            m.number("late_ms", float(d.plc.cycle_ms), positive=True),
+            m.number("late_fraction", LATE_FRACTION, min_value=0.0, max_value=1.0),
+        )
+        m.done()
+        return out
+
+    @classmethod
+    def from_value(cls, value: Any) -> Criterion | None:
+        return cls(**value) if value else None
+
+    def value(self) -> Any:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def lag_max_s(self, speed: float) -> float:
+        """The bound on the schedule lag on the wall clock at ``speed`` (s)."""
+        return 1e-3 * self.lag_max_ms / speed
+
+    def start(self, log: Log) -> None:
+        self._speed = log.speed
+        self._k = log.columns.get(self.column)
+        self._worst_ms = -math.inf  # wall clock
+        self._at_s: float | None = None
+        self._intervals = 0
+        self._late = _Count()
+
+    def feed(self, rows: Rows) -> None:
+        if self._k is None or self._speed is None:
+            return
+        wall_ms = rows.data[:, self._k]
+        ok = np.isfinite(wall_ms)
+        if not ok.any():
+            return
+        k = int(np.nanargmax(wall_ms))
+        if wall_ms[k] > self._worst_ms:
+            self._worst_ms, self._at_s = float(wall_ms[k]), float(rows.t[k])
+        self._intervals += int(ok.sum())
+        self._late.add(rows.t, np.nan_to_num(wall_ms) * self._speed > self.late_ms)
+
+    def rows(self) -> list[dict]:
+        names = (self.key, f"{self.key} late_fraction")
+        if self._speed is None:
+            return [row(n, None, None, None, None, FAST_TIME) for n in names]
+        if self._k is None or not self._intervals:
+            return [missing(n, self.column) for n in names]
+        at = f"at {self._speed:g}× real time"
+        lag_s, limit_s = 1e-3 * self._worst_ms, self.lag_max_s(self._speed)
+        share = self._late.n / self._intervals
+        return [
+            row(names[0], round(limit_s, 6), lag_s, self._at_s, lag_s <= limit_s,
+                f"behind schedule by at most {lag_s:.3g} s {at}; bound {self.lag_max_ms:g} ms "
+                "of PLC time (watchdog)"),
+            row(names[1], self.late_fraction, share, self._late.at_s,
+                share <= self.late_fraction,
+                f"{self._late.n} of {self._intervals} log intervals had a step later than "
+                f"{self.late_ms:g} ms of PLC time {at}"),
+        ]  # fmt: skip
+
+
+# ------------------------------------------------------------------ alarms
+@dataclass
+class ExpectedAlarms(Criterion):
+    """``expected_alarms``: alarms (their ``alarm:NAME`` roles) the faults must raise after
+    the first fault; one row each, 1 when raised."""
+
+    names: tuple[str, ...] = ()
+    key: ClassVar[str] = "expected_alarms"
+
+    @classmethod
+    def read(cls, s: Section, d: Defaults) -> Criterion | None:
+        expected = s.raw(cls.key, [])
+        if not isinstance(expected, list) or not all(isinstance(a, str) for a in expected):
+            raise s.error(cls.key, f"expected a list of alarm names, got {expected!r}")
+        for name in expected:
+            if name.lower() not in d.alarms:
+                known = ", ".join(sorted(d.alarms)) or "none (no tag has an alarm: role)"
+                raise s.error(cls.key, f"no alarm {name!r} in the tag file; alarms are {known}")
+        return cls(tuple(a.lower() for a in expected))
+
+    @classmethod
+    def from_value(cls, value: Any) -> Criterion | None:
+        return cls(tuple(value or ()))
+
+    def value(self) -> Any:
+        return list(self.names)
+
+    def start(self, log: Log) -> None:
+        self._from_s = log.faults_from_s
+        self._columns = {a: log.columns.get(f"plc.{log.alarms.get(a, '')}") for a in self.names}
+        self._raised = {a: _Count() for a in self.names}
+
+    def feed(self, rows: Rows) -> None:
+        since = rows.t >= self._from_s - 1e-9
+        for name, k in self._columns.items():
+            if k is not None:
+                self._raised[name].add(rows.t, since & (np.nan_to_num(rows.data[:, k]) > 0.5))
+
+    def rows(self) -> list[dict]:
+        out = []
+        for name, raised in self._raised.items():
+            if self._columns[name] is None:
+                out.append(missing(f"alarm {name}", f"plc.<alarm:{name} tag>"))
+            else:
+                out.append(row(f"alarm {name}", None, int(raised.n > 0), raised.at_s, raised.n > 0))
+        return out
+
+
+CRITERIA: tuple[type[Criterion], ...] = (
+    PositionMax,
+    PositionP95,
+    HeadingMax,
+    ThrustersWithinLimits,
+    NoWatchdogTrip,
+    ValidCommands,
+    PlcLinkHeld,
+    RealtimeHeld,
+    ExpectedAlarms,
+)
+"""Every criterion, in the order of its rows."""
+
+
+# ------------------------------------------------------------------ the section
+@dataclass(frozen=True)
 class Criteria:
-    """What a run must show after its settling time.
+    """What a run must show: the criteria switched on, and when grading starts.
 
     Attributes
     ----------
     settle_s : float
         Time before position and heading are graded (s).
-    position_max_m, position_p95_m : float
-        Limits of the true low-frequency position error (m); Lpp/4 by default.
-    heading_max_deg : float
-        Limit of the heading error (deg).
-    thrusters_within_limits : bool
-        Set-points within each thruster's range, and no generator loaded beyond its rating.
-    no_watchdog_trip : bool
-        Neither the PLC's comms watchdog alarm nor a task stop at any time.
-    expected_alarms : tuple of str
-        Alarms (names as in :func:`alarm_tags`) the faults must raise.
     expect : str
         ``pass``, or ``fail`` where the design predicts station keeping is lost
-        (a single failure beyond the vessel's capability); the alarms must still come.
-    valid_commands : bool
-        No set-point from the PLC was NaN or infinite (the bench holds the last good one).
-    plc_link_held : bool
-        A network PLC was never lost: no run of missed exchanges beyond the link's
-        tolerance (its commands were then not applied).
+        (a single failure beyond the vessel's capability); the other criteria must still
+        be met.
+    items : tuple of Criterion
+        The criteria switched on, in :data:`CRITERIA` order.
     """
 
     settle_s: float
-    position_max_m: float
-    position_p95_m: float
-    heading_max_deg: float
-    thrusters_within_limits: bool
-    no_watchdog_trip: bool
-    expected_alarms: tuple[str, ...]
-    expect: str
-    valid_commands: bool = True
-    plc_link_held: bool = True
+    expect: str = "pass"
+    items: tuple[Criterion, ...] = field(default_factory=tuple)
+
+    def get(self, key: str) -> Criterion | None:
+        """The criterion of ``key``, or None if it is off."""
+        return next((c for c in self.items if c.key == key), None)
+
+    def __contains__(self, key: str) -> bool:
+        return self.get(key) is not None
+
+    @property
+    def expected_alarms(self) -> tuple[str, ...]:
+        """The alarms the faults must raise."""
+        alarms = self.get(ExpectedAlarms.key)
+        return alarms.names if isinstance(alarms, ExpectedAlarms) else ()
 
     def to_dict(self) -> dict:
-        """As plain data, for ``run.json``."""
-        out = asdict(self)
-        out["expected_alarms"] = list(self.expected_alarms)
+        """As plain data, for ``run.json``: each key as a scenario would write it."""
+        out: dict[str, Any] = {"settle_s": self.settle_s, "expect": self.expect}
+        for cls in CRITERIA:
+            c = self.get(cls.key)
+            out[cls.key] = c.value() if c is not None else False
         return out
 
+    @classmethod
+    def from_dict(cls, d: Mapping) -> Criteria:
+        """From ``run.json``; a key it lacks (an older run) is a criterion off."""
+        items = [k.from_value(d[k.key]) for k in CRITERIA if k.key in d]
+        return cls(float(d["settle_s"]), d["expect"], tuple(c for c in items if c is not None))
 
-def read_criteria(s: Section, duration_s: float, lpp_m: float, alarms: dict[str, str]) -> Criteria:
+
+def read_criteria(s: Section, d: Defaults) -> Criteria:
     """Read the ``criteria`` section, filling in the defaults.
 
     Raises
@@ -78,31 +647,11 @@ def read_criteria(s: Section, duration_s: float, lpp_m: float, alarms: dict[str,
     ParameterError
         Naming the file, line and key of a bad value.
     """
-    settle = s.number("settle_s", min(SETTLE_S, 0.5 * duration_s), min_value=0.0)
-    if settle >= duration_s:
-        raise s.error("settle_s", f"{settle:g} s leaves nothing of a {duration_s:g} s run to grade")
-    expected = s.raw("expected_alarms", [])
-    if not isinstance(expected, list) or not all(isinstance(a, str) for a in expected):
-        raise s.error("expected_alarms", f"expected a list of alarm names, got {expected!r}")
-    for name in expected:
-        if name.lower() not in alarms:
-            raise s.error(
-                "expected_alarms",
-                f"no alarm {name!r} in the tag file; alarms are {', '.join(sorted(alarms))}",
-            )
-    criteria = Criteria(
-        settle_s=settle,
-        position_max_m=s.number("position_max_m", lpp_m / 4.0, positive=True),
-        position_p95_m=s.number("position_p95_m", lpp_m / 4.0, positive=True),
-        heading_max_deg=s.number(
-            "heading_max_deg", HEADING_LIMIT_DEG, positive=True, max_value=180.0
-        ),
-        thrusters_within_limits=s.flag("thrusters_within_limits", True),
-        no_watchdog_trip=s.flag("no_watchdog_trip", True),
-        expected_alarms=tuple(a.lower() for a in expected),
-        expect=s.text("expect", "pass", choices=EXPECTS),
-        valid_commands=s.flag("valid_commands", True),
-        plc_link_held=s.flag("plc_link_held", True),
-    )
+    settle = s.number("settle_s", min(SETTLE_S, 0.5 * d.duration_s), min_value=0.0)
+    if settle >= d.duration_s:
+        raise s.error("settle_s", f"{settle:g} s leaves nothing of a {d.duration_s:g} s run "
+                      "to grade")  # fmt: skip
+    expect = s.text("expect", "pass", choices=EXPECTS)
+    items = tuple(c for c in (cls.read(s, d) for cls in CRITERIA) if c is not None)
     s.done()
-    return criteria
+    return Criteria(settle, expect, items)

@@ -19,7 +19,8 @@ from hil_bench.targets import BrokenRunError, mode_of
 
 
 def scenario_files(pattern: str) -> list[Path]:
-    """The scenario files a folder holds (``*.yaml``), or that a glob matches, sorted.
+    """The scenario files a folder holds (``*.yaml``, in its subfolders too, as pytest
+    searches), or that a glob matches, sorted.
 
     Raises
     ------
@@ -27,7 +28,7 @@ def scenario_files(pattern: str) -> list[Path]:
         If nothing matches.
     """
     p = Path(pattern)
-    files = sorted(p.glob("*.yaml")) if p.is_dir() else sorted(Path(f) for f in glob.glob(pattern))
+    files = sorted(p.rglob("*.yaml")) if p.is_dir() else sorted(Path(f) for f in glob.glob(pattern))
     if not files:
         raise ParameterError(f"{pattern}: no scenario files (*.yaml) there")
     return files
@@ -35,7 +36,7 @@ def scenario_files(pattern: str) -> list[Path]:
 
 def case_of(scenario: Scenario, summary: dict, wall_s: float, folder: Path) -> CaseResult:
     """A graded run as a suite case: its verdict, and the criteria it missed."""
-    missed = ", ".join(r["name"] for r in summary["criteria"] if not r["passed"])
+    missed = ", ".join(r["name"] for r in summary["criteria"] if r["passed"] is False)
     return CaseResult(scenario.name, scenario.source, scenario.target, summary["verdict"],
                       wall_s, missed, str(folder))  # fmt: skip
 

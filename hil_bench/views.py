@@ -26,7 +26,7 @@ VERDICT_MEANING = {
     "XPASS": "held, though the scenario predicts it is lost",
     "INCOMPLETE": "graded as far as the run got",
 }
-_UNITS = {"_m": " m", "_deg": "°"}
+_UNITS = {"_m": " m", "_deg": "°", "realtime_held": " s"}
 
 
 def verdict_text(verdict: str) -> str:
@@ -36,12 +36,19 @@ def verdict_text(verdict: str) -> str:
     return f"{text} ({meaning})" if meaning else text
 
 
+def result_text(row: dict) -> str:
+    """A criterion row's result: pass, FAIL, or not graded (neither) with its reason."""
+    if row["passed"] is None:
+        return f"[yellow]{escape(row.get('note') or 'not graded')}[/]"
+    return "[green]pass[/]" if row["passed"] else "[red]FAIL[/]"
+
+
 def _number(name: str, x) -> str:
     if x is None:
         return ""
-    if (isinstance(x, float) and not x.is_integer()) or name.endswith(("_m", "_deg")):
+    if (isinstance(x, float) and not x.is_integer()) or name.endswith(tuple(_UNITS)):
         unit = next((u for s, u in _UNITS.items() if name.endswith(s)), "")
-        return f"{x:.2f}{unit}"
+        return f"{x:.3g}{unit}" if unit == " s" else f"{x:.2f}{unit}"
     return f"{x:g}"
 
 
@@ -59,13 +66,17 @@ def verdict_table(summary: dict) -> Table:
     for row in summary["criteria"]:
         name = row["name"]
         at = f"{row['at_s']:.1f} s" if row["at_s"] is not None else ""
-        ok = "[green]pass[/]" if row["passed"] else "[red]FAIL[/]"
-        table.add_row(name, _number(name, row["limit"]), _number(name, row["value"]), at, ok)
+        table.add_row(name, _number(name, row["limit"]), _number(name, row["value"]), at,
+                      result_text(row))  # fmt: skip
     timing = summary["timing"]
+    if timing.get("speed"):
+        table.add_row("wall clock", "", f"{timing['speed']:g}× real time", "", "")
     if summary.get("rtf"):
         table.add_row("real-time factor", "", f"{summary['rtf']:.1f}×", "", "")
     for key, label in (
         ("lateness_p99_ms", "step lateness p99"),
+        ("lateness_max_ms", "behind schedule, worst"),
+        ("compute_step_p99_ms", "step compute p99"),
         ("rtt_p50_ms", "link RTT p50"),
         ("plc_cycle_max_ms", "PLC cycle max"),
     ):

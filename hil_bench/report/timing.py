@@ -1,5 +1,5 @@
-"""The timing panel: how late the bench's steps were, the link's round trip and the PLC's
-task cycle."""
+"""The timing panel: how late the bench's steps were, how far behind its schedule it fell
+over the run, the link's round trip and the PLC's task cycle."""
 
 from __future__ import annotations
 
@@ -24,13 +24,30 @@ def rtt_notes(runs: Styled) -> list[str]:
     return [f"{style.label}: {NO_ROUND_TRIP}" for run, style in runs if not _has_rtt(run)]
 
 
+def lag_bound_ms(run: RunData) -> float | None:
+    """The ``realtime_held`` bound on the schedule lag of a wall-clock run (ms of wall
+    clock), from its ``run.json``; None in fast time or with the criterion off."""
+    held = run.meta.get("criteria", {}).get("realtime_held")
+    if run.meta.get("mode") != "HIL" or not isinstance(held, dict):
+        return None
+    return held["lag_max_ms"] / float(run.meta["link_speed"])
+
+
 def timing_panel(runs: Styled) -> Figure:
-    """Step lateness histogram (ms), exchange round trip (ms) and PLC cycle (ms) over time."""
-    fig = new_figure(3)
-    hist_ax, rtt_ax, cycle_ax = fig.subplots(3, 1)
-    cycle_ax.sharex(rtt_ax)
+    """Step lateness histogram (ms); schedule lag (ms), exchange round trip (ms) and PLC
+    cycle (ms) over time."""
+    fig = new_figure(4)
+    hist_ax, lag_ax, rtt_ax, cycle_ax = fig.subplots(4, 1)
+    rtt_ax.sharex(lag_ax)
+    cycle_ax.sharex(lag_ax)
     _lateness_histogram(hist_ax, runs)
     for run, style in runs:
+        # deadlines are absolute: a step's lateness is how far the bench is behind schedule
+        plot_column(lag_ax, run, style, "timing.lateness_ms", "behind schedule")
+        bound = lag_bound_ms(run)
+        if bound is not None:
+            lag_ax.axhline(bound, color=style.color, linestyle=":", linewidth=1.0,
+                           label=f"{style.label} realtime_held bound")  # fmt: skip
         plot_column(rtt_ax, run, style, "timing.rtt_ms", "round trip")
         plot_column(cycle_ax, run, style, "plc.SYS.rCycleAvgMs", "cycle mean", light=True)
         plot_column(cycle_ax, run, style, "plc.SYS.rCycleMaxMs", "cycle max")
@@ -38,7 +55,13 @@ def timing_panel(runs: Styled) -> Figure:
         note(rtt_ax, "\n".join(rtt_notes(runs)))
     if not cycle_ax.lines:
         note(cycle_ax, "no PLC cycle statistics logged")
-    finish_time_axes([rtt_ax, cycle_ax], runs, ["exchange RTT (ms)", "PLC cycle (ms)"])
+    if not any(lag_bound_ms(run) is not None for run, _ in runs):
+        note(lag_ax, "fast time: no schedule to keep")
+    finish_time_axes(
+        [lag_ax, rtt_ax, cycle_ax],
+        runs,
+        ["behind schedule (ms)", "exchange RTT (ms)", "PLC cycle (ms)"],
+    )
     return fig
 
 

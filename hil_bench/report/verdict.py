@@ -8,6 +8,9 @@ from html import escape
 from hil_bench.report.html import table
 from hil_bench.runlog import RunData
 
+RESULT = {True: ("pass", "pass"), False: ("FAIL", "fail"), None: ("not graded", "none")}
+"""A criterion row's ``passed`` as the result shown and its row class."""
+
 
 def last_time_s(run: RunData) -> float | None:
     """Simulated time of the last logged row (s), None if no row was logged."""
@@ -52,17 +55,21 @@ def banners(run: RunData) -> str:
 
 
 def verdict_table(run: RunData) -> str:
-    """Criterion, limit, value, time of the worst value and pass/FAIL, one row per criterion."""
+    """Criterion, limit, value, time of the worst value, pass/FAIL/not graded (neither) and,
+    when a row has one, its note; one row per criterion."""
     if run.summary is None:
         return "<p>No verdict: the run has no summary.json.</p>"
     criteria = run.summary.get("criteria", [])
+    notes = any("note" in c for c in criteria)
     rows = [
         [c.get(key) for key in ("name", "limit", "value", "at_s")]
-        + ["pass" if c.get("passed") else "FAIL"]
+        + [RESULT[c.get("passed")][0]]
+        + ([c.get("note", "")] if notes else [])
         for c in criteria
     ]
-    classes = ["pass" if c.get("passed") else "fail" for c in criteria]
-    return table(["criterion", "limit", "value", "at (s)", "result"], rows, classes)
+    classes = [RESULT[c.get("passed")][1] for c in criteria]
+    header = ["criterion", "limit", "value", "at (s)", "result"] + (["note"] if notes else [])
+    return table(header, rows, classes)
 
 
 def simulated_s(run: RunData) -> str:

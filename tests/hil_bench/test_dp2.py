@@ -78,7 +78,7 @@ def test_dp2_verdict_is_the_predicted_one(suite, path):
     rows = {r["name"]: r for r in summary["criteria"]}
     for name in ("thrusters_within_limits",):
         assert rows[name]["passed"], rows[name]
-    if scenario.criteria.no_watchdog_trip:
+    if "no_watchdog_trip" in scenario.criteria:
         assert rows["no_watchdog_trip"]["passed"]
     if expected == "PASS":
         for name in ("position_max_m", "position_p95_m", "heading_max_deg"):

@@ -8,7 +8,14 @@ import math
 
 import numpy as np
 
-from hil_bench.criteria import Criteria
+from hil_bench.criteria import (
+    Criteria,
+    HeadingMax,
+    PositionMax,
+    PositionP95,
+    ThrustersWithinLimits,
+    ValidCommands,
+)
 from hil_bench.grading import Grader
 from hil_bench.links import SilLink
 from hil_bench.recorder import Recorder, log_columns
@@ -44,9 +51,8 @@ class PoisonedPlc:
 def test_nan_and_inf_set_points_are_held_counted_logged_and_graded(tmp_path):
     vessel = load_vessel("psv", seed=2)
     bench = Bench(vessel, {})
-    criteria = Criteria(settle_s=0.0, position_max_m=20.7, position_p95_m=20.7,
-                        heading_max_deg=15.0, thrusters_within_limits=True,
-                        no_watchdog_trip=True, expected_alarms=(), expect="pass")  # fmt: skip
+    criteria = Criteria(0.0, "pass", (PositionMax(20.7), PositionP95(20.7), HeadingMax(15.0),
+                                      ThrustersWithinLimits(), ValidCommands()))  # fmt: skip
     meta = {"thrusters": [], "generators": []}
     grader = Grader(log_columns(vessel, TAGS), criteria, meta, {})
     recorder = Recorder(tmp_path, vessel, TAGS, bench, every_steps=2, grader=grader)

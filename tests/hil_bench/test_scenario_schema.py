@@ -421,7 +421,7 @@ def test_extends_gives_the_childs_keys_and_the_bases_others(tmp_path):
     assert s.log_interval_s == 0.5
     assert s.setpoint == (3.0, -2.0, 10.0)
     assert s.criteria.settle_s == 50.0
-    assert s.criteria.position_max_m == 9.0
+    assert s.criteria.get("position_max_m").limit == 9.0
     # where it came from
     assert s.source == str(child)
     assert [Path(p).resolve() for p in s.sources] == [child.resolve(), base.resolve()]
@@ -452,4 +452,4 @@ def test_shipped_dp2_file_merges_over_the_paper_case():
     assert [(e.at_s, e.kind) for e in s.timeline] == [(600.0, "sensor_jump")]
     assert s.timeline[0].args == {"sensor": "pos1", "size": {"north_m": 10.0}}
     assert s.criteria.expected_alarms == ("posref1",)
-    assert s.criteria.position_max_m == pytest.approx(82.8 / 4)
+    assert s.criteria.get("position_max_m").limit == pytest.approx(82.8 / 4)
