@@ -56,6 +56,8 @@ from plc.tags import FROM_PLC
 
 from .served import FUZZ, INPUTS, SENTINEL, TAGS, Checks, ServedPlc, serving
 
+pytestmark = [pytest.mark.network]
+
 ANSWER_S = 2.0
 """Longest wait for an answer or a close: beyond it the server hangs."""
 UNIT = 1

@@ -56,6 +56,8 @@ from plc.softplc.task import TaskConfig
 
 from .served import FUZZ, INPUTS, OUTPUTS, SENTINEL, TAGS, Checks, ServedPlc, serving
 
+pytestmark = [pytest.mark.network]
+
 ANSWER_S = 5.0
 """Longest wait for an answer: beyond it the server hangs."""
 S = ua.StatusCodes

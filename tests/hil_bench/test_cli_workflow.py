@@ -153,6 +153,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
     assert not (tmp_path / "out").exists(), "nothing runs on bad input"
 
 
+@pytest.mark.network
 def test_no_plc_at_the_address_exits_3(tmp_path):
     """Nothing listens on 127.0.0.1:9: the run is broken, said in one line naming it."""
     res = hil_bench("run", str(PAPER), "--target", "modbus://127.0.0.1:9", "--duration-s", "60",
@@ -165,6 +166,7 @@ def test_no_plc_at_the_address_exits_3(tmp_path):
     assert "verdict" not in res.stdout
 
 
+@pytest.mark.wallclock
 def test_sigterm_stops_a_run_with_130_graded_as_far_as_it_got(tmp_path):
     out = tmp_path / "run"
     case_file = _calm(tmp_path, "long_calm", duration_s=1000.0)
@@ -222,6 +224,7 @@ def test_suite_junit_counts_the_failure(tmp_path):
         assert summary["verdict"] == ("FAIL" if name == "c_tiny_limit" else "PASS")
 
 
+@pytest.mark.network
 def test_suite_with_a_broken_case_exits_3_and_junit_counts_an_error(tmp_path):
     folder = tmp_path / "cases"
     folder.mkdir()

@@ -23,6 +23,8 @@ from clirun import hil_bench
 from hil_bench.cli import build_parser
 from hil_bench.local_plc import free_port, wait_for_port
 
+pytestmark = [pytest.mark.network, pytest.mark.wallclock]
+
 ROOT = Path(__file__).resolve().parents[2]
 DOCKER = ROOT / "docker"
 IMAGE_SCENARIOS = "/opt/dp-hil-bench/scenarios"

@@ -7,11 +7,14 @@ from __future__ import annotations
 import itertools
 import time
 
+import pytest
 from liveruns import SPEED, run_in_thread, scenario_file, wait_for_rows
 
 from hil_bench.local_plc import softplc
 from hil_bench.probe import probe_opcua
 from plc.tags import load_tags
+
+pytestmark = [pytest.mark.network, pytest.mark.wallclock]
 
 HEARTBEAT = "GVL_IO.udiPlcHeartbeat"
 BENCH_HEARTBEAT = "GVL_IO.udiBenchHeartbeat"

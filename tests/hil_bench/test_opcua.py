@@ -23,6 +23,8 @@ from plc.softplc.image import IoImage
 from plc.softplc.opcua_server import OpcUaServer
 from plc.tags import FROM_PLC, TO_PLC, Tag, load_tags
 
+pytestmark = [pytest.mark.network, pytest.mark.wallclock]
+
 HB = "GVL_IO.udiPlcHeartbeat"
 ENCRYPT = "Basic256Sha256,SignAndEncrypt"
 PREFIX = "ns=4;s=|var|AC500.Application."

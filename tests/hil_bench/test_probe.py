@@ -17,6 +17,8 @@ from hil_bench.probe import probe_modbus, probe_opcua
 from plc.modbus_codec import to_registers
 from plc.tags import load_tags
 
+pytestmark = [pytest.mark.network]
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

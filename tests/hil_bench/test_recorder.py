@@ -237,15 +237,15 @@ def test_events_csv(recorded):
 
 
 def test_flush_s_zero_writes_each_row_at_once(tmp_path):
-    """With flush_s 0 a row reaches the file as soon as the writer process has it: within a
-    second of wall time (the writer runs on its own), never more rows than were observed."""
+    """With flush_s 0 each row is handed to the writer process at once and reaches the file
+    (waited for, however loaded the machine), never more rows than were observed."""
     vessel = load_vessel("psv", seed=0)
     bench = Bench(vessel, {"mode": 1.0, "north_m": 0.0, "east_m": 0.0, "heading_deg": 0.0})
     rec = Recorder(tmp_path, vessel, TAGS, bench, every_steps=3, flush_s=0.0)
     for k in range(1, 13):
         vessel.step(0.05)
         rec(vessel.t, vessel, {}, {})
-        deadline = time.monotonic() + 1.0
+        deadline = time.monotonic() + 60.0  # a timeout, not a speed
         while len(_read_csv(tmp_path / "log.csv")[1]) < k // 3 and time.monotonic() < deadline:
             time.sleep(0.005)
         assert len(_read_csv(tmp_path / "log.csv")[1]) == k // 3

@@ -6,7 +6,6 @@ from __future__ import annotations
 import base64
 import json
 import re
-import time
 
 import numpy as np
 import pytest
@@ -345,11 +344,9 @@ def test_metric_differences_by_hand(tmp_path):
     assert list(rows["heading_max_deg"])[4] == "-0.5"
 
 
-def test_hour_long_report_is_quick(tmp_path):
+def test_hour_long_report_draws_every_figure(tmp_path):
+    """An hour-long run is drawn whole (its speed: benchmarks/run_folder.py)."""
     write_run(tmp_path / "run", duration_s=3600.0, extra_plc_tags=42, graded=True)
     run = read_run(tmp_path / "run")
-    start = time.perf_counter()
     page = write_report(run, tmp_path).read_text()
-    elapsed = time.perf_counter() - start
     _assert_every_figure(page)
-    assert elapsed < 6.0, f"write_report took {elapsed:.1f} s"

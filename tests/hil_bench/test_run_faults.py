@@ -22,6 +22,8 @@ from hil_bench.local_plc import softplc
 from hil_bench.probe import probe_opcua
 from plc.tags import load_tags
 
+pytestmark = [pytest.mark.network, pytest.mark.wallclock]
+
 
 def _criterion(summary: dict, name: str) -> dict:
     return next(r for r in summary["criteria"] if r["name"] == name)

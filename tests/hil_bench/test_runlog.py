@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -274,13 +273,10 @@ def test_meta_and_events_alone(tmp_path):
     assert read_events(tmp_path / "run") == []
 
 
-def test_hour_long_run_loads_fast(tmp_path):
+def test_hour_long_run_loads_whole(tmp_path):
+    """Every row and column of an hour-long log comes back (its speed: benchmarks/run_folder.py)."""
     written = write_run(tmp_path / "run", duration_s=3600.0, extra_plc_tags=42)
     assert len(written) == 130 and len(written["t_s"]) == 36_000
-    best = math.inf
-    for _ in range(3):
-        start = time.perf_counter()
-        run = read_run(tmp_path / "run")
-        best = min(best, time.perf_counter() - start)
-    assert run.columns["t_s"][-1] == 3600.0
-    assert best < 1.0, f"read_run took {best:.2f} s"
+    run = read_run(tmp_path / "run")
+    assert set(run.columns) == set(written)
+    assert len(run.columns["t_s"]) == 36_000 and run.columns["t_s"][-1] == 3600.0

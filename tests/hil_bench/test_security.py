@@ -23,6 +23,8 @@ from plc.softplc import cli as softplc_cli
 from plc.softplc.modbus_server import ModbusServer
 from plc.softplc.opcua_server import OpcUaServer
 
+pytestmark = [pytest.mark.network]
+
 ROOT = Path(__file__).resolve().parents[2]
 CALM_BOX = ROOT / "scenarios" / "calm_box.yaml"
 EXPLOIT = "!!python/object/apply:os.system ['touch {marker}']"

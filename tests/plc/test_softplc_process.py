@@ -125,6 +125,7 @@ def test_wall_clock_period_is_dt_over_speed():
     assert paced.pacer.period_s == pytest.approx(0.01)
 
 
+@pytest.mark.network
 def test_process_serves_until_sigterm_and_exits_cleanly():
     """`python -m plc.softplc` with no servers runs its task until SIGTERM, then exits 0."""
     proc = subprocess.Popen(
