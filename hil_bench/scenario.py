@@ -10,6 +10,7 @@ from pathlib import Path
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
+from plc.softplc.process import ST_DIR
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
 from vessel_model import Environment
@@ -43,10 +44,23 @@ def needed_roles(params: VesselParameters, criteria: dict) -> list[str]:
 
 
 def _plc_timing(s: Section) -> TaskConfig:
-    """The ``plc`` section: task cycle, execution-time model and delays."""
+    """The ``plc`` section: task cycle, execution-time model and delays (and ``st``, read
+    by :func:`_st_path`)."""
     config = read_task_config(s)
+    s.raw("st", None)
     s.done()
     return config
+
+
+def _st_path(s: Section) -> Path:
+    """The ``plc`` section's ``st``: the ST folder or file the soft-PLC runs, resolved
+    against the scenario's folder (default ``plc/st``)."""
+    if not s.has("st"):
+        return ST_DIR
+    path = Path(s.where_of("st")).parent / s.text("st")
+    if not path.exists():
+        raise s.error("st", f"no such ST folder or file {path}")
+    return path
 
 
 def _link_options(s: Section) -> dict:
@@ -109,6 +123,8 @@ class Scenario:
         That file, then each file it extends, in order.
     data : dict
         The scenario as run: its mapping with the ``extends`` chain merged.
+    st_path : path
+        The ST program of the ``softplc`` and ``embedded`` targets (``plc.st``).
     """
 
     name: str
@@ -129,6 +145,7 @@ class Scenario:
     sha256: str
     sources: tuple[str, ...]
     data: dict
+    st_path: Path = ST_DIR
 
 
 def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[Path, ...]]:
@@ -241,6 +258,7 @@ def load_scenario(path: str | Path) -> Scenario:
         sha256=hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest(),
         sources=tuple(str(f) for f in files),
         data=plain({k: v for k, v in data.items() if k != "extends"}),
+        st_path=_st_path(root.section("plc", {})),
     )
     root.done()
     return scenario
