@@ -7,11 +7,18 @@ import contextlib
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import IO
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+class SoftPlcExitError(RuntimeError):
+    """The soft-PLC process ended before it opened its ports; the message ends with the
+    last line it wrote (its own error, e.g. an ST compile error with file:line)."""
 
 
 def free_port() -> int:
@@ -21,24 +28,49 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_for_port(port: int, timeout_s: float = 30.0) -> None:
-    """Return once something listens on 127.0.0.1:``port``; TimeoutError after ``timeout_s``."""
+def wait_for_port(
+    port: int, timeout_s: float = 30.0, process: subprocess.Popen | None = None
+) -> None:
+    """Return once something listens on 127.0.0.1:``port``; TimeoutError after ``timeout_s``.
+
+    With ``process``, stop waiting as soon as it ends: :class:`SoftPlcExitError`.
+    """
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
+        if process is not None and process.poll() is not None:
+            raise SoftPlcExitError(f"soft-PLC exited with status {process.returncode}")
         with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.2):
             return
         time.sleep(0.05)
     raise TimeoutError(f"soft-PLC did not open port {port}")
 
 
+def last_line(output: IO[bytes]) -> str:
+    """The last non-blank line written to ``output`` (a file the child writes), or ''."""
+    output.seek(0)
+    lines = output.read().decode("utf-8", "replace").splitlines()
+    return next((ln.strip() for ln in reversed(lines) if ln.strip()), "")
+
+
 @contextlib.contextmanager
 def softplc(
-    *args: str, modbus: bool = True, opcua: bool = True, ports: dict | None = None
+    *args: str,
+    modbus: bool = True,
+    opcua: bool = True,
+    ports: dict | None = None,
+    log: Path | None = None,
 ) -> Iterator[dict]:
     """Run ``python -m plc.softplc`` with the given options until the block ends.
 
     Yields ``{"modbus": port, "opcua": port, "process": Popen}``; pass ``ports`` to
-    reuse ports (a restart on the same addresses).
+    reuse ports (a restart on the same addresses). The child's output goes to the file
+    ``log`` (an anonymous temporary file without one): a file never blocks it.
+
+    Raises
+    ------
+    SoftPlcExitError
+        If the child ends before its ports open (at once, not after the port timeout),
+        with its last output line; TimeoutError (with that line) if they never open.
     """
     ports = dict(ports or {})
     ports.setdefault("modbus", free_port() if modbus else None)
@@ -47,15 +79,20 @@ def softplc(
     opcua_arg = f"opc.tcp://127.0.0.1:{ports['opcua']}/dp" if ports["opcua"] else "off"
     cmd = [sys.executable, "-m", "plc.softplc", "--report-s", "3600", *args,
            "--modbus", modbus_arg, "--opcua", opcua_arg]  # fmt: skip
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        for key in ("modbus", "opcua"):
-            if ports[key] is not None:
-                wait_for_port(ports[key])
-        yield {**ports, "process": proc}
-    finally:
-        proc.terminate()
+    with open(log, "w+b") if log is not None else tempfile.TemporaryFile() as output:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=output, stderr=subprocess.STDOUT)
         try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+            try:
+                for key in ("modbus", "opcua"):
+                    if ports[key] is not None:
+                        wait_for_port(ports[key], process=proc)
+            except (SoftPlcExitError, TimeoutError) as exc:
+                said = last_line(output)
+                raise type(exc)(f"{exc}: {said}" if said else str(exc)) from None
+            yield {**ports, "process": proc}
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()

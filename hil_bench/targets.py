@@ -17,7 +17,7 @@ import yaml
 
 from hil_bench.clock import FastClock, WallClock
 from hil_bench.links import PlcLink, SilLink, SoftPlcLink
-from hil_bench.local_plc import softplc
+from hil_bench.local_plc import SoftPlcExitError, softplc
 from hil_bench.scenario import Scenario
 from plc.tags import Tag
 
@@ -96,7 +96,7 @@ def open_target(
     target = scenario.target
     fast = FastClock(speed)
     if target in MODES:
-        link = SilLink() if target == "sil" else SoftPlcLink(tags, scenario.plc, scenario.st_path)
+        link = SilLink() if target == "sil" else SoftPlcLink(tags, scenario.plc)
         try:
             yield link, fast
         finally:
@@ -108,12 +108,13 @@ def open_target(
     with contextlib.ExitStack() as stack:
         url, timeout_s = target, None
         if target == "embedded":
-            args = ["--config", str(_plc_config(scenario, folder)), "--st", str(scenario.st_path)]
+            args = ["--config", str(_plc_config(scenario, folder))]
             if "tags" in scenario.link:
                 args += ["--tags", str(scenario.link["tags"])]
             try:
-                plc = stack.enter_context(softplc(*args, modbus=False))
-            except TimeoutError as exc:
+                log = folder / "softplc.log"  # its output; it ends with why it stopped
+                plc = stack.enter_context(softplc(*args, modbus=False, log=log))
+            except (SoftPlcExitError, TimeoutError) as exc:
                 raise BrokenRunError(f"the embedded soft-PLC did not start: {exc}") from None
             url, timeout_s = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", EMBEDDED_TIMEOUT_S
         try:

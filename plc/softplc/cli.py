@@ -20,6 +20,9 @@ from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE
 
+ONE_LINE = {"highlight": False, "soft_wrap": True}
+"""An error is one line, however narrow the terminal or file (the bench reads the last)."""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The soft-PLC's options (shared with ``hil-bench plc``)."""
@@ -120,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
         config = config_from_args(args, console)
         plc = SoftPlc(config)
     except (ParameterError, StError) as exc:
-        err.print(f"[red]error:[/] {exc}", highlight=False)
+        err.print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
         return 2
     where = [f"Modbus TCP {config.modbus[0]}:{config.modbus[1]}" if config.modbus else None,
              f"OPC UA {config.opcua}" if config.opcua else None]  # fmt: skip
@@ -132,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         asyncio.run(plc.run(report=lambda p: report(p, console)))
     except OSError as exc:
-        err.print(f"[red]error:[/] cannot serve: {exc}", highlight=False)
+        err.print(f"[red]error:[/] cannot serve: {escape(str(exc))}", **ONE_LINE)
         return 2
     report(plc, console)
     return 0
