@@ -21,7 +21,7 @@ from dpkit.yamlfile import LineDict, Section, plain
 from hil_bench.runner import Bench
 from vessel_model import Environment
 from vessel_model.params import VesselParameters
-from vessel_model.sensors import channels_of
+from vessel_model.sensors import channels_of, value_channels
 
 MODES = {"auto": 1.0, "standby": 0.0}
 
@@ -310,6 +310,28 @@ def _sensor_fault(mode: str, amount_key: str | None = None) -> EventKind:
     return EventKind(read, apply, fault=mode != "none")
 
 
+NONFINITE = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}
+"""What a ``sensor_nan`` event's channels can read, by the name its ``value`` key gives."""
+
+
+def _sensor_nan(s: Section, context: ReadContext) -> dict:
+    """Sensor name, ``value`` (``nan``, ``inf`` or ``-inf``) and an optional ``duration_s``."""
+    names = tuple(p.name for p in context.vessel.sensors)
+    out: dict[str, Any] = {"sensor": s.text("sensor", choices=names)}
+    out["value"] = s.text("value", "nan", choices=tuple(NONFINITE))
+    if s.has("duration_s"):
+        out["duration_s"] = s.number("duration_s", positive=True)
+    return out
+
+
+def _apply_sensor_nan(event: Event, bench: Bench) -> None:
+    a = event.args
+    p = next(p for p in bench.vessel.sensors.params if p.name == a["sensor"])
+    bad = NONFINITE[a["value"]]
+    amount = dict.fromkeys(value_channels(p), bad)
+    bench.vessel.fail_sensor(a["sensor"], "nan", amount, a.get("duration_s", math.inf))
+
+
 EVENTS: dict[str, EventKind] = {
     "setpoint": EventKind(_setpoint, _apply_setpoint),
     "mode": EventKind(_mode, _apply_mode),
@@ -324,6 +346,7 @@ EVENTS: dict[str, EventKind] = {
     "sensor_drift": _sensor_fault("drift", "rate"),
     "sensor_jump": _sensor_fault("jump", "size"),
     "sensor_dropout": _sensor_fault("dropout"),
+    "sensor_nan": EventKind(_sensor_nan, _apply_sensor_nan, fault=True),
     "sensor_restore": _sensor_fault("none"),
 }
 """Every kind of timeline event, by the name a scenario's ``event`` key gives it."""

@@ -97,9 +97,10 @@ Manipulator = Callable[[float, Bench], None]
 
 @dataclass(frozen=True)
 class RunStats:
-    """Timing of a run (s): per-step lateness and compute time, exchange round trips, the
-    PLC's own cycle statistics (its ``SYS.*`` status tags, last read), and the factor
-    achieved."""
+    """Timing of a run (s): per-step lateness and compute time (of the last
+    :data:`KEEP_STEPS` steps, in order: memory stays flat however long the run), exchange
+    round trips, the PLC's own cycle statistics (its ``SYS.*`` status tags, last read), and
+    the factor achieved."""
 
     steps: int
     lateness_s: np.ndarray
@@ -114,6 +115,17 @@ class RunStats:
     def rtf(self) -> float:
         """Simulated seconds per wall second."""
         return self.simulated_s / self.wall_s if self.wall_s > 0 else math.inf
+
+
+KEEP_STEPS = 1 << 16
+"""Steps whose lateness and compute time a run keeps (the last ones)."""
+
+
+def _in_order(ring: np.ndarray, done: int) -> np.ndarray:
+    """The values of the last ``done`` steps kept in ``ring`` (at ``k % len``), oldest first."""
+    if done <= len(ring):
+        return ring[:done]
+    return np.roll(ring, -(done % len(ring)))
 
 
 def run(
@@ -151,8 +163,9 @@ def run(
     bench.link = link
     clock = clock or FastClock()
     steps = max(1, math.ceil(duration_s / dt_s - 1e-9))
-    lateness = np.zeros(steps)
-    compute = np.zeros(steps)
+    lateness = np.zeros(min(steps, KEEP_STEPS))  # rings: the last KEEP_STEPS steps
+    compute = np.zeros(len(lateness))
+    ring = len(lateness)
     watches_peer = hasattr(link, "alive")  # network links say whether the PLC is there
     # what exists now lives through the run: keep it out of the collector, so that a full
     # collection (100 ms and more over a loaded process) cannot stall a paced step
@@ -187,17 +200,17 @@ def run(
             vessel.step(dt_s)
             for obs in observers:
                 obs(vessel.t, vessel, inputs, outputs)
-            compute[k] = bench.compute_s = time.perf_counter() - t_work
+            compute[k % ring] = bench.compute_s = time.perf_counter() - t_work
             done = k + 1
-            lateness[k] = bench.lateness_s = clock.wait()
+            lateness[k % ring] = bench.lateness_s = clock.wait()
     finally:
         wall = time.perf_counter() - start
         gc.unfreeze()
     pacer = clock.pacer
     return RunStats(
         steps=done,
-        lateness_s=lateness[:done],
-        compute_s=compute[:done],
+        lateness_s=_in_order(lateness, done),
+        compute_s=_in_order(compute, done),
         wall_s=wall,
         simulated_s=done * dt_s,
         overruns=pacer.overruns if pacer is not None else 0,

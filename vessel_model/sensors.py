@@ -3,8 +3,10 @@
 Each sensor samples at its own rate and holds its output between samples.
 Each output channel adds white noise and a first-order Gauss–Markov bias.
 Every sensor can fail: freeze (output held, still flagged good), drift
-(offset growing at a rate), jump (a step offset) or dropout (output held and
-flagged bad). The sensor frame is in the units its names carry.
+(offset growing at a rate), jump (a step offset), dropout (output held and
+flagged bad) or nan (channels read NaN or an infinity, still flagged good, as a
+faulty driver or fieldbus can deliver; for a while or until cleared). The sensor
+frame is in the units its names carry.
 """
 
 from __future__ import annotations
@@ -21,8 +23,8 @@ from vessel_model.thrusters import S_ANGLE, S_N, S_PITCH, S_POWER, S_READY, S_RU
 # channel sources
 SRC_NORTH, SRC_EAST, SRC_HEADING, SRC_WIND_SPEED, SRC_WIND_FROM = range(5)
 SRC_RPM, SRC_ANGLE, SRC_PITCH, SRC_POWER, SRC_READY, SRC_RUNNING = range(5, 11)
-FAULT_MODES = ("none", "freeze", "drift", "jump", "dropout")
-NONE, FREEZE, DRIFT, JUMP, DROPOUT = range(5)
+FAULT_MODES = ("none", "freeze", "drift", "jump", "dropout", "nan")
+NONE, FREEZE, DRIFT, JUMP, DROPOUT, NONFINITE = range(6)
 NOISE_BLOCK = 1024
 
 
@@ -72,6 +74,12 @@ def channels_of(p: SensorParameters) -> list[tuple[str, int, float]]:
         ("rpm", SRC_RPM, 0.0), steer, ("power_kw", SRC_POWER, 0.0),
         ("ready", SRC_READY, 0.0), ("running", SRC_RUNNING, 0.0),
     ]  # fmt: skip
+
+
+def value_channels(p: SensorParameters) -> list[str]:
+    """Names of the channels that carry a measured number (not a thruster's ready or
+    running state): the ones a ``nan`` fault makes read NaN or an infinity."""
+    return [ch for ch, src, _ in channels_of(p) if src not in (SRC_READY, SRC_RUNNING)]
 
 
 def flag_of(p: SensorParameters) -> tuple[str, float]:
@@ -125,6 +133,7 @@ class SensorSuite:
         self.flag_good = np.array([g for _, g in flags])
         self.mode = np.zeros(len(params), np.int64)
         self.fault_t0 = np.zeros(len(params))
+        self.fault_until = np.full(len(params), math.inf)
         self.fault_amount = np.zeros(nc)
         self.truth = np.zeros(nc)
         self._rng = rng
@@ -135,15 +144,21 @@ class SensorSuite:
         """Index of ``{sensor}_{channel}`` in the frame."""
         return self.frame.index[f"{sensor}_{channel}"]
 
-    def inject(self, sensor: str, mode: str, t_s: float, amount: dict[str, float] | None = None):
+    def inject(
+        self, sensor: str, mode: str, t_s: float, amount: dict[str, float] | None = None,
+        duration_s: float = math.inf,
+    ) -> None:  # fmt: skip
         """Start a failure of ``sensor`` at ``t_s``.
 
         Parameters
         ----------
         mode : str
-            ``freeze``, ``drift``, ``jump``, ``dropout``, or ``none`` to clear.
+            ``freeze``, ``drift``, ``jump``, ``dropout``, ``nan``, or ``none`` to clear.
         amount : dict, optional
-            Per channel: the drift rate (unit/s) or the jump size (unit).
+            Per channel: the drift rate (unit/s), the jump size (unit), or for ``nan``
+            the value read instead (NaN or an infinity; a channel not given reads as usual).
+        duration_s : float
+            ``nan`` only: the sensor reads as usual again after this long (s).
         """
         if sensor not in self.names:
             raise ValueError(f"unknown sensor {sensor!r}; have {', '.join(self.names)}")
@@ -156,9 +171,12 @@ class SensorSuite:
             key = f"{sensor}_{ch}"
             if key not in chans:
                 raise ValueError(f"sensor {sensor!r} has no channel {ch!r}")
+            if mode == "nan" and math.isfinite(value):
+                raise ValueError(f"a nan fault reads NaN or an infinity, not {value!r}")
             self.fault_amount[chans[key]] = float(value)
         self.mode[k] = FAULT_MODES.index(mode)
         self.fault_t0[k] = t_s
+        self.fault_until[k] = t_s + duration_s if mode == "nan" else math.inf
         self.next_sample[k] = t_s  # a jump or dropout shows at the next sample call
 
     def sample(
@@ -191,8 +209,8 @@ class SensorSuite:
             t_s, eta_total, wind_rel[0], wind_rel[1], thruster_state, self.src, self.arg,
             self.wrap, self.sensor, self.noise_std, self.bias_std, self.bias_tau, self.bias,
             self.period, self.next_sample, self.flag_index, self.flag_good, self.mode,
-            self.fault_t0, self.fault_amount, self.truth, self._noise[self._cursor],
-            self.frame.values,
+            self.fault_t0, self.fault_until, self.fault_amount, self.truth,
+            self._noise[self._cursor], self.frame.values,
         )  # fmt: skip
         self._cursor += 1
 
@@ -200,9 +218,14 @@ class SensorSuite:
 @njit(cache=True, nogil=True)
 def sensor_kernel(
     t, eta, wind_speed, wind_from, ts, src, arg, wrap, sensor, noise_std, bias_std, bias_tau,
-    bias, period, next_sample, flag_index, flag_good, mode, fault_t0, amount, truth, noise, out,
+    bias, period, next_sample, flag_index, flag_good, mode, fault_t0, fault_until, amount, truth,
+    noise, out,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Truth, sampling, noise, bias and faults for every channel; see :meth:`SensorSuite.sample`."""
+    for k in range(mode.shape[0]):
+        if mode[k] == NONFINITE and t + 1e-9 >= fault_until[k]:  # the burst is over
+            mode[k] = NONE
+            next_sample[k] = t
     c = math.cos(eta[2])
     s = math.sin(eta[2])
     nc = src.shape[0]
@@ -241,6 +264,9 @@ def sensor_kernel(
             bias[i] = phi * bias[i] + bias_std[i] * math.sqrt(1.0 - phi * phi) * noise[nc + i]
         m = mode[k]
         if m in (FREEZE, DROPOUT):
+            continue
+        if m == NONFINITE and not math.isfinite(amount[i]):
+            out[i] = amount[i]
             continue
         y = truth[i] + bias[i] + noise_std[i] * noise[i]
         if m == DRIFT:

@@ -170,13 +170,18 @@ class Vessel:
             raise ValueError(f"unknown thruster fault {fault!r}; use {', '.join(THRUSTER_FAULTS)}")
         self.thrusters.fault[self.thrusters.index(thruster), THRUSTER_FAULTS.index(fault)] = active
 
-    def fail_sensor(self, sensor: str, mode: str, amount: dict[str, float] | None = None) -> None:
-        """Fail a sensor now: ``freeze``, ``drift``, ``jump``, ``dropout``; ``none`` clears.
+    def fail_sensor(
+        self, sensor: str, mode: str, amount: dict[str, float] | None = None,
+        duration_s: float = math.inf,
+    ) -> None:  # fmt: skip
+        """Fail a sensor now: ``freeze``, ``drift``, ``jump``, ``dropout``, ``nan``; ``none``
+        clears.
 
         ``amount`` gives, per channel, the drift rate (unit/s) or jump size (unit),
-        e.g. ``{"north_m": 10.0}``.
+        e.g. ``{"north_m": 10.0}``, or for ``nan`` the value read (NaN or an infinity)
+        for ``duration_s`` (s).
         """
-        self.sensors.inject(sensor, mode, self.t, amount)
+        self.sensors.inject(sensor, mode, self.t, amount, duration_s)
         self._update_outputs()
 
     def set_command_loss(self, lost: bool) -> None:

@@ -363,6 +363,40 @@ def test_sensor_dropout_flags_bad_and_restore_brings_it_back(tmp_path):
     assert _logged(res, "sensor_restore") == [pytest.approx(back)]
 
 
+@pytest.mark.parametrize("value", ["nan", "-inf"])
+def test_sensor_nan_reaches_the_plc_and_raises_its_alarm(tmp_path, value):
+    """pos1 reads NaN (or -inf), flagged good, from 10 s for 3 s, through the in-process
+    soft-PLC link: the ST reads exactly that, raises posref1 (and nothing else of the
+    sensors), keeps every REAL output finite, and has the live value back at 13 s."""
+    at, lasting = 10.0, 3.0
+    res = simulate(
+        tmp_path,
+        f"timeline:\n  - {{at_s: {at}, event: sensor_nan, sensor: pos1, value: '{value}', "
+        f"duration_s: {lasting}}}\n",
+        duration_s=20.0,
+        link="softplc",
+        quiet=True,
+    )
+    k, kb = res.at(at), res.at(at + lasting)
+    bad = {"nan": math.nan, "-inf": -math.inf}[value]
+    inputs, outputs = res.trace.col("inputs"), res.trace.col("outputs")
+    for j in range(len(inputs)):
+        for name in ("GVL_IO.rPosRef1North", "GVL_IO.rPosRef1East"):
+            x = inputs[j][name]
+            if k <= j < kb:
+                assert x == bad or (math.isnan(bad) and math.isnan(x)), (j, name, x)
+            else:
+                assert math.isfinite(x), (j, name, x)
+        assert inputs[j]["GVL_IO.iPosRef1Quality"] == 2.0  # flagged good throughout
+        o = outputs[j]
+        assert all(math.isfinite(v) for n, v in o.items() if n.startswith("GVL_IO.r")), j
+        for alarm in ("PosRef2", "PosRefLost", "Gyro1", "Gyro2", "Wind", "Numeric"):
+            assert not o[f"GVL_IO.xAlm{alarm}"], (j, alarm)
+    alarm = [bool(o["GVL_IO.xAlmPosRef1"]) for o in outputs]
+    assert not any(alarm[: k - 1]) and all(alarm[k + 2 : kb])  # a PLC cycle may lag
+    assert _logged(res, "sensor_nan") == [pytest.approx(at)]
+
+
 # ------------------------------------------------------------------ operator, weather
 def test_setpoint_change_reaches_the_plc_at_at_s(tmp_path):
     at = 4.0

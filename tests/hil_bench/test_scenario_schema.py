@@ -132,6 +132,20 @@ BAD = [
         "pos9",
     ),
     Bad(
+        "a sensor_nan value that is a number",
+        _event("  - {at_s: 20, event: sensor_nan, sensor: gyro1, value: 7}\n"),
+        "sensor_nan",
+        "timeline[1].value",
+        "expected a string",
+    ),
+    Bad(
+        "a sensor_nan value that is not nan or an infinity",
+        _event("  - {at_s: 20, event: sensor_nan, sensor: gyro1, value: huge}\n"),
+        "huge",
+        "timeline[1].value",
+        "nan, inf, -inf",
+    ),
+    Bad(
         "unknown generator",
         _event("  - {at_s: 20, event: generator_trip, generator: DG9}\n"),
         "DG9",

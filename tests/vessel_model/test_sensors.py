@@ -204,6 +204,42 @@ def test_wind_and_feedback_dropout_flags():
     assert v.sensors.frame["az_ps_rpm"] == pytest.approx(60.0 * v.thrusters.s[0, 0], abs=1.0)
 
 
+def test_nan_reads_nan_flagged_good_for_its_duration(tmp_path):
+    """nan for 2 s on gyro1: NaN at once with valid 1, the other gyro live; the live
+    heading again after 2 s (at once, not at the next sample)."""
+    v = quiet_vessel(tmp_path)
+    v.set_state([0.0, 0.0, math.radians(30.0)])
+    v.fail_sensor("gyro1", "nan", {"heading_deg": math.nan}, duration_s=2.0)
+    steps = round(2.0 / DT)
+    for k in range(steps + 1):
+        f = v.sensors.frame
+        if k < steps:
+            assert math.isnan(f["gyro1_heading_deg"]), k
+        else:
+            assert f["gyro1_heading_deg"] == pytest.approx(30.0, abs=1e-9), k
+        assert f["gyro1_valid"] == 1.0
+        assert f["gyro2_heading_deg"] == pytest.approx(30.0, abs=1e-9)
+        v.step()
+
+
+def test_nan_on_thruster_feedback_leaves_its_states(tmp_path):
+    """+inf on az_ps: rpm, angle and power read +inf until restored; ready, running and
+    valid stay as they are."""
+    v = quiet_vessel(tmp_path)
+    v.step()
+    f = v.sensors.frame
+    states = {k: f[f"az_ps_{k}"] for k in ("ready", "running", "valid")}
+    inf = math.inf
+    v.fail_sensor("az_ps", "nan", {"rpm": inf, "angle_deg": inf, "power_kw": inf})
+    for _ in range(30):
+        v.step()
+        assert [f[f"az_ps_{k}"] for k in ("rpm", "angle_deg", "power_kw")] == [inf] * 3
+        assert {k: f[f"az_ps_{k}"] for k in states} == states
+        assert math.isfinite(f["az_sb_rpm"])
+    v.fail_sensor("az_ps", "none")
+    assert math.isfinite(f["az_ps_rpm"]) and math.isfinite(f["az_ps_angle_deg"])
+
+
 def test_unknown_sensor_or_mode_rejected():
     """Failing an unknown sensor, mode or channel is a ValueError."""
     v = load_vessel("psv")
@@ -213,6 +249,8 @@ def test_unknown_sensor_or_mode_rejected():
         v.fail_sensor("pos1", "melt")
     with pytest.raises(ValueError, match="heading_deg"):
         v.fail_sensor("pos1", "jump", {"heading_deg": 1.0})
+    with pytest.raises(ValueError, match="NaN or an infinity"):
+        v.fail_sensor("gyro1", "nan", {"heading_deg": 1.0})
 
 
 def test_wind_sensor_beam_wind():
