@@ -45,11 +45,11 @@ def main() -> None:
         finally:
             link.close()
     late_ms = stats.lateness_s * 1e3
-    rtt_ms = np.asarray(link.rtts) * 1e3
+    rtt_ms = link.health.round_trips() * 1e3
     print(
         f"{stats.steps} steps at {args.rate_hz:g} Hz in {stats.wall_s:.2f} s (rtf {stats.rtf:.3f});"
         f" compute p50 {np.percentile(stats.compute_s, 50) * 1e3:.3f} ms,"
-        f" exchange p50 {np.percentile(rtt_ms, 50):.3f} ms, link losses {link.losses}"
+        f" exchange p50 {np.percentile(rtt_ms, 50):.3f} ms, link losses {link.health.losses}"
     )
     print(
         json.dumps(

@@ -20,8 +20,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from dpkit.yamlfile import ParameterError
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
+from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
-from hil_bench.probe import probe_modbus, probe_opcua
+from hil_bench.probe import probe
 from hil_bench.scenario import Scenario, check_target, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
@@ -223,12 +224,9 @@ def _simulate(args: argparse.Namespace, console: Console) -> int:
 
 def _probe(args: argparse.Namespace, console: Console) -> int:
     tags = load_tags(args.tags)
-    if args.url.startswith("modbus://"):
-        values, rtt = probe_modbus(args.url, tags, word_order=args.word_order)
-    elif args.url.startswith("opc.tcp://"):
-        values, rtt = probe_opcua(args.url, tags)
-    else:
-        raise ParameterError(f"probe: expected modbus://HOST:PORT or opc.tcp://..., got {args.url}")
+    if scheme_of(args.url) is None:
+        raise ParameterError(f"probe: expected {URL_FORMS}, got {args.url}")
+    values, rtt = probe(args.url, tags, word_order=args.word_order)
     console.print(probe_table(args.url, tags, values, rtt))
     return PASSED
 

@@ -2,58 +2,44 @@
 
 It only reads: nothing is written to the PLC, so it is safe on a live bench. It is the
 first thing to run at a new bench, to see that addresses, node ids and word order agree.
+The link is the one a run would use (:func:`hil_bench.links.open_link`), with the
+heartbeat check off.
 """
 
 from __future__ import annotations
 
-import time
-from urllib.parse import urlparse
+from typing import Any
 
-from pymodbus.client import ModbusTcpClient
-
-from plc.modbus_codec import MAX_READ_REGISTERS, plan_blocks
+from hil_bench.links import LinkError, open_link
 from plc.tags import Tag
 
-
-def probe_modbus(url: str, tags: list[Tag], word_order: str = "big", timeout_s: float = 2.0):
-    """Read every tag over Modbus TCP: ({tag: value}, round trip of the whole read in s)."""
-    parts = urlparse(url)
-    client = ModbusTcpClient(parts.hostname or "127.0.0.1", port=parts.port or 502,
-                             timeout=timeout_s, retries=0)  # fmt: skip
-    if not client.connect():
-        raise ConnectionError(f"no Modbus TCP server at {parts.hostname}:{parts.port or 502}")
-    try:
-        values: dict[str, float] = {}
-        start = time.perf_counter()
-        for block in plan_blocks(tags, MAX_READ_REGISTERS, word_order):
-            reply = client.read_holding_registers(block.start, count=block.count, device_id=1)
-            if reply.isError():
-                raise ConnectionError(
-                    f"the PLC refused registers {block.start}..{block.end - 1} "
-                    f"({', '.join(block.names)}): {reply}"
-                )
-            values.update(block.decode(reply.registers))
-        return values, time.perf_counter() - start
-    finally:
-        client.close()
+PROBE_TIMEOUT_S = 2.0
+"""Budget of the probe's read (s): a probe is not paced, so a slow answer is still one."""
 
 
-def probe_opcua(url: str, tags: list[Tag], timeout_s: float = 5.0):
-    """Read every tag over OPC UA: ({tag: value}, round trip in s).
+def probe(url: str, tags: list[Tag], **options: Any) -> tuple[dict[str, float], float]:
+    """Read every tag once: ({tag: value}, round trip of the whole read in s).
 
-    The URL takes the bench link's options, so a secure PLC is probed as it is run:
-    ``opc.tcp://user:password@host:port/path?security=Basic256Sha256,SignAndEncrypt``
-    (see :func:`hil_bench.links.opcua.from_url`). Every tag's node is checked against the
-    tag file first, as at the start of a run.
+    ``options`` are a scenario's ``link:`` keys (``word_order`` for Modbus; security and
+    login for OPC UA, which the URL's query may also carry: see
+    :func:`hil_bench.links.opcua.from_url`). Every tag is checked against the PLC first,
+    as at the start of a run.
+
+    Raises
+    ------
+    ConnectionError
+        If the PLC cannot be reached, refuses, or disagrees with the tag file.
+    ValueError
+        If no link speaks the URL's scheme.
     """
-    from hil_bench.links.opcua import OpcUaLink, OpcUaLinkError  # asyncua, only for OPC UA
-
+    opts = {"timeout_s": PROBE_TIMEOUT_S, **options, "heartbeat_tag": None}
     try:
-        link = OpcUaLink.from_url(url, tags, heartbeat_tag=None, connect_timeout_s=timeout_s)
-    except OpcUaLinkError as exc:
+        link = open_link(url, tags, opts)
+    except LinkError as exc:
         raise ConnectionError(str(exc)) from None
-    with link:
-        try:
-            return link.read_all()
-        except OpcUaLinkError as exc:
-            raise ConnectionError(str(exc)) from None
+    try:
+        return link.read_all()
+    except LinkError as exc:
+        raise ConnectionError(str(exc)) from None
+    finally:
+        link.close()

@@ -148,11 +148,10 @@ class Recorder:
             self._invalid_last_step = False
         if bench.peer_alive != self._alive:  # a network PLC stopped answering, or came back
             self._alive = not self._alive
-            link = bench.link
             if self._alive:
                 self.event(t_s, "plc_back", "fresh outputs again")
             else:
-                self.event(t_s, "plc_lost", f"{getattr(link, 'last_error', None) or 'no answer'}; "
+                self.event(t_s, "plc_lost", f"{bench.health.last_error or 'no answer'}; "
                            "commands not applied")  # fmt: skip
         self._step += 1
         if self._step % self.every_steps:

@@ -29,7 +29,7 @@ import numpy as np
 
 from hil_bench.bench_io import BenchIO
 from hil_bench.clock import FastClock
-from hil_bench.links.base import PlcLink
+from hil_bench.links.base import NULL_HEALTH, LinkHealth, NullHealth, PlcLink
 from plc.tags import Tag
 from vessel_model import Vessel
 
@@ -72,19 +72,24 @@ class Bench:
     compute_s: float = 0.0
 
     @property
+    def health(self) -> LinkHealth | NullHealth:
+        """The link's health (always alive before the runner sets the link)."""
+        return NULL_HEALTH if self.link is None else self.link.health
+
+    @property
     def rtt_s(self) -> float:
         """The link's last exchange round trip (s); NaN in process or before one."""
-        return getattr(self.link, "rtt_s", math.nan)
+        return self.health.rtt_s
 
     @property
     def peer_alive(self) -> bool:
         """Whether a network link's PLC answers with a moving heartbeat (always, in process)."""
-        return getattr(self.link, "alive", True)
+        return self.health.alive
 
     @property
     def missed(self) -> int:
         """Exchanges so far that brought no fresh outputs (none, in process)."""
-        return getattr(self.link, "missed", 0)
+        return self.health.missed
 
     def link_up(self, t_s: float) -> bool:
         """Whether the bench exchanges with the PLC at ``t_s``."""
@@ -166,7 +171,7 @@ def run(
     lateness = np.zeros(min(steps, KEEP_STEPS))  # rings: the last KEEP_STEPS steps
     compute = np.zeros(len(lateness))
     ring = len(lateness)
-    watches_peer = hasattr(link, "alive")  # network links say whether the PLC is there
+    health = link.health
     # what exists now lives through the run: keep it out of the collector, so that a full
     # collection (100 ms and more over a loaded process) cannot stall a paced step
     gc.collect()
@@ -188,7 +193,7 @@ def run(
                 held = None
                 inputs = io.read_inputs()
                 outputs = link.exchange(t, inputs)
-                vessel.set_command_loss(watches_peer and not link.alive)
+                vessel.set_command_loss(not health.alive)
                 io.apply_outputs(outputs)
                 bench.invalid_outputs, bench.invalid_tag = io.invalid_outputs, io.invalid_tag
             else:
@@ -214,11 +219,6 @@ def run(
         wall_s=wall,
         simulated_s=done * dt_s,
         overruns=pacer.overruns if pacer is not None else 0,
-        rtt_s=_round_trips(link),
+        rtt_s=link.health.round_trips(),
         plc_status={k: v for k, v in outputs.items() if k.startswith("SYS.")},
     )
-
-
-def _round_trips(link: PlcLink) -> np.ndarray:
-    """The link's recorded exchange round trips (s); empty for in-process links."""
-    return np.asarray(list(getattr(link, "rtts", ())), dtype=float)

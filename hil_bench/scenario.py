@@ -10,6 +10,7 @@ from pathlib import Path
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
+from hil_bench.links import URL_FORMS, scheme_of
 from plc.softplc.process import ST_DIR
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
@@ -19,18 +20,16 @@ from vessel_model.params import VesselParameters, read_vessel_file
 TARGETS = ("embedded", "sil", "softplc")
 """Targets by name: the soft-PLC as a child process over OPC UA (the default), the Python
 reference in-process (SIL), the ST on the soft-PLC engine in-process (SIL-ST). A network
-PLC is named by URL: modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH."""
-URL_SCHEMES = ("modbus://", "opc.tcp://")
+PLC is named by URL: one of :data:`hil_bench.links.SCHEMES`."""
 MIN_DT_S = 0.001
 """The shortest fixed step (s): a PLC task cycle is a whole number of milliseconds."""
 
 
 def check_target(target: str) -> str | None:
     """Why ``target`` names no target, or None if it does."""
-    if target in TARGETS or target.startswith(URL_SCHEMES):
+    if target in TARGETS or scheme_of(target) is not None:
         return None
-    return (f"expected {', '.join(TARGETS)}, modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH; "
-            f"got {target!r}")  # fmt: skip
+    return f"expected {', '.join(TARGETS)}, {URL_FORMS}; got {target!r}"
 
 
 def needed_roles(params: VesselParameters, criteria: dict) -> list[str]:
@@ -73,6 +72,8 @@ def _link_options(s: Section) -> dict:
         out["word_order"] = s.text("word_order", choices=("big", "little"))
     if s.has("timeout_s"):
         out["timeout_s"] = s.number("timeout_s", positive=True, max_value=60.0)
+    if s.has("miss_limit"):
+        out["miss_limit"] = s.integer("miss_limit", min_value=1, max_value=1000)
     if s.has("security"):
         out["security"] = s.text("security")
     for key in ("certificate", "private_key", "server_certificate"):

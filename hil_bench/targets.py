@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 
 from hil_bench.clock import FastClock, WallClock
-from hil_bench.links import PlcLink, SilLink, SoftPlcLink
+from hil_bench.links import LinkError, PlcLink, SilLink, SoftPlcLink, open_link
 from hil_bench.local_plc import SoftPlcExitError, softplc
 from hil_bench.scenario import Scenario
 from plc.tags import Tag
@@ -42,28 +42,12 @@ CPU with the bench answers late now and then, which is lateness, not a dead PLC.
 def _network_link(
     url: str, scenario: Scenario, tags: list[Tag], timeout_s: float | None = None
 ) -> PlcLink:
-    opts = scenario.link
+    opts = dict(scenario.link)
     # the PLC's heartbeat moves once a scan: exchanges that come oftener find it standing
-    period = max(scenario.dt_s, scenario.plc.cycle_ms / 1e3) / opts["speed"]
-    timeout_s = opts.get("timeout_s", timeout_s)
-    timeout = {"timeout_s": timeout_s} if timeout_s is not None else {}
-    if url.startswith("modbus://"):
-        from hil_bench.links.modbus import ModbusLink
-
-        extra = {"word_order": opts["word_order"]} if "word_order" in opts else {}
-        return ModbusLink.from_url(url, tags, period_s=period, **timeout, **extra)
-    from hil_bench.links.opcua import OpcUaLink
-
-    names = {
-        "security": "security",
-        "certificate": "cert_path",
-        "private_key": "key_path",
-        "server_certificate": "server_cert",
-        "username": "username",
-        "password": "password",
-    }
-    extra = {names[k]: v for k, v in opts.items() if k in names}
-    return OpcUaLink.from_url(url, tags, period_s=period, **timeout, **extra)
+    opts["period_s"] = max(scenario.dt_s, scenario.plc.cycle_ms / 1e3) / opts["speed"]
+    if timeout_s is not None:
+        opts.setdefault("timeout_s", timeout_s)
+    return open_link(url, tags, opts)
 
 
 def _plc_config(scenario: Scenario, folder: Path) -> Path:
@@ -102,9 +86,6 @@ def open_target(
         finally:
             link.close()
         return
-    from hil_bench.links.modbus import ModbusLinkError  # the protocol stacks only for HIL
-    from hil_bench.links.opcua import OpcUaLinkError
-
     with contextlib.ExitStack() as stack:
         url, timeout_s = target, None
         if target == "embedded":
@@ -119,7 +100,7 @@ def open_target(
             url, timeout_s = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", EMBEDDED_TIMEOUT_S
         try:
             link = _network_link(url, scenario, tags, timeout_s)
-        except (ConnectionError, OSError, ModbusLinkError, OpcUaLinkError) as exc:
+        except (ConnectionError, OSError, LinkError) as exc:
             raise BrokenRunError(f"no PLC at {url}: {exc}") from None
         stack.callback(link.close)
         yield link, WallClock(scenario.link["speed"])

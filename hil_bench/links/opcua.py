@@ -8,17 +8,15 @@ is in flight; the server answers them in order). Requests are built once at
 connect and only their values change, without timestamps (some PLCs refuse
 writes that carry a source timestamp).
 
-Dead peer: an exchange that fails or times out (``timeout_s``), and one whose
-PLC heartbeat output has not moved for longer than 1.5 exchange periods (or the timeout,
-if longer: :func:`~hil_bench.links.base.heartbeat_grace_s`), is a miss. After
-``miss_limit`` (3) misses in a row :attr:`OpcUaLink.alive` turns False and
-:attr:`OpcUaLink.losses` counts one; each exchange meanwhile returns the last
-good outputs. A broken transport is dropped at once and a background task
-reconnects with capped exponential backoff, so an exchange while the link is
-down costs no network time at all. A heartbeat that freezes on a live
-connection leaves the connection alone: the link turns alive again when the
-heartbeat moves. The PLC's heartbeat must therefore advance at least once per
-exchange period (pass the PLC's cycle as ``period_s`` if it is the longer).
+The link keeps the transport; what an exchange says about the PLC (a miss, a lost PLC,
+the backoff, round trips) is its :class:`~hil_bench.links.base.LinkHealth`'s. A late
+answer is a miss on a connection that stays (asyncua drops the answer when it comes). A
+broken transport is dropped at once, and so is a silent one once the PLC is lost; a
+background task then reconnects, pausing as the health's backoff says, so an exchange
+while the link is down costs no network time at all. A heartbeat that freezes on a live
+connection leaves the connection alone: the PLC is alive again when the heartbeat moves.
+The PLC's heartbeat must therefore advance at least once per exchange period (pass the
+PLC's cycle as ``period_s`` if it is the longer).
 """
 
 from __future__ import annotations
@@ -30,8 +28,7 @@ import logging
 import math
 import threading
 import time
-from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qsl, unquote, urlparse
@@ -44,12 +41,19 @@ from cryptography.hazmat.primitives.serialization import Encoding
 from dpkit.certs import load_certificate
 from dpkit.ua_codec import VARIANT_TYPES, node_id, ua_value
 from hil_bench.certs import AppCertificate, ensure_client_certificate
-from hil_bench.links.base import heartbeat_grace_s
+from hil_bench.links.base import (
+    BACKOFF_S,
+    COMMON_OPTIONS,
+    FROM_ROLES,
+    MISS_LIMIT,
+    LinkError,
+    LinkHealth,
+    heartbeat_of,
+)
 from plc.tags import FROM_PLC, TO_PLC, Tag
 
 _log = logging.getLogger(__name__)
 
-HEARTBEAT_TAG = "GVL_IO.udiPlcHeartbeat"
 MODES = {
     "sign": ua.MessageSecurityMode.Sign,
     "signandencrypt": ua.MessageSecurityMode.SignAndEncrypt,
@@ -59,6 +63,15 @@ POLICIES = {
     "aes128sha256rsaoaep": security_policies.SecurityPolicyAes128Sha256RsaOaep,
     "aes256sha256rsapss": security_policies.SecurityPolicyAes256Sha256RsaPss,
 }
+SCENARIO_OPTIONS = {
+    "security": "security",
+    "certificate": "cert_path",
+    "private_key": "key_path",
+    "server_certificate": "server_cert",
+    "username": "username",
+    "password": "password",
+}
+"""A scenario's ``link:`` keys and the link's parameters they set."""
 _GRACE_S = 0.05
 """Beyond ``timeout_s``, how long the caller waits for the loop thread itself."""
 _HINTS = {
@@ -74,7 +87,7 @@ _HINTS = {
 }
 
 
-class OpcUaLinkError(RuntimeError):
+class OpcUaLinkError(LinkError):
     """The link could not be set up: nothing listening, refused, or the server disagrees."""
 
 
@@ -130,15 +143,25 @@ class OpcUaLink:
     period_s : float
         The caller's exchange period.
     heartbeat_tag : str or None
-        Output that the PLC advances every scan; None to go without.
+        Output that the PLC advances every scan; by default the tag whose role is
+        ``plc_heartbeat`` (none if no tag has it). None to go without.
     miss_limit : int
-        Misses in a row that make the peer dead.
+        Misses in a row that lose the PLC (:class:`~hil_bench.links.base.LinkHealth`).
     connect_timeout_s : float
         Budget of each request while connecting.
     backoff_s : (float, float)
-        First and longest pause between reconnect attempts.
+        First and longest pause between reconnect attempts; it doubles.
     application_uri : str, optional
         For a new client certificate (an existing one keeps its URI).
+
+    Attributes
+    ----------
+    health : LinkHealth
+        Whether the PLC is there, misses, losses, round trips, the last error.
+    refused_writes : int
+        Input items the server refused (each exchange counts each).
+    bad_reads : int
+        Output items read with a bad status (the last good value stands).
 
     Raises
     ------
@@ -164,10 +187,10 @@ class OpcUaLink:
         server_cert: str | Path | None = None,
         timeout_s: float | None = None,
         period_s: float = 0.05,
-        heartbeat_tag: str | None = HEARTBEAT_TAG,
-        miss_limit: int = 3,
+        heartbeat_tag: str | None = FROM_ROLES,
+        miss_limit: int = MISS_LIMIT,
         connect_timeout_s: float = 5.0,
-        backoff_s: tuple[float, float] = (0.05, 2.0),
+        backoff_s: tuple[float, float] = BACKOFF_S,
         application_uri: str | None = None,
     ) -> None:
         parts = urlparse(url)
@@ -180,19 +203,10 @@ class OpcUaLink:
         self._ins = [(t, node_id(t), VARIANT_TYPES[t.iec_type], ua_value(t.iec_type)) for t in ins]
         self._outs = [(t, node_id(t)) for t in outs]
         self._out_names = [t.tag for t in outs]
-        if heartbeat_tag is not None and heartbeat_tag not in self._out_names:
-            raise ValueError(
-                f"OPC UA link: heartbeat tag {heartbeat_tag} is not an output tag "
-                "(pass heartbeat_tag=None to go without)"
-            )
-        self.heartbeat_tag = heartbeat_tag
-        if miss_limit < 1:
-            raise ValueError("miss_limit must be >= 1")
-        self.miss_limit = miss_limit
-        self.period_s = period_s
+        self.heartbeat_tag = heartbeat_of(self.tags, heartbeat_tag)
         self.timeout_s = timeout_s if timeout_s is not None else period_s
+        self.health = LinkHealth(period_s, self.timeout_s, miss_limit, backoff_s)
         self.connect_timeout_s = connect_timeout_s
-        self.backoff_s = backoff_s
         self.security = security
         self._security = parse_security(security)
         self.username, self._password = username, password
@@ -207,33 +221,11 @@ class OpcUaLink:
             if server_cert is not None:
                 self._server_der = load_certificate(server_cert).public_bytes(Encoding.DER)
 
-        # statistics and health, read by the caller
-        self.alive = False
-        self.rtt_s = float("nan")
-        """Round trip of the last exchange that reached the server (s)."""
-        self.rtts: deque[float] = deque(maxlen=100_000)
-        """Round trips of the recent exchanges that reached the server (s)."""
-        self.exchanges = 0
-        self.failures = 0
-        """Exchanges that failed or timed out, or skipped while disconnected."""
-        self.stale = 0
-        """Exchanges whose heartbeat had not moved."""
-        self.losses = 0
-        """Times the peer was declared dead."""
-        self.reconnects = 0
         self.refused_writes = 0
-        """Input items the server refused (each exchange counts each)."""
         self.bad_reads = 0
-        """Output items read with a bad status (the last good value stands)."""
-        self.last_error: str | None = None
-
-        self._misses = 0
         self._in_values: dict[str, float] = {t.tag: 0.0 for t, *_ in self._ins}
         self._outputs: dict[str, float] = dict.fromkeys(self._out_names, 0.0)
         self._good: dict[str, float] = dict(self._outputs)
-        self._heartbeat: float | None = None
-        self._grace_s = heartbeat_grace_s(period_s, self.timeout_s)
-        self._fresh_at = time.perf_counter()
         self._write = ua.WriteParameters()
         self._write.NodesToWrite = [
             ua.WriteValue(NodeId=nid, AttributeId=ua.AttributeIds.Value)
@@ -264,20 +256,19 @@ class OpcUaLink:
             raise OpcUaLinkError(self._explain(exc)) from exc
         for name in self._in_values:  # inputs not given yet keep the PLC's values
             self._in_values[name] = values.get(name, 0.0)
+        self.health.connected()
         self._take_outputs(values)
         self._good = dict(self._outputs)
         self._client = client
         self._connected = True
-        self.alive = True
 
     def _take_outputs(self, values: dict[str, float]) -> None:
         """Outputs as read at connect; the heartbeat's value there is the baseline."""
-        self._fresh_at = time.perf_counter()
         for name in self._out_names:
             if name in values:
                 self._outputs[name] = values[name]
-        if self.heartbeat_tag is not None:
-            self._heartbeat = self._outputs[self.heartbeat_tag]
+        hb = self.heartbeat_tag
+        self.health.baseline(time.perf_counter(), None if hb is None else self._outputs[hb])
 
     # -- the exchange
 
@@ -299,10 +290,11 @@ class OpcUaLink:
             if name not in values:
                 raise KeyError(f"{name} is not an input tag of this OPC UA link")
             values[name] = v
-        self.exchanges += 1
+        health = self.health
+        health.exchanges += 1
         if not self._connected:
-            self.failures += 1
-            return self._miss(None, transport=False)
+            health.miss()
+            return dict(self._good)
         for (tag, _, vt, conv), item in zip(self._ins, self._write.NodesToWrite, strict=True):
             item.Value = ua.DataValue(ua.Variant(conv(values[tag.tag]), vt))
         t0 = time.perf_counter()
@@ -317,58 +309,26 @@ class OpcUaLink:
         except Exception as exc:
             return self._miss(self._explain(exc), transport=False)
         rtt = time.perf_counter() - t0
-        self.rtt_s = rtt
-        self.rtts.append(rtt)
         for status in written:
             if status.value and status.is_bad():
                 self.refused_writes += 1
-                self.last_error = f"write refused: {status.name}"
+                health.last_error = f"write refused: {status.name}"
         outputs = self._outputs
         for name, dv in zip(self._out_names, results, strict=True):
             if dv.StatusCode.is_bad() or dv.Value is None or dv.Value.Value is None:
                 self.bad_reads += 1
             else:
                 outputs[name] = float(dv.Value.Value)
-        if self.heartbeat_tag is not None:
-            beat = outputs[self.heartbeat_tag]
-            if beat == self._heartbeat:
-                if t0 - self._fresh_at < self._grace_s:  # between two scans: not a miss
-                    return dict(self._good)
-                self.stale += 1
-                return self._miss(None, transport=False)
-            self._heartbeat = beat
-            self._fresh_at = t0
-        self._misses = 0
-        if not self.alive:
-            _log.info("OPC UA link %s alive again", self.url)
-            self.alive = True
-        self._good = dict(outputs)
-        return dict(outputs)
+        hb = self.heartbeat_tag
+        if health.answered(t0, rtt, None if hb is None else outputs[hb]):
+            self._good = dict(outputs)
+        return dict(self._good)
 
-    def _miss(self, error: str | None, transport: bool) -> dict[str, float]:
-        """One exchange without fresh outputs: count it, maybe declare the peer dead.
-
-        ``error`` is None for a frozen heartbeat (or no connection, counted by the
-        caller); ``transport`` says the connection is gone and must be replaced now.
-        """
-        self._misses += 1
-        if error is not None:
-            self.failures += 1
-            self.last_error = error
-        if transport:
+    def _miss(self, error: str, transport: bool) -> dict[str, float]:
+        """A failed exchange: a miss; the connection is replaced now if ``transport`` says
+        it is gone, or once the miss has lost the PLC (a silent connection)."""
+        if self.health.miss(error) or transport:
             self._drop_and_reconnect()
-        if self._misses >= self.miss_limit and self.alive:
-            self.alive = False
-            self.losses += 1
-            frozen = error is None and self._connected
-            _log.warning(
-                "OPC UA link %s: peer dead after %d misses (%s)",
-                self.url,
-                self._misses,
-                "heartbeat frozen" if frozen else self.last_error,
-            )
-            if not frozen:
-                self._drop_and_reconnect()
         return dict(self._good)
 
     def _drop_and_reconnect(self) -> None:
@@ -491,24 +451,21 @@ class OpcUaLink:
         old, self._client = self._client, None
         if old is not None:
             await _close_client(old, polite=False)
-        delay, longest = self.backoff_s
+        health = self.health
         while not self._closed:
             try:
                 client, values = await asyncio.wait_for(self._open(), 4 * self.connect_timeout_s)
             except asyncio.CancelledError:
                 raise
             except Exception as exc:
-                self.last_error = f"reconnect: {self._explain(exc)}"
-                _log.debug(
-                    "OPC UA link %s: %s; next try in %.2f s", self.url, self.last_error, delay
-                )
+                error = f"reconnect: {self._explain(exc)}"
+                delay = health.connect_failed(time.perf_counter(), error)
+                _log.debug("OPC UA link %s: %s; next try in %.2f s", self.url, error, delay)
                 await asyncio.sleep(delay)
-                delay = min(2 * delay, longest)
                 continue
+            health.connected()
             self._take_outputs(values)
-            self._misses = 0
             self._client = client
-            self.reconnects += 1
             self._connected = True
             _log.info("OPC UA link %s reconnected", self.url)
             return
@@ -560,30 +517,10 @@ class OpcUaLink:
             values[tag.tag] = float(dv.Value.Value) if ok else math.nan
         return values, rtt
 
-    # -- statistics
-
-    @property
-    def missed(self) -> int:
-        """Exchanges that brought no fresh outputs: failed, timed out, skipped while
-        disconnected, or with the heartbeat standing still."""
-        return self.failures + self.stale
-
     @classmethod
     def from_url(cls, url: str, tags: Iterable[Tag], **options: Any) -> OpcUaLink:
         """See the module's :func:`from_url`."""
         return from_url(url, tags, **options)
-
-    def rtt_stats(self) -> dict[str, float]:
-        """Count, median, 99th percentile and maximum of the recorded round trips (s)."""
-        xs = sorted(self.rtts)
-        if not xs:
-            return {"n": 0, "p50": float("nan"), "p99": float("nan"), "max": float("nan")}
-        return {
-            "n": len(xs),
-            "p50": xs[len(xs) // 2],
-            "p99": xs[min(len(xs) - 1, int(0.99 * len(xs)))],
-            "max": xs[-1],
-        }
 
     # -- life cycle
 
@@ -596,6 +533,7 @@ class OpcUaLink:
             return
         self._closed = True
         self._connected = False
+        self.health.alive = False
         with contextlib.suppress(Exception):
             self._call(self._shutdown(), 2.0)
         self._stop_loop()
@@ -678,3 +616,11 @@ def from_url(url: str, tags: Iterable[Tag], **options: Any) -> OpcUaLink:
     host = parts.hostname or ""
     clean = f"opc.tcp://{host}:{parts.port or 4840}{parts.path}"
     return OpcUaLink(tags, clean, **opts)
+
+
+def open_link(url: str, tags: list[Tag], options: Mapping[str, Any]) -> OpcUaLink:
+    """The link of ``opc.tcp://`` URLs (see :data:`hil_bench.links.SCHEMES`): takes the
+    security and login of a scenario's ``link:`` options, and the common options."""
+    kwargs = {SCENARIO_OPTIONS[k]: v for k, v in options.items() if k in SCENARIO_OPTIONS}
+    kwargs.update((k, options[k]) for k in COMMON_OPTIONS if k in options)
+    return from_url(url, tags, **kwargs)

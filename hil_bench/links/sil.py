@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from hil_bench.links.base import NULL_HEALTH
 from plc.reference import Regulator
 
 
@@ -13,6 +14,9 @@ class SilLink:
     regulator : Regulator, optional
         Defaults to one with ``plc/params.yaml``.
     """
+
+    health = NULL_HEALTH
+    """In process: always alive."""
 
     def __init__(self, regulator: Regulator | None = None) -> None:
         self.regulator = regulator or Regulator()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hil_bench.links.base import NULL_HEALTH
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import PlcTask, TaskConfig
@@ -30,6 +31,9 @@ class SoftPlcLink:
     ParameterError
         If a tag names no variable of the program, or its type differs.
     """
+
+    health = NULL_HEALTH
+    """In process: always alive."""
 
     def __init__(
         self,

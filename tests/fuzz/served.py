@@ -88,9 +88,9 @@ class Checks:
         while True:
             self.t += 0.05
             out = self.link.exchange(self.t, SENTINEL)
-            if self.link.alive and out["SYS.udiScans"] > self.last_scans:
+            if self.link.health.alive and out["SYS.udiScans"] > self.last_scans:
                 break
-            assert time.monotonic() < deadline, f"the good client failed: {self.link.last_error}"
+            assert time.monotonic() < deadline, f"the good client failed: {self.link.health.last_error}"
             time.sleep(0.02)
         assert getattr(self.link, "refused_writes", 0) == refused
         assert self.inputs() == SENTINEL

@@ -84,7 +84,7 @@ def test_paper_case_in_hil_at_10x_meets_the_criteria_and_agrees_with_sil_st():
     assert abs(pos.max() - ref_pos.max()) <= 2.0
     assert stats.rtf <= SPEED * (1 + 1e-9)  # absolute deadlines: never ahead of the wall clock
     # a late exchange on a loaded machine may count as a loss; it must stay rare
-    assert link.losses <= 0.01 * stats.steps
+    assert link.health.losses <= 0.01 * stats.steps
 
 
 def test_killed_plc_is_noticed_and_the_link_recovers():
@@ -99,10 +99,10 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
 
     def step(link) -> None:
         outputs = link.exchange(vessel.t, io.read_inputs())
-        vessel.set_command_loss(not link.alive)
+        vessel.set_command_loss(not link.health.alive)
         io.apply_outputs(outputs)
         vessel.step(DT_S)
-        rows.append((vessel.t, link.alive))
+        rows.append((vessel.t, link.health.alive))
         time.sleep(period)
 
     with softplc("--cycle-ms", "20", opcua=False) as plc:
@@ -110,7 +110,7 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
         link = ModbusLink(tags, "127.0.0.1", plc["modbus"], period_s=period, connect_wait_s=10.0)
         for _ in range(20):
             step(link)
-        assert link.alive
+        assert link.health.alive
         plc["process"].kill()
         plc["process"].wait()
         killed_at = len(rows)
@@ -121,14 +121,14 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
     assert vessel.thrusters.command_lost
     with softplc("--cycle-ms", "20", opcua=False, ports=ports):
         deadline = time.monotonic() + 15.0
-        while not link.alive and time.monotonic() < deadline:
+        while not link.health.alive and time.monotonic() < deadline:
             step(link)
-        assert link.alive
+        assert link.health.alive
         assert not vessel.thrusters.command_lost or step(link) is None
     link.close()
     times = [t for t, _ in rows]
     assert times == pytest.approx([DT_S * (k + 1) for k in range(len(rows))])
-    assert link.losses >= 1
+    assert link.health.losses >= 1
 
 
 def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):

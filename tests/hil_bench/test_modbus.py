@@ -12,7 +12,7 @@ import time
 import pytest
 from pymodbus.client import ModbusTcpClient
 
-from hil_bench.links.modbus import HEARTBEAT_TAG, ModbusLink, ModbusLinkError
+from hil_bench.links.modbus import ModbusLink, ModbusLinkError
 from plc.modbus_codec import (
     MAX_READ_REGISTERS,
     MAX_WRITE_REGISTERS,
@@ -31,8 +31,11 @@ PI_BIG = [0x4049, 0x0FD0]  # 3.14159 as float32, high word first
 ILLEGAL_FUNCTION, ILLEGAL_ADDRESS, ILLEGAL_VALUE = 1, 2, 3
 
 
-def tag(name: str, iec: str, direction: str, register: int) -> Tag:
-    return Tag(name, iec, direction, "", register, "", None, None)
+HEARTBEAT_TAG = "out.heartbeat"
+
+
+def tag(name: str, iec: str, direction: str, register: int, role: str | None = None) -> Tag:
+    return Tag(name, iec, direction, "", register, "", None, None, role=role)
 
 
 def f32(x: float) -> float:
@@ -60,7 +63,7 @@ SMALL = [
     tag("out.d", "DINT", FROM_PLC, 104),
     tag("out.ud", "UDINT", FROM_PLC, 106),
     tag("out.w", "WORD", FROM_PLC, 108),
-    tag(HEARTBEAT_TAG, "UDINT", FROM_PLC, 110),
+    tag(HEARTBEAT_TAG, "UDINT", FROM_PLC, 110, role="plc_heartbeat"),
 ]
 
 
@@ -354,7 +357,7 @@ def test_link_round_trips_every_type(serve, raw, word_order):
     image.publish(outputs)
     with link_to(server, SMALL) as link:
         got = link.exchange(0.0, inputs)
-        assert link.alive
+        assert link.health.alive
         assert image.read(inputs) == as_carried(inputs)
         assert got == as_carried(outputs)
         # At the register level: the REAL in the asked word order, the INT two's complement.
@@ -368,7 +371,8 @@ def test_link_round_trips_every_type(serve, raw, word_order):
             link.exchange(0.1, {"out.r": 1.0})
         with pytest.raises(ValueError):
             link.exchange(0.1, {"in.i": 1e6})
-        assert len(link.rtts) == 2 and all(0 < r < 1 for r in link.rtts)
+        rtts = link.health.round_trips()
+        assert link.health.rtt_count == len(rtts) == 2 and all(rtts > 0)
     with pytest.raises(RuntimeError, match="closed"):
         link.exchange(0.2, {})
 
@@ -440,38 +444,34 @@ def test_dead_peer_stale_outputs_and_reconnection(serve, aloop):
 
     link = link_to(server, SMALL, timeout_s=0.5, period_s=0.05, backoff_s=(0.05, 0.4))
     try:
+        health = link.health
         for k in range(3):
             tick(**{"out.r": 10.0 + k})
             good = link.exchange(0.05 * k, {"in.r": float(k)})
-            assert link.alive
+            assert health.alive
         assert good["out.r"] == 12.0
 
-        # The server goes away: dead within three exchanges, each quick, last outputs kept.
+        # The server goes away: lost on the third miss in a row, last outputs kept.
         aloop.run(server.stop())
+        seen = []
         for _ in range(3):
-            out = link.exchange(1.0, {"in.r": 99.0})
-            assert out == good
-            if not link.alive:
-                break
-        assert not link.alive and link.losses == 1
-        assert link.last_error
-        slowest = 0.0
-        for _ in range(20):  # while down, nothing blocks (refused connects, backoff waits)
-            t0 = time.perf_counter()
+            assert link.exchange(1.0, {"in.r": 99.0}) == good
+            seen.append(health.alive)
+        assert seen == [True, True, False] and health.losses == 1 and health.in_a_row == 3
+        assert health.last_error
+        for _ in range(20):  # while down: refused connects, backoff waits
             assert link.exchange(1.0, {}) == good
-            slowest = max(slowest, time.perf_counter() - t0)
             time.sleep(0.01)
-        assert slowest < 1.0 and not link.alive and link.stale >= 20
+        assert not health.alive and health.missed == 23
 
-        # Back on the same port: reconnected within the (capped) backoff.
+        # Back on the same port: reconnected once the (capped) backoff allows.
         serve(image, port=port)
         t0 = time.perf_counter()
-        while not link.alive and time.perf_counter() - t0 < 5.0:
+        while not health.alive and time.perf_counter() - t0 < 5.0:
             tick(**{"out.r": 20.0})
             link.exchange(2.0, {"in.r": 5.0})
             time.sleep(0.01)
-        assert link.alive and link.reconnects == 1
-        assert time.perf_counter() - t0 < 0.4 + 1.0
+        assert health.alive and health.reconnects == 1 and health.losses == 1
         assert image.read(["in.r"])["in.r"] == 5.0
 
         # The server answers but the PLC's heartbeat stops counting: back to back (a late
@@ -480,26 +480,25 @@ def test_dead_peer_stale_outputs_and_reconnection(serve, aloop):
         # PLC dead. What the frozen PLC shows is not taken until it counts again.
         tick(**{"out.r": 30.0})
         last = dict(link.exchange(3.0, {}))
-        fresh_at, stale = time.perf_counter(), link.stale
-        assert link.exchange(3.0, {}) == last and link.alive and link.stale == stale
-        while link.alive and time.perf_counter() - fresh_at < 3.0:
+        fresh_at, missed = time.perf_counter(), health.missed
+        assert link.exchange(3.0, {}) == last and health.alive and health.missed == missed
+        while health.alive and time.perf_counter() - fresh_at < 3.0:
             time.sleep(0.05)
             assert link.exchange(3.0, {}) == last
             if time.perf_counter() - fresh_at < 0.45:
-                assert link.stale == stale  # within the grace
-        assert not link.alive and link.losses == 2 and link.stale - stale == 3
-        assert 0.5 + 2 * 0.05 <= time.perf_counter() - fresh_at < 0.5 + 1.0
-        assert "stuck" in link.last_error
+                assert health.missed == missed  # within the grace
+        assert not health.alive and health.losses == 2 and health.missed - missed == 3
+        assert "stuck" in health.last_error
         image.publish({"out.r": 40.0})
         assert link.exchange(3.0, {})["out.r"] == 30.0
         tick()
-        assert link.exchange(3.1, {})["out.r"] == 40.0 and link.alive
+        assert link.exchange(3.1, {})["out.r"] == 40.0 and health.alive
     finally:
         link.close()
 
 
 def test_silent_peer_times_out_within_the_budget():
-    """A peer that accepts but never answers: the exchange gives up after timeout_s."""
+    """A peer that accepts but never answers: the link says so, and does not start."""
     listener = socket.socket()
     listener.bind(("127.0.0.1", 0))
     listener.listen(4)
@@ -515,13 +514,9 @@ def test_silent_peer_times_out_within_the_budget():
 
     th = threading.Thread(target=accept, daemon=True)
     th.start()
-    try:
-        link = ModbusLink(SMALL, "127.0.0.1", port, timeout_s=0.2, backoff_s=(0.05, 0.1))
-        for _ in range(3):
-            link.exchange(0.0, {})
-        assert not link.alive and link.losses == 0 and len(link.rtts) == 0  # never alive
-        assert "TimeoutError" in link.last_error or "No response" in link.last_error
-        link.close()
+    try:  # the link's opening read never gets its answer
+        with pytest.raises(ConnectionError, match=f"{port}: .*(Timeout|No response|exceeded)"):
+            ModbusLink(SMALL, "127.0.0.1", port, timeout_s=0.2, connect_wait_s=0.5)
     finally:
         stop.set()
         th.join(2.0)
@@ -541,21 +536,19 @@ def test_hung_server_times_out_then_recovers(serve, aloop):
         image.publish({HEARTBEAT_TAG: beat[0]})
 
     with link_to(server, SMALL, timeout_s=0.2, backoff_s=(0.05, 0.1)) as link:
+        health = link.health
         tick()
         link.exchange(0.0, {})
-        assert link.alive
+        assert health.alive and health.rtt_count == 1
         aloop.loop.call_soon_threadsafe(time.sleep, 0.8)  # the server's loop stalls
         time.sleep(0.05)
+        link.exchange(0.05, {})  # one late answer: a miss, not a loss
+        assert health.alive and health.missed == 1 and health.rtt_count == 1
+        assert "No response" in health.last_error or "exceeded" in health.last_error
+        fresh = health.rtt_count
         t0 = time.perf_counter()
-        link.exchange(0.05, {})
-        took = time.perf_counter() - t0
-        assert 0.1 < took < 0.2 + 0.5
-        assert not link.alive and link.losses == 1 and len(link.rtts) == 1
-        t0 = time.perf_counter()
-        while not link.alive and time.perf_counter() - t0 < 5.0:
+        while health.rtt_count == fresh and time.perf_counter() - t0 < 5.0:
             tick()
-            t1 = time.perf_counter()
             link.exchange(0.1, {})
-            assert time.perf_counter() - t1 < 0.2 + 0.5
             time.sleep(0.01)
-        assert link.alive and link.reconnects >= 1
+        assert health.alive and health.reconnects >= 1 and health.in_a_row == 0

@@ -11,7 +11,7 @@ import pytest
 from liveruns import SPEED, run_in_thread, scenario_file, wait_for_rows
 
 from hil_bench.local_plc import softplc
-from hil_bench.probe import probe_opcua
+from hil_bench.probe import probe
 from plc.tags import load_tags
 
 pytestmark = [pytest.mark.network, pytest.mark.wallclock]
@@ -31,7 +31,7 @@ def test_readers_alongside_the_bench_leave_its_run_alone(tmp_path):
         wait_for_rows(out, 50)
         seen = []
         while thread.is_alive() and len(seen) < 8:
-            values, _ = probe_opcua(url, tags)
+            values, _ = probe(url, tags)
             seen.append((values[HEARTBEAT], values[BENCH_HEARTBEAT]))
             time.sleep(0.3)
         thread.join(120)
@@ -57,7 +57,7 @@ def test_one_bench_process_runs_against_two_soft_plcs_at_once(tmp_path):
             runs.append(run_in_thread(path, tmp_path / name))
         for thread, _ in runs:
             thread.join(120)
-        beats = [probe_opcua(f"opc.tcp://127.0.0.1:{p['opcua']}/dp", load_tags())[0]
+        beats = [probe(f"opc.tcp://127.0.0.1:{p['opcua']}/dp", load_tags())[0]
                  for p in (a, b)]  # fmt: skip
     for (_, box), values in zip(runs, beats, strict=True):
         assert "error" not in box, box.get("error")

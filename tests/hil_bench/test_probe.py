@@ -13,7 +13,7 @@ from pymodbus.client import ModbusTcpClient
 
 from hil_bench.certs import ensure_client_certificate
 from hil_bench.local_plc import softplc
-from hil_bench.probe import probe_modbus, probe_opcua
+from hil_bench.probe import probe
 from plc.modbus_codec import to_registers
 from plc.tags import load_tags
 
@@ -31,9 +31,9 @@ def test_probe_reads_every_tag_on_both_protocols_and_writes_nothing():
         writer.connect()
         writer.write_registers(sp.modbus, to_registers("REAL", 12.5, "big"), device_id=1)
         writer.close()
-        first, rtt = probe_modbus(f"modbus://127.0.0.1:{plc['modbus']}", tags)
+        first, rtt = probe(f"modbus://127.0.0.1:{plc['modbus']}", tags)
         time.sleep(0.2)
-        second, _ = probe_opcua(f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", tags)
+        second, _ = probe(f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", tags)
     assert set(first) == set(second) == {t.tag for t in tags}
     assert first["GVL_IO.rSpNorth"] == second["GVL_IO.rSpNorth"] == 12.5
     assert second["GVL_IO.udiPlcHeartbeat"] > first["GVL_IO.udiPlcHeartbeat"] >= 0
@@ -65,10 +65,10 @@ def test_probe_of_a_secure_plc_takes_the_links_url_options(tmp_path):
         base = f"127.0.0.1:{plc['opcua']}/dp"
         query = (f"?security=Basic256Sha256,SignAndEncrypt&cert_path={bench.cert_path}"
                  f"&key_path={bench.key_path}")  # fmt: skip
-        values, rtt = probe_opcua(f"opc.tcp://fat:s3cret@{base}{query}", tags)
+        values, rtt = probe(f"opc.tcp://fat:s3cret@{base}{query}", tags)
         assert set(values) == {t.tag for t in tags} and rtt > 0
         assert values["GVL_IO.udiPlcHeartbeat"] > 0
         with pytest.raises(ConnectionError, match="no endpoint with security None"):
-            probe_opcua(f"opc.tcp://{base}", tags)
+            probe(f"opc.tcp://{base}", tags)
         with pytest.raises(ConnectionError, match=r"BadUserAccessDenied|BadIdentityToken"):
-            probe_opcua(f"opc.tcp://fat:wrong@{base}{query}", tags)
+            probe(f"opc.tcp://fat:wrong@{base}{query}", tags)

@@ -19,7 +19,7 @@ from liveruns import SPEED, column, events_of, run_in_thread, scenario_file, wai
 from tcpproxy import TcpProxy
 
 from hil_bench.local_plc import softplc
-from hil_bench.probe import probe_opcua
+from hil_bench.probe import probe
 from plc.tags import load_tags
 
 pytestmark = [pytest.mark.network, pytest.mark.wallclock]
@@ -161,7 +161,7 @@ def test_bench_killed_then_started_again_against_the_same_plc(tmp_path):
             bench.send_signal(signal.SIGKILL)
             bench.wait(10)
         time.sleep(1.0)  # the PLC's watchdog sees its bench heartbeat stop
-        values, _ = probe_opcua(url, tags)
+        values, _ = probe(url, tags)
         assert values["GVL_IO.xAlmWatchdog"] == 1.0 and plc["process"].poll() is None
 
         report = hil_bench("report", str(first))
@@ -174,5 +174,5 @@ def test_bench_killed_then_started_again_against_the_same_plc(tmp_path):
         assert again.returncode == 0, again.stdout + again.stderr
         second = json.loads((tmp_path / "second" / "summary.json").read_text())
         assert second["verdict"] == "PASS" and second["link"]["losses"] == 0
-        values, _ = probe_opcua(url, tags)
+        values, _ = probe(url, tags)
         assert values["GVL_IO.xAlmWatchdog"] == 1.0  # the second bench has gone too
