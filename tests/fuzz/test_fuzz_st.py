@@ -32,12 +32,13 @@ well under a minute on two cores. ``ST_FUZZ_SCALE=10`` multiplies the examples a
 ``ST_FUZZ_RANDOM=1`` draws fresh ones, for a deeper local run.
 
 Guards: every compile and every run of scans is under a SIGALRM time limit. A compile
-that does not finish is a failure (a hang). Scans that do not finish are accepted only
-while the PLC program's own code is executing: a mutated WHILE/REPEAT may loop forever,
-as on a real PLC, where the task watchdog stops it (AC500 error E2); the soft-PLC itself
-has no iteration budget. The address space is limited while an example runs, so that a
-huge allocation (an array of 2**31 elements) fails as MemoryError instead of exhausting
-the machine; the rule makes that a failure too.
+that does not finish is a failure (a hang). A mutated WHILE/REPEAT may loop forever, as
+on a real PLC, where the task watchdog stops it (AC500 error E2): the soft-PLC's scan
+budget stops it with an StWatchdogError located in the ST; scans that do not finish in
+the time limit first are accepted only while the PLC program's own code is executing.
+The address space is limited while an example runs, so that a huge allocation (an array
+of 2**31 elements) fails as MemoryError instead of exhausting the machine; the rule makes
+that a failure too.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
 
-from plc.softplc import StError, StRuntimeError, compile_st
+from plc.softplc import StError, StRuntimeError, StWatchdogError, compile_st
 from plc.softplc.runtime import CODE_FILE
 from plc.softplc.source import Source, strip_comments
 
@@ -167,6 +168,10 @@ def run_checked(project, texts: dict[str, str], scans: int, inputs=None) -> str:
                         with contextlib.suppress(StError):
                             prog[path] = value
                     prog.scan()
+        except StWatchdogError as err:
+            check_located(err, texts)
+            note(f"stopped by the scan budget: {err}")
+            outcome = "watchdog"
         except StRuntimeError as err:
             check_located(err, texts)
             note(f"runtime error: {err}")
