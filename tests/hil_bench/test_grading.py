@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import time
+import tracemalloc
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -82,6 +83,34 @@ def test_p95_criterion_is_numpys_within_the_sketch_bound():
     exact = np.percentile(err[t >= 100.0], 95, method="lower")
     assert abs(rows["position_p95_m"]["value"] - exact) <= 0.005 * exact
     assert rows["position_max_m"]["value"] == err[t >= 100.0].max()
+
+
+def test_grader_memory_does_not_grow_with_the_run():
+    """Six simulated hours of rows at 0.1 s (216 000) after the first tenth: the grader holds
+    no more memory than it did then (its sketches are fixed; it keeps no series)."""
+    criteria = read_criteria(
+        Section({}, "test.yaml", "criteria"),
+        Defaults(21_600.0, 82.8, {"watchdog": "GVL_IO.xAlmWatchdog"}, TaskConfig()),
+    )
+    columns = [*COLUMNS, "timing.compute_ms", "timing.rtt_ms", "link.alive", "link.missed"]
+    grader = Grader(columns, criteria, {"thrusters": [], "generators": []}, {}, speed=10.0)
+    rng = np.random.default_rng(3)
+
+    def feed(first_row: int, rows: int) -> None:
+        for k in range(first_row, first_row + rows, 1024):
+            t = 0.1 * np.arange(k + 1, k + 1025)
+            block = np.column_stack([t, *rng.random((len(columns) - 1, len(t)))])
+            block[:, columns.index("link.alive")] = 1.0
+            grader.feed(block)
+
+    feed(0, 21_504)  # the first tenth
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    feed(21_504, 194_560)
+    after = tracemalloc.get_traced_memory()[0]
+    tracemalloc.stop()
+    assert grader.rows == 216_064
+    assert after - before < 4096  # bytes: nothing kept per row
 
 
 # ------------------------------------------------------------------ realtime_held by hand
