@@ -24,13 +24,17 @@ Data path, both ways without polling:
 Security: endpoints for None and for Basic256Sha256 Sign and SignAndEncrypt by
 default (the Aes128Sha256RsaOaep and Aes256Sha256RsaPss ones on request);
 ``secure=True`` keeps only the SignAndEncrypt ones. The server's certificate and
-key are made on first use under ``pki_dir/own``. A client certificate must be
-in the trust list (a folder, ``pki_dir/trusted`` by default, rescanned at each
-new session, or a list of files), else the session is refused with
-BadCertificateUntrusted and the certificate is saved under ``pki_dir/rejected``
-for an operator to move across. With ``users`` set, a user name and password
-are required and anonymous sessions are refused. No client is ever given the
-Admin role, so the access levels hold for everyone.
+key are made on first use under ``pki_dir/own``. On a secure channel, the
+channel's client certificate must be in the trust list (a folder,
+``pki_dir/trusted`` by default, rescanned at each new session, or a list of
+files), else the session is refused with BadCertificateUntrusted and the
+certificate is saved under ``pki_dir/rejected`` for an operator to move across.
+The trust list governs secure channels only: on a channel without security, the
+certificate a client names in CreateSession (most stacks but asyncua's send
+their application certificate even then) is ignored, as OPC UA Part 4 asks.
+With ``users`` set, a user name and password are required and anonymous
+sessions are refused. No client is ever given the Admin role, so the access
+levels hold for everyone.
 
 Limits: a request message may be at most :data:`MAX_MESSAGE_BYTES` (asyncua's
 own default is 100 MB); a bigger one is answered with an Error message
@@ -127,14 +131,18 @@ class _UserManager:
     """Decides each ActivateSession: every session gets the plain User role, or none.
 
     asyncua hands it the certificate of the secure channel the session is
-    activated on, which closes two gaps asyncua leaves open:
+    activated on (none on a channel without security), which closes three gaps
+    asyncua leaves open:
 
     * it accepts a secure channel with policy None even when no None endpoint
       is offered (for discovery), and then a session on it: with ``secure``
       set, a session on a channel without a certificate is refused here;
     * its certificate validator sees the certificate named in CreateSession,
       which a client can set to any trusted certificate while its channel runs
-      on another: the channel's own certificate is checked against ``trust``.
+      on another: the channel's own certificate is checked against ``trust``;
+    * that validator refuses a session on an unsecured channel over the
+      certificate the client names there: only a secure channel's certificate
+      is checked.
 
     With ``users`` set, the session also needs a right user name and password.
     """
@@ -161,12 +169,7 @@ class _UserManager:
                 _log.warning("OPC UA session refused: its secure channel has no security")
                 return None
         elif self.trust is not None:
-            cert = uacrypto.x509_from_der(certificate)
-            if not self.trust.is_trusted(cert):
-                _log.warning(
-                    "OPC UA session refused: its secure channel's certificate is not trusted"
-                )
-                return None
+            self.trust.check(uacrypto.x509_from_der(certificate))
         if self._check is None:
             return User(role=UserRole.User, name=username)
         if username is None or not self._check(username, password or ""):
@@ -175,6 +178,10 @@ class _UserManager:
             )
             return None
         return User(role=UserRole.User, name=username)
+
+
+_NAMED_KEPT = 256
+"""Certificates named at CreateSession whose application URI is kept until ActivateSession."""
 
 
 class TrustList:
@@ -193,6 +200,7 @@ class TrustList:
     def __init__(self, sources: Iterable[str | Path], rejected: str | Path | None = None) -> None:
         self.sources = [Path(s) for s in sources]
         self.rejected = Path(rejected) if rejected is not None else None
+        self._named: dict[str, str] = {}
         for s in self.sources:
             if not s.exists():
                 raise FileNotFoundError(f"OPC UA trust list: {s} does not exist")
@@ -211,20 +219,31 @@ class TrustList:
                     _log.warning("OPC UA trust list: skipping %s (%s)", f, exc)
         return found
 
-    def is_trusted(self, cert: x509.Certificate) -> bool:
-        """In the list now, and valid now."""
-        now = datetime.now(UTC)
-        valid = cert.not_valid_before_utc <= now <= cert.not_valid_after_utc
-        return valid and thumbprint(cert) in self.thumbprints()
-
     async def __call__(self, cert: x509.Certificate, app: ua.ApplicationDescription) -> None:
-        """asyncua's certificate validator hook, at CreateSession: raise to refuse."""
+        """asyncua's certificate validator hook, at CreateSession: it does not know the
+        channel, so it only notes the application URI the client gave with ``cert``;
+        :meth:`check` judges the channel's certificate at ActivateSession."""
+        named = self._named
+        named[thumbprint(cert)] = app.ApplicationUri
+        while len(named) > _NAMED_KEPT:
+            del named[next(iter(named))]
+
+    def check(self, cert: x509.Certificate) -> None:
+        """Judge a secure channel's client certificate: in the list now, valid now, and
+        carrying the application URI its CreateSession gave.
+
+        Raises
+        ------
+        ServiceError
+            BadCertificateTimeInvalid, BadCertificateUntrusted (the certificate is then
+            kept under ``rejected``) or BadCertificateUriInvalid.
+        """
         now = datetime.now(UTC)
         if not cert.not_valid_before_utc <= now <= cert.not_valid_after_utc:
             raise ServiceError(ua.StatusCodes.BadCertificateTimeInvalid)
         tp = thumbprint(cert)
         if tp not in self.thumbprints():
-            _log.warning("OPC UA client certificate %s (%s) is not trusted", tp, app.ApplicationUri)
+            _log.warning("OPC UA client certificate %s is not trusted", tp)
             self._keep_rejected(cert, tp)
             raise ServiceError(ua.StatusCodes.BadCertificateUntrusted)
         try:
@@ -232,7 +251,7 @@ class TrustList:
             uris = san.get_values_for_type(x509.UniformResourceIdentifier)
         except x509.ExtensionNotFound:
             uris = []
-        if app.ApplicationUri not in uris:
+        if self._named.get(tp) not in uris:  # none given with this certificate: refused too
             raise ServiceError(ua.StatusCodes.BadCertificateUriInvalid)
 
     def _keep_rejected(self, cert: x509.Certificate, tp: str) -> None:

@@ -321,8 +321,42 @@ def test_channel_certificate_must_be_trusted_whatever_create_session_names(plc, 
         await client.connect()
         await client.disconnect()
 
-    with pytest.raises(ua.UaStatusCodeError, match="BadUserAccessDenied"):
+    with pytest.raises(ua.UaStatusCodeError, match="BadCertificateUntrusted"):
         plc.loop.run(go())
+
+
+def test_an_unsecured_session_is_not_refused_over_the_certificate_it_names(plc, pki, tmp_path):
+    """Most stacks (node-opcua, C, .NET) name their application certificate in
+    CreateSession even with no security; the trust list governs secure channels only, so
+    an untrusted certificate named on a None channel neither refuses the session nor is
+    kept as rejected."""
+    bad = pki["bad"]
+    rejected = pki["server"] / "rejected" / f"{bad.thumbprint}.der"
+    rejected.unlink(missing_ok=True)
+
+    async def go():
+        client = Client(plc.url, timeout=5)
+        client.application_uri = "urn:elsewhere:another-stack"  # not the certificate's either
+        create = client.uaclient.create_session
+
+        async def name_a_stranger(params):
+            params.ClientCertificate = bad.cert_path.read_bytes()
+            return await create(params)
+
+        client.uaclient.create_session = name_a_stranger
+        await client.connect()
+        try:
+            node = client.get_node(PREFIX + "T.to_plcREAL")
+            await node.write_value(ua.DataValue(ua.Variant(6.5, ua.VariantType.Float)))
+            return await client.get_node(HB_TAG.opcua).read_value()
+        finally:
+            await client.disconnect()
+
+    plc.publish()
+    beat = plc.loop.run(go())
+    assert beat == plc.image.read([HB])[HB]
+    assert plc.image.read(["T.to_plcREAL"]) == {"T.to_plcREAL": 6.5}
+    assert not rejected.exists()
 
 
 def test_certificates_are_made_once_and_kept(pki, tmp_path, monkeypatch):
