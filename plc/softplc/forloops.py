@@ -7,8 +7,9 @@ loop's normal end P x all of them; that needs a plain loop variable the body nev
 assigns, else the body counts per iteration. Every path counts what it did before.
 
 A loop pays its iterations into the scan budget (:mod:`~plc.softplc.watchdog`) on entry,
-after its count, or per iteration if a jump can leave it early; a loop of constant bounds
-with no loop inside and at most ``TICK_WORK`` iterations pays nothing.
+after its count, or per iteration if a jump can leave it early. A loop nest that cannot
+run more than ``TICK_WORK`` iterations in all (constant bounds, or the bounds its unchecked
+indices allow) pays nothing.
 """
 
 from __future__ import annotations
@@ -66,7 +67,6 @@ class ForLoops:
                 end = f"{stop} + (1 if ({tmp} := {step}) > 0 else -1)"
                 self.out.line(indent, f"{rng} = range({start}, {end}, {tmp})")
         self.expr.ops += 2 * WORD
-        self._compiled_loops += 1
         plain = self._plain(s.var)
         exits, folded = self._exits, None
         if s.step is None and plain is not None and plain not in self.expr.loops:
@@ -106,11 +106,20 @@ class ForLoops:
         each = out.reserve(indent + 1)
         self._loops += 1
         self._counts.append(record)
-        compiled = self._compiled_loops
+        unpaid, self._unpaid = self._unpaid, 0
         counter, ops, empty = self._open(s.body, indent + 1, extra=2 * WORD)
         self._counts.pop()
         self._loops -= 1
-        self._pay(s, rng, bounds, (entry, each), bool(record.partials), compiled)
+        inner, self._unpaid = self._unpaid, unpaid
+        first, last = bounds
+        count = None
+        if s.step is None and first is not None and last is not None:
+            count = max(0, last - first + 1)
+        unchecked = loops.get(plain) if plain is not None else None
+        most = count
+        if most is None and unchecked is not None and unchecked.unchecked:
+            most = max(0, unchecked.hi - unchecked.lo + 1)  # what its guard lets it run
+        self._pay(s, rng, (count, most, inner), (entry, each), bool(record.partials))
         fixed = plain is not None and not loops[plain].modified and s.step is None
         if watch:
             del loops[plain]
@@ -126,30 +135,29 @@ class ForLoops:
                 out.fill(line, f"_OPS += {ops} * ({var.code} - {rng}.start + 1)")
             out.line(indent + 1, f"_OPS += {ops} * len({rng})")
             return 0
-        first, last = bounds
-        if s.step is None and first is not None and last is not None and not exits:
-            return ops * max(0, last - first + 1)
+        if count is not None and not exits:
+            return ops * count
         out.fill(before, f"_OPS += {ops} * len({rng})")
         return 0
 
-    def _pay(
-        self, s: n.For, rng: str, bounds: Bounds, lines: tuple[int, int], jumps: bool, loops: int
-    ) -> None:
-        """Fill the line paying the loop's work into the scan budget: per iteration (the
-        second of ``lines``) if ``jumps`` can leave it early, else its iterations on entry
-        (the first), unless they are a few constant ones and no loop compiled in the body
-        (``loops`` is the number compiled before it)."""
+    def _pay(self, s: n.For, rng: str, sizes: tuple, lines: tuple[int, int], jumps: bool) -> None:
+        """Fill the line paying the loop's work into the scan budget.
+
+        ``sizes``: its constant iteration count (or None), the most it can run (or None),
+        and the most the unpaid loops inside it run in one iteration. Per iteration (the
+        second of ``lines``) if ``jumps`` can leave it early, else on entry (the first);
+        nothing if the whole nest runs at most ``TICK_WORK`` iterations, which then count
+        as unpaid in the loop around.
+        """
+        count, most, inner = sizes
         entry, each = lines
-        if jumps:
+        if most is not None and most * (1 + inner) <= TICK_WORK:
+            self._unpaid += most * (1 + inner)
+        elif jumps:
             self.out.fill(each, self._tick(s, "FOR loop", "1"))
-            return
-        first, last = bounds
-        if s.step is not None or first is None or last is None:
-            self.out.fill(entry, self._tick(s, "FOR loop", f"len({rng})"))
-            return
-        count = max(0, last - first + 1)
-        if count > TICK_WORK or (count and self._compiled_loops != loops):
-            self.out.fill(entry, self._tick(s, "FOR loop", str(count)))
+        else:
+            work = f"len({rng})" if count is None else str(count)
+            self.out.fill(entry, self._tick(s, "FOR loop", work))
 
     def _unchecked(
         self, s: n.For, var: Target, rng: str, bounds: Bounds, plain: Var, indent: int

@@ -34,7 +34,7 @@ class StatementCompiler(ForLoops):
         self._loops = 0
         self._exits = False  # a jump (RETURN, EXIT, CONTINUE) so far in the current block
         self._counts: list[ForCount | None] = []  # the loops around, innermost last
-        self._compiled_loops = 0  # loops compiled so far (one inside a body makes it grow)
+        self._unpaid = 0  # the most iterations the loops in this body run without paying
 
     def block(self, stmts: list[n.Stmt], indent: int, extra: int = 0) -> None:
         """A straight-line block, counting its operations once per execution.
@@ -268,10 +268,11 @@ class StatementCompiler(ForLoops):
     def _loop_body(self, s: n.While | n.Repeat, indent: int, cond_ops: int, what: str) -> None:
         """The body of a WHILE or REPEAT, counted and paid into the budget per iteration;
         an iteration counts its condition and one WORD operation, the jump back."""
-        self._compiled_loops += 1
         self.out.line(indent, self._tick(s, what, "1"))
         self._loops += 1
         self._counts.append(None)
+        unpaid = self._unpaid  # this loop pays: what runs inside it is not the outer's
         self.block(s.body, indent, cond_ops + WORD)
+        self._unpaid = unpaid
         self._counts.pop()
         self._loops -= 1
