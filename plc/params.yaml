@@ -4,6 +4,7 @@
 # reads it, and `python -m plc.gvl_par` writes plc/st/GVL_PAR.st from it, so the ST
 # and the reference always run with the same numbers (a test checks GVL_PAR.st is
 # current). Units: SI with kN, kN·m, degrees, rpm and % where the names say so.
+# plc/params_schema.yaml gives each value its unit, bounds, shape and GVL_PAR name.
 cycle_s: 0.05                  # the PLC task interval the regulator integrates over
 
 filter:
