@@ -178,6 +178,10 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
 
 def _report(args: argparse.Namespace, console: Console) -> int:
     result = finish(args.run_dir)
+    warn = Console(stderr=True, emoji=False)
+    for damage in result.summary["damaged_rows"]:
+        warn.print(f"[yellow]warning:[/] {escape(damage)}; row passed over", highlight=False,
+                   soft_wrap=True)  # fmt: skip
     _show(result, console)
     return PASSED
 

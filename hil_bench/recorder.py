@@ -10,6 +10,7 @@ units are described in ``docs/run-folder.md``.
 from __future__ import annotations
 
 import contextlib
+import csv
 import math
 import subprocess
 import sys
@@ -19,7 +20,7 @@ from typing import TextIO
 
 import numpy as np
 
-from hil_bench.csv_writer import COUNT
+from hil_bench.csv_writer import COUNT, WRITE_FAILED
 from hil_bench.grading import Grader
 from hil_bench.runner import Bench
 from plc.tags import FROM_PLC, Tag
@@ -121,12 +122,14 @@ class Recorder:
             [sys.executable, "-m", "hil_bench.csv_writer", str(log), str(n)],
             stdin=subprocess.PIPE,
             stderr=subprocess.PIPE,
+            process_group=0,  # a terminal's Ctrl-C is for the bench, which ends the writer
         )
         self.failure: str | None = None
         """Why the log stopped taking rows, if it did."""
         self._ended = False
         self._events: TextIO = open(self.folder / "events.csv", "w", encoding="utf-8", newline="")  # noqa: SIM115
-        self._events.write("t_s,event,detail\n")
+        self._event_rows = csv.writer(self._events, lineterminator="\n")
+        self._event_rows.writerow(("t_s", "event", "detail"))
         self._events.flush()
         self._last_write = time.perf_counter()
         self.rows_written = 0
@@ -230,7 +233,7 @@ class Recorder:
             If the events file cannot take it (a full disk).
         """
         try:
-            self._events.write(f"{t_s:.6g},{kind},{detail.replace(',', ';')}\n")
+            self._event_rows.writerow((f"{t_s:.6g}", kind, detail))
             self._events.flush()
         except OSError as exc:
             path = self.folder / "events.csv"
@@ -258,10 +261,12 @@ class Recorder:
         if self.failure is None:
             try:
                 self._writer.wait(5.0)
-                reason = self._writer.stderr.read().decode(errors="replace").strip()
+                said = self._writer.stderr.read().decode(errors="replace").strip()
             except (subprocess.TimeoutExpired, OSError):
-                reason = ""
+                said = ""
             status = self._writer.returncode
+            # its own one-line reason, never a traceback of whatever else ended it
+            reason = said.splitlines()[-1] if status == WRITE_FAILED and said else ""
             self.failure = reason or f"{self.folder / 'log.csv'}: the log writer failed ({status})"
         return self.failure
 

@@ -2,9 +2,9 @@
 
 A run killed with SIGKILL is read from what it kept: a last line of ``log.csv`` or
 ``events.csv`` without its line end was being written when the run died and is
-dropped, and ``summary.json`` may be missing. Anything else that does not follow
-the format raises :class:`~dpkit.yamlfile.ParameterError` naming the file
-and line.
+dropped, and ``summary.json`` may be missing. A damaged row of ``events.csv`` is
+described and passed over; anything else that does not follow the format raises
+:class:`~dpkit.yamlfile.ParameterError` naming the file and line.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import csv
 import io
 import json
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -43,6 +43,9 @@ class RunData:
         ``events.csv``: simulated time (s), event kind and its arguments as text.
     summary : dict or None
         ``summary.json``, or None while the run has not been graded.
+    damaged : list of str
+        The rows of ``events.csv`` that could not be read and were passed over, each as
+        file:line and why.
     """
 
     path: Path
@@ -50,6 +53,7 @@ class RunData:
     columns: dict[str, np.ndarray]
     events: list[tuple[float, str, str]]
     summary: dict[str, Any] | None
+    damaged: list[str] = field(default_factory=list)
 
     @property
     def name(self) -> str:
@@ -75,12 +79,14 @@ def read_run(run_dir: str | Path) -> RunData:
     meta = read_meta(run_dir)
     names, blocks = iter_log(run_dir, block_bytes=None)
     values = np.concatenate([np.empty((0, len(names))), *blocks])
+    damaged: list[str] = []
     return RunData(
         path=run_dir,
         meta=meta,
         columns={name: values[:, j].copy() for j, name in enumerate(names)},
-        events=read_events(run_dir),
+        events=read_events(run_dir, damaged),
         summary=_read_summary(run_dir / "summary.json"),
+        damaged=damaged,
     )
 
 
@@ -199,21 +205,30 @@ def _locate_bad_line(path: Path, names: list[str], body: bytes, line_no: int) ->
             return ParameterError(
                 f"{path}:{k}: {len(fields)} fields, the header names {len(names)} columns"
             )
-        for name, field in zip(names, fields, strict=True):
+        for name, text in zip(names, fields, strict=True):
             try:
-                float(field or "nan")
+                float(text or "nan")
             except ValueError:
-                return ParameterError(f"{path}:{k}: column {name}: not a number: {field!r}")
+                return ParameterError(f"{path}:{k}: column {name}: not a number: {text!r}")
     return ParameterError(f"{path}:{line_no}: cannot be read as numbers")
 
 
-def read_events(run_dir: str | Path) -> list[tuple[float, str, str]]:
+def read_events(
+    run_dir: str | Path, damaged: list[str] | None = None
+) -> list[tuple[float, str, str]]:
     """``events.csv`` of ``run_dir`` as (time (s), kind, detail); empty if there is none.
+
+    Parameters
+    ----------
+    damaged : list of str, optional
+        Where to describe (file:line and why) each row that cannot be read, which is
+        then passed over; without it such a row raises.
 
     Raises
     ------
     ParameterError
-        If the header is not ``t_s,event,detail`` or a line is bad; names file and line.
+        If the header is not ``t_s,event,detail``, or (without ``damaged``) a line is
+        bad; names file and line.
     """
     path = Path(run_dir) / "events.csv"
     try:
@@ -231,15 +246,24 @@ def read_events(run_dir: str | Path) -> list[tuple[float, str, str]]:
         raise ParameterError(f"{path}:1: header must be t_s,event,detail")
     events = []
     for row in rows:
-        where = f"{path}:{rows.line_num}"
-        if len(row) != 3:
-            raise ParameterError(f"{where}: {len(row)} fields, expected t_s,event,detail")
         try:
-            t_s = float(row[0])
-        except ValueError:
-            raise ParameterError(f"{where}: time is not a number: {row[0]!r}") from None
-        events.append((t_s, row[1], row[2]))
+            events.append(_event(row, f"{path}:{rows.line_num}"))
+        except ParameterError as exc:
+            if damaged is None:
+                raise
+            damaged.append(str(exc))
     return events
+
+
+def _event(row: list[str], where: str) -> tuple[float, str, str]:
+    """One row of ``events.csv``; raises ParameterError naming ``where``."""
+    if len(row) != 3:
+        raise ParameterError(f"{where}: {len(row)} fields, expected t_s,event,detail")
+    try:
+        t_s = float(row[0])
+    except ValueError:
+        raise ParameterError(f"{where}: time is not a number: {row[0]!r}") from None
+    return t_s, row[1], row[2]
 
 
 def _read_summary(path: Path) -> dict[str, Any] | None:

@@ -322,7 +322,8 @@ def finish(
     and marked incomplete.
     """
     meta = read_meta(folder)
-    events = read_events(folder)
+    damaged: list[str] = []
+    events = read_events(folder, damaged)
     if grader is None:
         names, blocks = iter_log(folder)
         grader = Grader(names, criteria_of(meta), meta["vessel"], meta["alarms"],
@@ -350,6 +351,7 @@ def finish(
         "timing": grader.timing(),
         "link": grader.link(),
         "events": [{"t_s": t, "event": kind, "detail": detail} for t, kind, detail in events],
+        "damaged_rows": damaged,
     }
     if stats is not None:
         summary["timing"]["overruns"] = stats.overruns
