@@ -67,6 +67,8 @@ class ForceAllocation:
         self.angle = [0.0, 0.0]  # last azimuth angle set-points (rad)
         self.az_thrust = [0.0, 0.0]
         self.bt_thrust = [0.0, 0.0]
+        self.fault = False
+        """A share, thrust component or tunnel split was not a finite REAL this call."""
         self.saturated = False
         self.degraded = False
         self.achieved = (0.0, 0.0, 0.0)
@@ -127,6 +129,9 @@ class ForceAllocation:
         self.saturated = not self._within(fx, fy, t_bt, cap_bt, p)
         if self.saturated and self.config <= 6:
             fx, fy, t_bt = self._heading_first(tau, fx, fy, t_bt, x_bt, az_ok, cap_bt, p)
+        self.fault = not all(real_finite(v) for v in (*fx, *fy, t_bt))
+        if self.fault:  # a demand the thrusters' arithmetic cannot hold: none
+            fx, fy, t_bt = [0.0, 0.0], [0.0, 0.0], 0.0
         for k in range(2):
             mag = math.hypot(fx[k], fy[k])
             if mag > p.reverse_band_kn and real_finite(mag):  # the kept angle stays a number
@@ -143,8 +148,12 @@ class ForceAllocation:
             self.saturated = True
             split = (split[0] / over, split[1] / over)
         for k in range(2):
-            t = limit(-p.bt_max_kn[k], split[k], p.bt_max_kn[k])
-            self.bt_thrust[k] = t if ready[2 + k] else 0.0
+            if not real_finite(split[k]):  # a split that is no number: no tunnel thrust
+                self.fault = True
+                self.bt_thrust[k] = 0.0
+            else:
+                t = limit(-p.bt_max_kn[k], split[k], p.bt_max_kn[k])
+                self.bt_thrust[k] = t if ready[2 + k] else 0.0
         self._achieved(p)
 
     def _distribute(self, tau, share: float, x_bt: float, az_ok, p):
@@ -202,7 +211,7 @@ class ForceAllocation:
             share = 0.0
         elif d_bt != 0.0:
             bound = cap_bt if d_bt > 0.0 else -cap_bt
-            share = min(share, (bound - g_bt) / d_bt)
+            share = _least(share, (bound - g_bt) / d_bt)
         for k in range(2):
             dx = fx[k] - gx[k]
             dy = fy[k] - gy[k]
@@ -212,7 +221,7 @@ class ForceAllocation:
             if qc > 0.0:
                 share = 0.0
             elif qa > 0.0:
-                share = min(share, (-qb + math.sqrt(qb * qb - 4.0 * qa * qc)) / (2.0 * qa))
+                share = _least(share, (-qb + math.sqrt(qb * qb - 4.0 * qa * qc)) / (2.0 * qa))
         share = max(0.0, share)
         return (
             [gx[k] + share * (fx[k] - gx[k]) for k in range(2)],
@@ -253,6 +262,11 @@ class ForceAllocation:
             xp * gy[0] - yp * gx[0] + xs * gy[1] - ys * gx[1]
             + p.bt_x_m[0] * bt[0] + p.bt_x_m[1] * bt[1],
         )  # fmt: skip
+
+
+def _least(share: float, candidate: float) -> float:
+    """The smaller share; a candidate that is NaN is no share (0), as ``FB_FAL`` has it."""
+    return min(share, candidate) if candidate == candidate else 0.0
 
 
 def thrust_to_setpoints(fal: ForceAllocation, p) -> tuple[float, float, float, float, float, float]:

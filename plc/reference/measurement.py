@@ -14,7 +14,7 @@ TWO_PI = 2.0 * math.pi
 WRAP_LIMIT_RAD = 1.0e6
 """Beyond this (or not finite) a value is no angle and ``wrap_pi`` leaves it as it is."""
 
-REAL_INF_FROM = 2.0**128 - 2.0**104
+REAL_INF_FROM = 2.0**128 - 2.0**103
 """Magnitude from which a float rounds to an infinite REAL (float32 max plus half an ulp)."""
 
 

@@ -260,12 +260,7 @@ class Regulator:
         self.fal.update(tau, ready, angle_fb, p)
         ach = self.fal.achieved  # what the thrusters were set to give: no wind-up
         self.avg.update((ach[0] - tw[0], ach[1] - tw[1], ach[2] - tw[2]), p)
-        self.num_fault |= self.avg.fault
-        if not all(real_finite(v) for v in (*self.fal.az_thrust, *self.fal.bt_thrust)):
-            # a thrust that is not a number is no thrust (interp would make it full)
-            self.num_fault = True
-            self.fal.az_thrust = [0.0, 0.0]
-            self.fal.bt_thrust = [0.0, 0.0]
+        self.num_fault |= self.fal.fault or self.avg.fault
         sp = thrust_to_setpoints(self.fal, p)
         for k, name in enumerate(
             (

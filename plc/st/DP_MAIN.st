@@ -46,8 +46,6 @@ VAR
     axReady : ARRAY[1..4] OF BOOL;
     arAngleFb : ARRAY[1..2] OF REAL;
     arStart : ARRAY[1..3] OF REAL;
-    arAzKn : ARRAY[1..2] OF REAL;          (* azimuth thrusts to set (kN) *)
-    arBtKn : ARRAY[1..2] OF REAL;          (* tunnel thrusts to set (kN) *)
     xNumFault : BOOL;                      (* a state or demand was no number this scan *)
     rC : REAL;
     rS : REAL;
@@ -215,32 +213,21 @@ END_VAR
             arSample[k] := fbFal.arAchieved[k] - fbWindFF.arTau[k];
         END_FOR;
         fbAvg(arSample := arSample, xReset := FALSE);
-        xNumFault := xNumFault OR fbAvg.xFault;
-        (* a thrust that is no number is no thrust (FC_Interp would make it full) *)
-        arAzKn := fbFal.arAzThrust;
-        arBtKn := fbFal.arBtThrust;
-        IF NOT (FC_IsFinite(arAzKn[1]) AND FC_IsFinite(arAzKn[2]) AND FC_IsFinite(arBtKn[1])
-                AND FC_IsFinite(arBtKn[2])) THEN
-            xNumFault := TRUE;
-            FOR k := 1 TO 2 DO
-                arAzKn[k] := REAL#0.0;
-                arBtKn[k] := REAL#0.0;
-            END_FOR;
-        END_IF;
-        GVL_IO.rAzPsRpmSp := FC_Interp(arAzKn[1], GVL_PAR.iAzCurveN,
+        xNumFault := xNumFault OR fbFal.xFault OR fbAvg.xFault;
+        GVL_IO.rAzPsRpmSp := FC_Interp(fbFal.arAzThrust[1], GVL_PAR.iAzCurveN,
             GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
         GVL_IO.rAzPsAngleSp := fbFal.arAngle[1] / DEG;
-        GVL_IO.rAzSbRpmSp := FC_Interp(arAzKn[2], GVL_PAR.iAzCurveN,
+        GVL_IO.rAzSbRpmSp := FC_Interp(fbFal.arAzThrust[2], GVL_PAR.iAzCurveN,
             GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
         GVL_IO.rAzSbAngleSp := fbFal.arAngle[2] / DEG;
-        GVL_IO.rBt1PitchSp := FC_Interp(arBtKn[1], GVL_PAR.iBtCurveN,
+        GVL_IO.rBt1PitchSp := FC_Interp(fbFal.arBtThrust[1], GVL_PAR.iBtCurveN,
             GVL_PAR.arBtCurveKn, GVL_PAR.arBtCurvePct);
-        GVL_IO.rBt2PitchSp := FC_Interp(arBtKn[2], GVL_PAR.iBtCurveN,
+        GVL_IO.rBt2PitchSp := FC_Interp(fbFal.arBtThrust[2], GVL_PAR.iBtCurveN,
             GVL_PAR.arBtCurveKn, GVL_PAR.arBtCurvePct);
-        GVL_IO.rAzPsThrustSp := arAzKn[1];
-        GVL_IO.rAzSbThrustSp := arAzKn[2];
-        GVL_IO.rBt1ThrustSp := arBtKn[1];
-        GVL_IO.rBt2ThrustSp := arBtKn[2];
+        GVL_IO.rAzPsThrustSp := fbFal.arAzThrust[1];
+        GVL_IO.rAzSbThrustSp := fbFal.arAzThrust[2];
+        GVL_IO.rBt1ThrustSp := fbFal.arBtThrust[1];
+        GVL_IO.rBt2ThrustSp := fbFal.arBtThrust[2];
         GVL_IO.iFalConfig := fbFal.iConfig;
         (* any thruster not ready, or an allocation without yaw or surge control *)
         GVL_IO.xAlmThruster := fbFal.xDegraded

@@ -12,9 +12,13 @@ FUNCTION_BLOCK FB_FAL
      0 nothing ready
    1-3 switch by Eq. (6) with the margin a on entering and leaving and a
    minimum dwell. Past the thrusters' limits, N is kept and X and Y are scaled
-   back by a common factor (heading first). An azimuth angle is only taken
-   from a finite thrust vector, so that the angle kept between scans is always
-   a number, whatever the demand was. *)
+   back by a common factor (heading first).
+   Numbers only, whatever the demand: a share that comes out NaN is no share
+   (MIN and MAX of a NaN differ between compilers), thrust components that
+   leave the REAL range are no demand, a tunnel split that is no number is no
+   tunnel thrust, and an azimuth angle is only taken from a finite thrust
+   vector, so that the angle kept between scans is always a number; xFault
+   says so for the scan. *)
 VAR_INPUT
     arTau : ARRAY[1..3] OF REAL;        (* kN, kN, kN.m *)
     axReady : ARRAY[1..4] OF BOOL;      (* az_ps, az_sb, bt1, bt2 *)
@@ -29,6 +33,7 @@ VAR_OUTPUT
     arAchieved : ARRAY[1..3] OF REAL;   (* loads the set thrusts give *)
     xSaturated : BOOL;
     xDegraded : BOOL;
+    xFault : BOOL;
 END_VAR
 VAR
     fbDist : FB_FalDistribute;
@@ -58,6 +63,7 @@ VAR
     rQc : REAL;
     rMag : REAL;
     rThrust : REAL;
+    rCand : REAL;
     arSplit : ARRAY[1..2] OF REAL;
     arGx : ARRAY[1..2] OF REAL;
     arGy : ARRAY[1..2] OF REAL;
@@ -155,7 +161,12 @@ END_VAR
             ELSE
                 rBound := -rCapBt;
             END_IF;
-            rShare := MIN(rShare, (rBound - fbDist.rTbt) / rDbt);
+            rCand := (rBound - fbDist.rTbt) / rDbt;
+            IF rCand = rCand THEN
+                rShare := MIN(rShare, rCand);
+            ELSE
+                rShare := REAL#0.0;
+            END_IF;
         END_IF;
         FOR k := 1 TO 2 DO
             rDx := arFx[k] - fbDist.arFx[k];
@@ -167,7 +178,12 @@ END_VAR
             IF rQc > 0.0 THEN
                 rShare := 0.0;
             ELSIF rQa > 0.0 THEN
-                rShare := MIN(rShare, (-rQb + SQRT(rQb * rQb - 4.0 * rQa * rQc)) / (2.0 * rQa));
+                rCand := (-rQb + SQRT(rQb * rQb - REAL#4.0 * rQa * rQc)) / (REAL#2.0 * rQa);
+                IF rCand = rCand THEN
+                    rShare := MIN(rShare, rCand);
+                ELSE
+                    rShare := REAL#0.0;
+                END_IF;
             END_IF;
         END_FOR;
         rShare := MAX(0.0, rShare);
@@ -176,6 +192,15 @@ END_VAR
             arFy[k] := fbDist.arFy[k] + rShare * (arFy[k] - fbDist.arFy[k]);
         END_FOR;
         rTbt := fbDist.rTbt + rShare * rDbt;
+    END_IF;
+    xFault := NOT (FC_IsFinite(arFx[1]) AND FC_IsFinite(arFx[2]) AND FC_IsFinite(arFy[1])
+        AND FC_IsFinite(arFy[2]) AND FC_IsFinite(rTbt));
+    IF xFault THEN
+        FOR k := 1 TO 2 DO
+            arFx[k] := REAL#0.0;
+            arFy[k] := REAL#0.0;
+        END_FOR;
+        rTbt := REAL#0.0;
     END_IF;
     (* ---- azimuths: thrust >= 0 and an angle ---- *)
     FOR k := 1 TO 2 DO
@@ -213,10 +238,13 @@ END_VAR
         arSplit[2] := arSplit[2] / rOver;
     END_IF;
     FOR k := 1 TO 2 DO
-        IF axReady[2 + k] THEN
+        IF NOT FC_IsFinite(arSplit[k]) THEN
+            xFault := TRUE;
+            arBtThrust[k] := REAL#0.0;
+        ELSIF axReady[2 + k] THEN
             arBtThrust[k] := LIMIT(-GVL_PAR.arBtMax[k], arSplit[k], GVL_PAR.arBtMax[k]);
         ELSE
-            arBtThrust[k] := 0.0;
+            arBtThrust[k] := REAL#0.0;
         END_IF;
     END_FOR;
     (* ---- the loads these thrusts give, for the moving average ---- *)

@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 
 from plc.reference import Regulator
+from plc.reference.allocation import ForceAllocation
 from plc.reference.control import MovingAverage, ReferenceFilter
-from plc.reference.measurement import LowPass2
+from plc.reference.measurement import LowPass2, real_finite
 from plc.reference.params import load_parameters
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
@@ -229,6 +230,10 @@ VAR
     fbLp : FB_LowPass2;
     fbRef : FB_RefFilter;
     fbAvg : FB_MovingAverage;
+    fbFal : FB_FAL;
+    arTau : ARRAY[1..3] OF REAL;
+    axReady : ARRAY[1..4] OF BOOL := [TRUE, TRUE, FALSE, FALSE];   (* azimuths steer *)
+    arAngleFb : ARRAY[1..2] OF REAL;
     rIn : REAL;
     rGain : REAL;
     arSp : ARRAY[1..3] OF REAL;
@@ -238,6 +243,7 @@ END_VAR
     fbLp(rIn := rIn, rGain := rGain, xReset := FALSE, xWrap := FALSE);
     fbRef(arSetpoint := arSp, arStart := arStart, xReset := FALSE);
     fbAvg(arSample := arSample, xReset := FALSE);
+    fbFal(arTau := arTau, axReady := axReady, arAngleFb := arAngleFb, xReset := FALSE);
 END_PROGRAM
 """
 
@@ -309,3 +315,84 @@ def test_moving_average_counts_a_bad_sample_as_zero(guards):
     want = 10.0 * (per_bin - 1) / per_bin / n_bins
     assert st["fbAvg.arOut[1]"] == pytest.approx(want, rel=1e-6)
     assert ref.out[0] == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_allocation_gives_no_thrust_for_a_demand_that_is_no_number(guards, bad):
+    """A good demand, then one with a bad sway: no thrust at all, the azimuth angles kept
+    from the good demand, xFault; the good demand again allocates again."""
+    st = guards.instance("GUARDS", cycle_ms=50)
+    ref = ForceAllocation()
+    ready = (True, True, False, False)  # no tunnels: both azimuths steer (configuration 6)
+    good = (100.0, 60.0, 2000.0)
+    angles: list[float] = []
+    for tau, want_fault in ((good, False), ((100.0, bad, 2000.0), True), (good, False)):
+        for k in range(3):
+            st[f"arTau[{k + 1}]"] = tau[k]
+        st.scan()
+        ref.update(tau, ready, (0.0, 0.0), P)
+        assert bool(st["fbFal.xFault"]) == ref.fault == want_fault
+        thrusts = [st["fbFal.arAzThrust[1]"], st["fbFal.arAzThrust[2]"],
+                   st["fbFal.arBtThrust[1]"], st["fbFal.arBtThrust[2]"]]  # fmt: skip
+        assert all(math.isfinite(x) for x in thrusts)
+        assert all(math.isfinite(x) for x in (*ref.az_thrust, *ref.bt_thrust, *ref.angle))
+        got = [st["fbFal.arAngle[1]"], st["fbFal.arAngle[2]"]]
+        if want_fault:
+            assert thrusts == [0.0] * 4 and [*ref.az_thrust, *ref.bt_thrust] == [0.0] * 4
+            assert got == angles and ref.angle == pytest.approx(angles, abs=1e-5)  # kept
+        else:
+            assert any(abs(a) > 0.01 for a in got)  # the good demand steers
+            assert ref.angle == pytest.approx(got, abs=1e-5)
+            assert max(thrusts) > 10.0
+            angles = got
+
+
+# ------------------------------------------------ the engine's IEEE semantics
+IEEE_PROGRAM = """PROGRAM IEEE
+VAR
+    rX : REAL;
+    xFinite : BOOL;
+    xEq : BOOL;
+    xNe : BOOL;
+    xLt : BOOL;
+    xLe : BOOL;
+    xGt : BOOL;
+    xGe : BOOL;
+    rAbs : REAL;
+END_VAR
+    xFinite := FC_IsFinite(rX);
+    xEq := rX = rX;
+    xNe := rX <> rX;
+    xLt := rX < REAL#1.0;
+    xLe := rX <= REAL#1.0;
+    xGt := rX > REAL#1.0;
+    xGe := rX >= REAL#1.0;
+    rAbs := ABS(rX);
+END_PROGRAM
+"""
+F32_MAX = float(np.finfo(np.float32).max)
+
+
+@pytest.mark.parametrize(
+    "x",
+    [0.0, -0.0, 1.0, -2.5, 1e-45, F32_MAX, -F32_MAX, 3.4028235e38, 3.5e38, -1e39,
+     math.inf, -math.inf, math.nan, -math.nan,
+     2.0**128 - 2.0**103, math.nextafter(2.0**128 - 2.0**103, 0.0)],  # the rounding edge
+)  # fmt: skip
+def test_fc_isfinite_and_nan_comparisons_are_ieee_float32(tmp_path, x):
+    """FC_IsFinite on the engine (and the reference's real_finite of the float) is numpy's
+    isfinite of the float32 the REAL holds; every
+    ordered comparison with NaN is FALSE, NaN <> NaN is TRUE; ABS keeps NaN and infinity."""
+    shutil.copy(ST_DIR / "FC_IsFinite.st", tmp_path)
+    (tmp_path / "IEEE.st").write_text(IEEE_PROGRAM)
+    prog = compile_st(tmp_path).instance("IEEE", cycle_ms=50)
+    prog["rX"] = x
+    prog.scan()
+    with np.errstate(over="ignore"):
+        r = np.float32(x)  # what the REAL holds: beyond the largest float32 it is infinite
+    assert prog["xFinite"] == bool(np.isfinite(r)) == real_finite(x)  # the reference's too
+    want = {"xEq": r == r, "xNe": r != r, "xLt": r < 1, "xLe": r <= 1, "xGt": r > 1,
+            "xGe": r >= 1}  # fmt: skip
+    assert {k: prog[k] for k in want} == {k: bool(v) for k, v in want.items()}
+    a = prog["rAbs"]
+    assert (math.isnan(a) and math.isnan(r)) or a == abs(float(r))
