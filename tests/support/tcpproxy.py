@@ -1,12 +1,14 @@
 """A TCP proxy on loopback for network faults in tests: it forwards both ways, and can add
-a delay to every chunk, stall (hold everything, connections open), or cut (close every
-connection and refuse new ones until it is healed)."""
+a delay to every chunk, or only to the answers (late replies, then :meth:`TcpProxy.drain`
+until the held ones are through), stall (hold everything, connections open), or cut (close
+every connection and refuse new ones until it is healed)."""
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
 import threading
+import time
 
 
 class TcpProxy:
@@ -18,14 +20,20 @@ class TcpProxy:
         Where clients connect.
     delay_s : float
         Added to every chunk in either direction (s).
+    reply_delay_s : float
+        Added to every chunk from the target back to a client (s): answers come late.
     connections : int
         Connections accepted so far.
+    held : int
+        Chunks being held by a delay now.
     """
 
     def __init__(self, target_port: int) -> None:
         self.target_port = target_port
         self.delay_s = 0.0
+        self.reply_delay_s = 0.0
         self.connections = 0
+        self.held = 0
         self._flowing = asyncio.Event()
         self._cut = False
         self._writers: set[asyncio.StreamWriter] = set()
@@ -53,14 +61,21 @@ class TcpProxy:
             writer.close()
             return
         self._writers |= {writer, up_w}
-        await asyncio.gather(self._pipe(reader, up_w), self._pipe(up_r, writer))
+        await asyncio.gather(self._pipe(reader, up_w), self._pipe(up_r, writer, reply=True))
 
-    async def _pipe(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+    async def _pipe(
+        self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter, reply: bool = False
+    ) -> None:
         try:
             while data := await reader.read(65536):
                 await self._flowing.wait()
-                if self.delay_s:
-                    await asyncio.sleep(self.delay_s)
+                delay_s = self.delay_s + (self.reply_delay_s if reply else 0.0)
+                if delay_s:
+                    self.held += 1
+                    try:
+                        await asyncio.sleep(delay_s)
+                    finally:
+                        self.held -= 1
                 writer.write(data)
                 await writer.drain()
         except (OSError, asyncio.CancelledError):
@@ -68,6 +83,20 @@ class TcpProxy:
         finally:
             self._writers.discard(writer)
             writer.close()
+
+    def drain(self, timeout_s: float = 30.0) -> None:
+        """Return once no chunk is held by a delay (the late answers are through).
+
+        Raises
+        ------
+        TimeoutError
+            If some still are after ``timeout_s``.
+        """
+        end = time.monotonic() + timeout_s
+        while self.held:
+            if time.monotonic() > end:
+                raise TimeoutError(f"{self.held} chunks still held after {timeout_s} s")
+            time.sleep(0.01)
 
     def stall(self) -> None:
         """Hold all traffic, connections open (a switch that stops forwarding)."""
