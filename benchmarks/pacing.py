@@ -2,8 +2,9 @@
 
 The vessel (paper's case) is stepped at dt 0.01 s on absolute deadlines; every
 step exchanges the full I/O image with the soft-PLC over Modbus TCP on
-loopback; the soft-PLC runs its 10 ms task in its own process. The last line
-printed is JSON: the lateness of each step against its deadline, overruns.
+loopback; the soft-PLC runs the regulator's 50 ms task (its ``cycle_s``) in its own
+process. The last line printed is JSON: the lateness of each step against its
+deadline, overruns.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from hil_bench.links.modbus import ModbusLink
 from hil_bench.local_plc import softplc
 from hil_bench.runner import run
 from hil_bench.scenario import load_scenario
+from plc.reference.params import load_parameters
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -35,8 +37,12 @@ def main() -> None:
     args = parser.parse_args()
     dt = 1.0 / args.rate_hz
     tags = load_tags()
-    with softplc("--cycle-ms", "10", opcua=False) as ports:
-        link = ModbusLink(tags, "127.0.0.1", ports["modbus"], period_s=dt, connect_wait_s=10.0)
+    # the PLC's heartbeat moves once a scan: exchanges oftener than that find it standing
+    period_s = max(dt, load_parameters().cycle_s)
+    with softplc(opcua=False) as ports:
+        link = ModbusLink(
+            tags, "127.0.0.1", ports["modbus"], period_s=period_s, connect_wait_s=10.0
+        )
         vessel = load_vessel("psv", seed=1)
         vessel.set_environment(PAPER_CASE)
         vessel.step(dt)  # compile the kernels before the clock starts

@@ -11,6 +11,7 @@ from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
 from hil_bench.links import URL_FORMS, scheme_of
+from plc.cycle import check_cycle, shipped_cycle_s
 from plc.softplc.process import ST_DIR
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
@@ -49,6 +50,18 @@ def _plc_timing(s: Section) -> TaskConfig:
     s.raw("st", None)
     s.done()
     return config
+
+
+def _check_cycle(s: Section, task: TaskConfig, st_path: Path) -> None:
+    """The task's ``cycle_ms`` against the ``GVL_PAR.rCycleS`` of the ST at ``st_path``
+    where it is known before compiling (the shipped ST, also the SIL reference's); any
+    other ST is checked when the soft-PLC compiles it."""
+    cycle_s = shipped_cycle_s(st_path)
+    if cycle_s is not None:
+        try:
+            check_cycle(task.cycle_ms, cycle_s, "plc.cycle_ms", "GVL_PAR.rCycleS (plc/params.yaml)")
+        except ParameterError as exc:
+            raise s.error("cycle_ms", str(exc)) from None
 
 
 def _st_path(s: Section) -> Path:
@@ -237,6 +250,9 @@ def load_scenario(path: str | Path) -> Scenario:
             raise
         raise link_section.error("tags", str(exc)) from None
     plc = _plc_timing(root.section("plc", {}))
+    st_path = _st_path(root.section("plc", {}))
+    if target in TARGETS:  # a network PLC's GVL_PAR is its own
+        _check_cycle(root.section("plc", {}), plc, ST_DIR if target == "sil" else st_path)
     criteria = read_criteria(
         criteria_section, Defaults(duration, params.tables.lpp_m, roles.alarms, plc)
     )
@@ -259,7 +275,7 @@ def load_scenario(path: str | Path) -> Scenario:
         sha256=hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest(),
         sources=tuple(str(f) for f in files),
         data=plain({k: v for k, v in data.items() if k != "extends"}),
-        st_path=_st_path(root.section("plc", {})),
+        st_path=st_path,
     )
     root.done()
     return scenario

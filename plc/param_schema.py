@@ -18,6 +18,8 @@ from typing import Any
 from dpkit.yamlfile import ParameterError, Section, load_yaml
 
 SCHEMA_FILE = Path(__file__).resolve().parent / "params_schema.yaml"
+PARAMS_FILE = Path(__file__).resolve().parent / "params.yaml"
+"""The regulator's parameters for the case-study PSV."""
 IEC = {"REAL": float, "INT": int}
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from hil_bench.links.base import NULL_HEALTH
+from plc.cycle import check_program_cycle
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import PlcTask, TaskConfig
@@ -45,6 +46,7 @@ class SoftPlcLink:
         config = config or TaskConfig()
         instance = compile_st(st_path).instance(program, cycle_ms=config.cycle_ms)
         check_against_program(tags, instance.variables(), where=f"tags for {program}")
+        check_program_cycle(instance, config.cycle_ms, "plc.cycle_ms")
         self.task = PlcTask(TaggedProgram(instance, tags), config)
         self._frame: dict[str, float] | None = None
 

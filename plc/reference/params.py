@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from plc.param_schema import SCHEMA
+from plc.param_schema import PARAMS_FILE, SCHEMA
 
-PARAMS_FILE = Path(__file__).resolve().parents[1] / "params.yaml"
+__all__ = ["PARAMS_FILE", "RegulatorParameters", "load_parameters"]
 
 RegulatorParameters = SCHEMA.dataclass(
     "RegulatorParameters",

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dpkit.pacer import wait_until
+from plc.cycle import check_program_cycle
 from plc.softplc.image import IoImage
 from plc.softplc.project import compile_st
 from plc.softplc.tagged import TaggedProgram
@@ -60,6 +61,7 @@ class SoftPlc:
             config.program, cycle_ms=config.task.cycle_ms
         )
         check_against_program(self.tags, instance.variables(), where=str(config.tags_path))
+        check_program_cycle(instance, config.task.cycle_ms, "cycle_ms (--cycle-ms)")
         self.task = PlcTask(TaggedProgram(instance, self.tags), config.task)
         self.image = IoImage(self.tags)
         self.image.publish({**self.task.read_outputs(0.0), **self.task.status()})

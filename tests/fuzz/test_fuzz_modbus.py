@@ -375,7 +375,7 @@ def bench(loop_thread) -> Iterator[Bench]:
     log = logging.getLogger("pymodbus")
     level = log.level
     log.setLevel(logging.CRITICAL)  # a line for every frame it cannot decode
-    config = SoftPlcConfig(task=TaskConfig(cycle_ms=10), modbus=("127.0.0.1", 0), opcua=None)
+    config = SoftPlcConfig(task=TaskConfig(cycle_ms=50), modbus=("127.0.0.1", 0), opcua=None)
     with serving(loop_thread, config) as plc:
         b = Bench(plc)
         yield b

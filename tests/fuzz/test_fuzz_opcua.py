@@ -250,7 +250,7 @@ def bench(loop_thread, tmp_path_factory) -> Iterator[Bench]:
     log.setLevel(logging.ERROR)  # a warning for each refused write
     url = f"opc.tcp://127.0.0.1:{free_port()}/dp"
     config = SoftPlcConfig(
-        task=TaskConfig(cycle_ms=10), modbus=None, opcua=url,
+        task=TaskConfig(cycle_ms=50), modbus=None, opcua=url,
         opcua_options={"security": ["None"], "pki_dir": tmp_path_factory.mktemp("pki")},
     )  # fmt: skip
     with serving(loop_thread, config) as plc:

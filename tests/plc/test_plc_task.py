@@ -730,13 +730,13 @@ def test_softplc_link_heartbeat_counts_scans(real_tags):
 
 
 def test_softplc_link_on_the_scan_grid_lags_one_cycle(real_tags):
-    link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=20))
+    link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
     for k in range(1, 16):
-        t = 0.02 * k
+        t = 0.05 * k
         out = link.exchange(t, _zero_frame(real_tags, k))
         assert link.task.stats.scans == k
         assert out["GVL_IO.udiPlcHeartbeat"] == k - 1
-    assert 0 < link.task.stats.exec_min_ms < 20
+    assert 0 < link.task.stats.exec_min_ms < 50
 
 
 # ---------------------------------------------------------------------------------------

@@ -39,9 +39,9 @@ def test_client_writes_reach_the_program_and_outputs_the_image():
 
 def test_status_tags_follow_the_task_statistics():
     """SYS.* carry the task's scan count and cycle statistics, in ms."""
-    plc = _plc(cycle_ms=20)
+    plc = _plc(cycle_ms=50)  # the regulator's GVL_PAR.rCycleS: another is refused
     for k in range(1, 11):
-        plc.step(k * 0.02 + 0.001)
+        plc.step(k * 0.05 + 0.001)
     st = plc.task.stats
     out = plc.image.read(["SYS.udiScans", "SYS.rCycleMaxMs", "SYS.xStopped", "SYS.udiOverruns"])
     assert out["SYS.udiScans"] == st.scans == 10
