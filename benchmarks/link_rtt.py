@@ -1,9 +1,15 @@
 """Full-image exchange time of the bench's network links against the raw library round trip.
 
-A soft-PLC process serves the real tag file on loopback. For each protocol the
-bench's link exchanges the whole I/O image (all inputs written, all outputs
-read); in the same run, a plain library client does the same requests with no
-link around them. The last line printed is JSON.
+A soft-PLC process serves the real tag file on loopback. For each protocol the bench's
+link exchanges the whole I/O image (every input written, every output read) and a plain
+library client does the same requests with the same values and no link around them. The
+two take turns, one exchange each per pacing period, so that both are measured the same
+way: same pacing, same payload, same machine load. Only live exchanges count: the link
+must miss none (no failure, no time-out, no standing heartbeat) and answer every one.
+
+Exit status: 0; 1 if the link missed an exchange or an exchange got no answer (the timing
+would not be of a live link); 2 if a link's median is above ``--max-ratio`` times the raw
+one. The last line printed is JSON.
 """
 
 from __future__ import annotations
@@ -11,110 +17,159 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import sys
 import time
 
 import numpy as np
 from asyncua import Client, ua
 from pymodbus.client import ModbusTcpClient
 
-from hil_bench.links.modbus import ModbusLink
-from hil_bench.links.opcua import OpcUaLink
+from dpkit.ua_codec import VARIANT_TYPES, node_id, ua_value
+from hil_bench.links import open_link
 from hil_bench.local_plc import softplc
-from plc.tags import FROM_PLC, TO_PLC, load_tags
+from plc.tags import FROM_PLC, TO_PLC, TagRoles, load_tags
 
-VARIANT = {"BOOL": ua.VariantType.Boolean, "INT": ua.VariantType.Int16,
-           "UINT": ua.VariantType.UInt16, "WORD": ua.VariantType.UInt16,
-           "DINT": ua.VariantType.Int32, "UDINT": ua.VariantType.UInt32,
-           "REAL": ua.VariantType.Float}  # fmt: skip
+PLC_CYCLE_S = 0.05
+"""The soft-PLC's task cycle (s): the links' exchange period, for the heartbeat grace."""
+TIMEOUT_S = 0.25
+"""Budget of one exchange (s): a loaded machine's slow answer is still a live one."""
+WARM_UP = 20
+"""Exchanges of each client before timing (connections, caches, the server's first answers)."""
 
 
 def _frame(tags, k: int) -> dict[str, float]:
+    """The inputs of exchange ``k``: zeros, the bench heartbeat counting."""
     inputs = {t.tag: 0.0 for t in tags if t.direction == TO_PLC}
-    inputs["GVL_IO.udiBenchHeartbeat"] = float(k)
+    inputs[TagRoles.of(tags).bench_heartbeat] = float(k)
     return inputs
 
 
-def _timed(fn, n: int) -> np.ndarray:
-    out = np.empty(n)
-    for k in range(n):
-        t = time.perf_counter()
-        fn(k)
-        out[k] = time.perf_counter() - t
+async def _paced(link_exchange, raw_exchange, n: int, period_s: float) -> np.ndarray:
+    """Time ``n`` exchanges of each, taking turns every ``period_s``: (2, n) ms."""
+    out = np.empty((2, n))
+    next_s = time.perf_counter()
+    for k in range(-WARM_UP, n):
+        for which, fn in enumerate((link_exchange, raw_exchange)):
+            next_s += period_s
+            await asyncio.sleep(max(0.0, next_s - time.perf_counter()))
+            t0 = time.perf_counter()
+            await fn(k + WARM_UP)
+            if k >= 0:
+                out[which, k] = time.perf_counter() - t0
     return out * 1e3
 
 
-def modbus(tags, port: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(link ms, raw ms) per full exchange."""
-    link = ModbusLink(tags, "127.0.0.1", port, period_s=0.05, connect_wait_s=10.0)
-    raw = ModbusTcpClient("127.0.0.1", port=port, timeout=1.0, retries=0)
-    raw.connect()
-    writes = [(b.start, b.encode(_frame(tags, 0))) for b in link.write_blocks]
-    reads = [(b.start, b.count) for b in link.read_blocks]
+def _link(tags, url: str):
+    return open_link(url, tags, {"period_s": PLC_CYCLE_S, "timeout_s": TIMEOUT_S})
 
-    def raw_exchange(_k: int) -> None:
-        for start, values in writes:
-            raw.write_registers(start, values, device_id=1)
-        for start, count in reads:
-            raw.read_holding_registers(start, count=count, device_id=1)
+
+async def modbus(tags, port: int, n: int, period_s: float):
+    """(times, link health, raw exchanges answered): the link, and pymodbus' client
+    sending the link's plan."""
+    link = _link(tags, f"modbus://127.0.0.1:{port}")
+    raw = ModbusTcpClient("127.0.0.1", port=port, timeout=TIMEOUT_S, retries=0)
+    if not raw.connect():
+        raise ConnectionError(f"raw Modbus client: no server at port {port}")
+    answered = [0]
+
+    async def link_exchange(k: int) -> None:
+        link.exchange(0.0, _frame(tags, k))
+
+    async def raw_exchange(k: int) -> None:
+        frame = _frame(tags, k)
+        ok = True
+        for block in link.write_blocks:
+            ok &= not raw.write_registers(block.start, block.encode(frame), device_id=1).isError()
+        for block in link.read_blocks:
+            rr = raw.read_holding_registers(block.start, count=block.count, device_id=1)
+            ok &= not rr.isError()
+        answered[0] += ok
 
     try:
-        t_link = _timed(lambda k: link.exchange(0.0, _frame(tags, k)), n)
-        t_raw = _timed(raw_exchange, n)
+        times = await _paced(link_exchange, raw_exchange, n, period_s)
     finally:
         link.close()
         raw.close()
-    return t_link, t_raw
+    return times, link.health, answered[0]
 
 
-def opcua(tags, port: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(link ms, raw ms) per full exchange: one write_values and one read_values each."""
+async def opcua(tags, port: int, n: int, period_s: float):
+    """(times, link health, raw exchanges answered): the link, and asyncua's client
+    sending one Write request of every input and one Read request of every output, as the
+    link does."""
     url = f"opc.tcp://127.0.0.1:{port}/dp"
-    link = OpcUaLink.from_url(url, tags, period_s=0.05)
+    link = _link(tags, url)
     ins = [t for t in tags if t.direction == TO_PLC]
-    outs = [t for t in tags if t.direction == FROM_PLC]
+    write = ua.WriteParameters()
+    write.NodesToWrite = [
+        ua.WriteValue(NodeId=node_id(t), AttributeId=ua.AttributeIds.Value) for t in ins
+    ]
+    read = ua.ReadParameters()
+    read.TimestampsToReturn = ua.TimestampsToReturn.Neither
+    read.NodesToRead = [
+        ua.ReadValueId(NodeId=node_id(t), AttributeId=ua.AttributeIds.Value)
+        for t in tags
+        if t.direction == FROM_PLC
+    ]
+    client = Client(url, timeout=5)
+    await client.connect()
+    answered = [0]
 
-    async def raw_run() -> np.ndarray:
-        client = Client(url)
-        await client.connect()
-        try:
-            in_nodes = [client.get_node(t.opcua) for t in ins]
-            out_nodes = [client.get_node(t.opcua) for t in outs]
-            values = [ua.DataValue(ua.Variant(False if t.iec_type == "BOOL" else 0,
-                                              VARIANT[t.iec_type])) for t in ins]  # fmt: skip
-            out = np.empty(n)
-            for k in range(n):
-                t = time.perf_counter()
-                await client.write_values(in_nodes, values)
-                await client.read_values(out_nodes)
-                out[k] = time.perf_counter() - t
-            return out * 1e3
-        finally:
-            await client.disconnect()
+    async def link_exchange(k: int) -> None:
+        link.exchange(0.0, _frame(tags, k))
+
+    async def raw_exchange(k: int) -> None:
+        frame = _frame(tags, k)
+        for t, item in zip(ins, write.NodesToWrite, strict=True):
+            value = ua_value(t.iec_type)(frame[t.tag])
+            item.Value = ua.DataValue(ua.Variant(value, VARIANT_TYPES[t.iec_type]))
+        written = await client.uaclient.write(write)
+        values = await client.uaclient.read(read)
+        answered[0] += all(s.is_good() for s in written) and len(values) == len(read.NodesToRead)
 
     try:
-        t_link = _timed(lambda k: link.exchange(0.0, _frame(tags, k)), n)
+        times = await _paced(link_exchange, raw_exchange, n, period_s)
     finally:
         link.close()
-    return t_link, asyncio.run(raw_run())
+        await client.disconnect()
+    return times, link.health, answered[0]
 
 
-def main() -> None:
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--exchanges", type=int, default=2000)
+    parser.add_argument("--exchanges", type=int, default=1000, help="timed, of each client")
+    parser.add_argument("--period-ms", type=float, default=5.0, help="pacing of the turns")
+    parser.add_argument("--max-ratio", type=float, default=1.3, help="link p50 / raw p50")
     args = parser.parse_args()
     tags = load_tags()
+    n, period_s = args.exchanges, args.period_ms / 1e3
+    result: dict[str, float | int | bool] = {"exchanges": n, "period_ms": args.period_ms}
+    live = True
     with softplc() as plc:
-        mb_link, mb_raw = modbus(tags, plc["modbus"], args.exchanges)
-        ua_link, ua_raw = opcua(tags, plc["opcua"], args.exchanges)
-    p50 = {k: float(np.percentile(v, 50)) for k, v in
-           {"mb": mb_link, "mbr": mb_raw, "ua": ua_link, "uar": ua_raw}.items()}  # fmt: skip
-    print(f"{args.exchanges} exchanges each; link/raw p50: Modbus {p50['mb'] / p50['mbr']:.3f},"
-          f" OPC UA {p50['ua'] / p50['uar']:.3f}")  # fmt: skip
-    print(json.dumps({
-        "modbus_ms_p50": round(p50["mb"], 4), "modbus_raw_ms_p50": round(p50["mbr"], 4),
-        "opcua_ms_p50": round(p50["ua"], 4), "opcua_raw_ms_p50": round(p50["uar"], 4),
-    }))  # fmt: skip
+        for name, run, port in (("modbus", modbus, plc["modbus"]), ("opcua", opcua, plc["opcua"])):
+            times, health, answered = asyncio.run(run(tags, port, n, period_s))
+            link_p50, raw_p50 = (float(np.percentile(t, 50)) for t in times)
+            ratio = link_p50 / raw_p50
+            live &= health.missed == 0 and health.rtt_count == n + WARM_UP
+            live &= answered == n + WARM_UP
+            print(f"{name}: link p50 {link_p50:.3f} ms, raw p50 {raw_p50:.3f} ms, ratio "
+                  f"{ratio:.3f}; link missed {health.missed}, answered {health.rtt_count}, "
+                  f"raw answered {answered} of {n + WARM_UP}")  # fmt: skip
+            result |= {
+                f"{name}_ms_p50": round(link_p50, 4),
+                f"{name}_raw_ms_p50": round(raw_p50, 4),
+                f"{name}_ratio": round(ratio, 3),
+                f"{name}_missed": health.missed,
+            }
+    fast = all(result[f"{p}_ratio"] <= args.max_ratio for p in ("modbus", "opcua"))
+    result |= {"live": live, "within_max_ratio": fast}
+    print(json.dumps(result))
+    if not live:
+        print("a link missed an exchange, or one went unanswered: not a live timing",
+              file=sys.stderr)  # fmt: skip
+        return 1
+    return 0 if fast else 2
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
