@@ -8,7 +8,6 @@ criteria, 2 a usage or configuration error, 3 the run broke (no PLC at the addre
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import signal
 import sys
 from pathlib import Path
@@ -22,8 +21,9 @@ from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
+from hil_bench.overrides import override
 from hil_bench.probe import probe
-from hil_bench.scenario import Scenario, check_target, load_scenario
+from hil_bench.scenario import Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
 from hil_bench.suite import case_of, iter_cases, run_suite, scenario_files
@@ -35,33 +35,20 @@ from plc.tags import TAGS_FILE, load_tags
 PASSED, FAILED, BAD_INPUT, BROKEN, INTERRUPTED = 0, 1, 2, 3, 130
 
 
-def _overrides(args: argparse.Namespace, scenario: Scenario) -> tuple[Scenario, dict]:
-    """The scenario with ``--target`` and ``--duration-s`` applied, and what changed."""
-    changed: dict = {}
-    if getattr(args, "target", None) is not None:
-        if (problem := check_target(args.target)) is not None:
-            raise ParameterError(f"--target: {problem}")
-        scenario = dataclasses.replace(scenario, target=args.target)
-        changed["target"] = args.target
-    if getattr(args, "duration_s", None) is not None:
-        if args.duration_s < scenario.dt_s:
-            raise ParameterError(f"--duration-s must be at least one step ({scenario.dt_s:g} s)")
-        late = [e for e in scenario.timeline if e.at_s >= args.duration_s]
-        if late:
-            raise ParameterError(
-                f"--duration-s {args.duration_s:g}: the {late[0].kind} event "
-                f"at {late[0].at_s:g} s would fall outside the run"
-            )
-        criteria = scenario.criteria
-        if criteria.settle_s >= args.duration_s:
-            criteria = dataclasses.replace(criteria, settle_s=0.5 * args.duration_s)
-        scenario = dataclasses.replace(scenario, duration_s=args.duration_s, criteria=criteria)
-        changed["duration_s"] = args.duration_s
-    return scenario, changed
+def _overrides(args: argparse.Namespace, scenario: Scenario) -> Scenario:
+    """The scenario with ``--target``, ``--duration-s`` and ``--speed`` applied."""
+    return override(
+        scenario,
+        target=getattr(args, "target", None),
+        duration_s=getattr(args, "duration_s", None),
+        speed=_speed(args),
+    )
 
 
 def _speed(args: argparse.Namespace) -> float | None:
-    if args.speed is not None and not 0 < args.speed <= 1000:
+    if getattr(args, "speed", None) is None:
+        return None
+    if not 0 < args.speed <= 1000:
         raise ParameterError(f"--speed must be in (0, 1000], got {args.speed:g}")
     return args.speed
 
@@ -93,12 +80,8 @@ def _describe(scenario: Scenario) -> str:
 
 
 def _run(args: argparse.Namespace, console: Console) -> int:
-    scenario, changed = _overrides(args, load_scenario(args.scenario))
+    scenario = _overrides(args, load_scenario(args.scenario))
     speed = _speed(args)
-    if speed is not None:
-        changed["speed"] = speed
-        if mode_of(scenario.target) == "HIL":
-            scenario = dataclasses.replace(scenario, link={**scenario.link, "speed": speed})
     console.print(f"[bold]{escape(scenario.name)}[/]: {escape(scenario.description)}",
                   highlight=False)  # fmt: skip
     console.print(escape(_describe(scenario)), highlight=False)
@@ -107,7 +90,6 @@ def _run(args: argparse.Namespace, console: Console) -> int:
             scenario,
             args.out,
             speed=speed,
-            overrides=changed,
             view=lambda bench: LiveView(
                 console, scenario.duration_s, bench, lag_max_s=lag_bound_s(scenario, speed)
             ),
@@ -131,7 +113,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 
 def _suite(args: argparse.Namespace, console: Console) -> int:
     # every file loads and validates first, so that a typo stops the suite before any run
-    scenarios = [_overrides(args, load_scenario(f))[0] for f in scenario_files(args.scenarios)]
+    scenarios = [_overrides(args, load_scenario(f)) for f in scenario_files(args.scenarios)]
     speed = _speed(args)
     out = args.out or Path("runs") / "suite"
     with Progress(
@@ -189,6 +171,7 @@ def _report(args: argparse.Namespace, console: Console) -> int:
 def _compare(args: argparse.Namespace, console: Console) -> int:
     from rich.table import Table
 
+    from hil_bench.provenance import input_differences
     from hil_bench.report import metric_differences, write_comparison
     from hil_bench.runlog import read_run
 
@@ -196,6 +179,14 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
     for d, run in zip(args.runs, runs, strict=True):
         if run.summary is None:
             run.summary = finish(d, report=False).summary
+    differ = input_differences([run.meta for run in runs])
+    if differ:
+        Console(stderr=True, emoji=False).print(
+            f"[yellow]warning:[/] the runs differ in {escape(', '.join(differ))}: not the same "
+            "unit under test",
+            highlight=False,
+            soft_wrap=True,
+        )
     path = write_comparison(runs, args.out or Path(args.runs[0]) / "compare.html")
     rows = metric_differences(runs)
     for k, (d, run) in enumerate(zip(args.runs, runs, strict=True), start=1):
@@ -215,7 +206,7 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
 
 
 def _simulate(args: argparse.Namespace, console: Console) -> int:
-    scenario, _ = _overrides(args, load_scenario(args.scenario))
+    scenario = _overrides(args, load_scenario(args.scenario))
     console.print(f"[bold]{escape(scenario.name)}[/]: {escape(scenario.description)}",
                   highlight=False)  # fmt: skip
     console.print(

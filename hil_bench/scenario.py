@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
 from hil_bench.links import URL_FORMS, scheme_of
+from hil_bench.preroll import PREROLL_S, RAMP_S, STATES, Preroll
 from plc.cycle import check_cycle, shipped_cycle_s
 from plc.softplc.process import ST_DIR
 from plc.softplc.task import TaskConfig, read_task_config
@@ -118,6 +120,9 @@ class Scenario:
     environment : Environment
     initial_eta : tuple of float
         Start position and heading (m, m, rad).
+    preroll : Preroll or None
+        A settled start (``initial: {state: settled}``): the closed loop runs this long
+        before t = 0; None starts at rest at t = 0 (``state: rest``, the default).
     setpoint : tuple of float
         Operator set-point north (m), east (m), heading (deg); auto-position from the start.
     target : str
@@ -136,9 +141,13 @@ class Scenario:
     sources : tuple of str
         That file, then each file it extends, in order.
     data : dict
-        The scenario as run: its mapping with the ``extends`` chain merged.
+        The scenario as run: its mapping with the ``extends`` chain merged and the
+        overrides applied.
     st_path : path
         The ST program of the ``softplc`` and ``embedded`` targets (``plc.st``).
+    overrides : dict
+        What the command line changed, and what that changed in turn, by dotted key
+        (``duration_s``, ``criteria.settle_s``, ``link.speed``, ...).
     """
 
     name: str
@@ -159,6 +168,8 @@ class Scenario:
     sha256: str
     sources: tuple[str, ...]
     data: dict
+    preroll: Preroll | None = None
+    overrides: dict = field(default_factory=dict)
     st_path: Path = ST_DIR
 
 
@@ -192,8 +203,8 @@ def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[
     return out, files
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file.
+def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = None) -> Scenario:
+    """Read and validate a scenario file, with ``overrides`` (dotted keys) applied first.
 
     Raises
     ------
@@ -203,6 +214,8 @@ def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
     where = str(path)
     data, files = _resolve(path)
+    if overrides:
+        data = _overridden(data, overrides)
     root = Section(data, where)
     vessel = root.text("vessel", "psv")
     local = Path(root.where_of("vessel")).parent / vessel
@@ -228,6 +241,7 @@ def load_scenario(path: str | Path) -> Scenario:
         init.number("east_m", 0.0),
         math.radians(init.number("heading_deg", 0.0, min_value=0.0, max_value=360.0)),
     )
+    preroll = _preroll(init)
     init.done()
     sp = root.section("setpoint", {})
     setpoint = (
@@ -275,7 +289,40 @@ def load_scenario(path: str | Path) -> Scenario:
         sha256=hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest(),
         sources=tuple(str(f) for f in files),
         data=plain({k: v for k, v in data.items() if k != "extends"}),
+        preroll=preroll,
+        overrides=dict(overrides or {}),
         st_path=st_path,
     )
     root.done()
     return scenario
+
+
+def _preroll(init: Section) -> Preroll | None:
+    """The ``initial`` section's ``state`` (``rest`` or ``settled``) and its pre-roll."""
+    state = init.text("state", "rest", choices=STATES)
+    if state == "rest":
+        for key in ("preroll_s", "ramp_s"):
+            if init.has(key):
+                raise init.error(key, "only for a settled start (state: settled)")
+        return None
+    preroll_s = init.number("preroll_s", PREROLL_S, positive=True, max_value=7200.0)
+    ramp_s = init.number("ramp_s", min(RAMP_S, preroll_s), min_value=0.0)
+    if ramp_s > preroll_s:
+        raise init.error("ramp_s", f"{ramp_s:g} s is longer than the pre-roll ({preroll_s:g} s)")
+    return Preroll(preroll_s, ramp_s)
+
+
+def _overridden(data: LineDict, overrides: Mapping[str, object]) -> LineDict:
+    """``data`` with each dotted key of ``overrides`` set (``link.speed``: ``speed`` of
+    ``link``); each key keeps the file it came from, against which paths resolve."""
+    out = LineDict(data)
+    out.lines, out.origins = dict(data.lines), dict(data.origins)
+    for dotted, value in overrides.items():
+        head, _, key = dotted.partition(".")
+        if key:
+            section = LineDict(out.get(head) or {})
+            section.lines = dict(getattr(out.get(head), "lines", {}))
+            section[key] = value
+            value = section
+        out[head] = value
+    return out

@@ -31,6 +31,9 @@ from hil_bench.criteria import Criteria, alarm_tags
 from hil_bench.faults import Timeline
 from hil_bench.grading import PASSING, Grader, first_fault_s, wallclock_speed
 from hil_bench.live import LiveView
+from hil_bench.overrides import override
+from hil_bench.preroll import run_preroll
+from hil_bench.provenance import run_inputs
 from hil_bench.recorder import LogWriteError, Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, run
@@ -107,6 +110,7 @@ def _versions() -> dict[str, str]:
 
 def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
     p = vessel.params
+    program, inputs = run_inputs(scenario, mode_of(scenario.target))
     return {
         "scenario": scenario.name,
         "description": scenario.description,
@@ -123,6 +127,11 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
         "link_speed": scenario.link["speed"],
         "plc": dataclasses.asdict(scenario.plc),
         "versions": _versions(),
+        "program": program,
+        "inputs": inputs,
+        "initial": {"state": "rest"}
+        if scenario.preroll is None
+        else {"state": "settled", **dataclasses.asdict(scenario.preroll)},
         "vessel": {
             "name": p.name,
             "lpp_m": float(p.tables.lpp_m),
@@ -160,25 +169,32 @@ def _warm_up(scenario: Scenario) -> None:
     spare.step(scenario.dt_s)
 
 
-SCENARIO_KEYS = ("target", "duration_s")
-"""The command line's overrides that are keys of the scenario file (``speed`` is not)."""
 SECRETS = ("password",)
 """Link options that are not written into the run folder."""
+PATHS = ("tags", "certificate", "private_key", "server_certificate")
+"""Link options that are files, written resolved so that the run folder's copy finds them."""
 
 
 def _write_scenario(path: Path, scenario: Scenario, overrides: dict) -> None:
-    """The scenario as run: its files merged, the command line's overrides applied, and
-    the link's password left out (a run folder is handed around)."""
-    link = scenario.data.get("link")
-    if isinstance(link, dict) and any(k in link for k in SECRETS):
-        link = {k: "<not recorded>" if k in SECRETS else v for k, v in link.items()}
-        scenario = dataclasses.replace(scenario, data={**scenario.data, "link": link})
-    data = {**scenario.data, **{k: v for k, v in overrides.items() if k in SCENARIO_KEYS}}
+    """The scenario as run: its files merged, the overrides applied (and what they changed
+    in turn), paths resolved and the link's password left out (a run folder is handed
+    around). Run again, it gives the same run."""
+    data = dict(scenario.data)
+    data["vessel"] = str(scenario.vessel)
+    if isinstance(data.get("plc"), dict) and "st" in data["plc"]:
+        data["plc"] = {**data["plc"], "st": str(scenario.st_path)}
+    link = data.get("link")
+    if isinstance(link, dict):
+        data["link"] = {
+            k: "<not recorded>" if k in SECRETS else str(scenario.link[k]) if k in PATHS else v
+            for k, v in link.items()
+        }
     head = (
         f"# {scenario.name} as run, from {', '.join(scenario.sources)} (sha256 {scenario.sha256})"
     )
     if overrides:
-        head += f"\n# overridden on the command line: {overrides}"
+        said = ", ".join(f"{k} {v}" for k, v in overrides.items())
+        head += f"\n# overridden on the command line (applied below): {said}"
     text = yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
     path.write_text(head + "\n" + text, encoding="utf-8")
 
@@ -206,7 +222,8 @@ def run_scenario(
         Real-time factor: the wall-clock factor of a network target, or a pace for an
         in-process one (which otherwise runs as fast as it can).
     overrides : dict, optional
-        What the command line changed, recorded in ``run.json``.
+        What else the command line changed, recorded in ``run.json`` beside the
+        scenario's own :attr:`~hil_bench.scenario.Scenario.overrides`.
     view : callable, optional
         Makes the live view from the run's bench; it observes every step and is told
         of each event.
@@ -218,10 +235,13 @@ def run_scenario(
     BrokenRunError
         If the target cannot be reached at the start.
     """
-    overrides = dict(overrides or {})
     if speed is not None and mode_of(scenario.target) == "HIL":
-        scenario = dataclasses.replace(scenario, link={**scenario.link, "speed": speed})
+        if scenario.link["speed"] != speed:
+            scenario = override(scenario, speed=speed)
         speed = None
+    overrides = {**scenario.overrides, **(overrides or {})}
+    if speed is not None:  # a pace of an in-process target: no key of the scenario
+        overrides["speed"] = speed
     folder = new_run_folder(scenario, out)
     _write_scenario(folder / "scenario.yaml", scenario, overrides)
     tags = load_tags(scenario.link.get("tags", TAGS_FILE))
@@ -253,6 +273,12 @@ def run_scenario(
 
         log(0.0, "run_start", f"target {scenario.target}")
         try:
+            if scenario.preroll is not None:  # the same loop, seen by the live view only
+                run_preroll(scenario.preroll, bench, link, tags, scenario.dt_s,
+                            scenario.setpoint, scenario.environment,
+                            [] if live is None else [live], clock)  # fmt: skip
+                log(0.0, "preroll_end", scenario.preroll.describe())
+                start = time.perf_counter()  # the run's wall time is the graded part's
             stats = run(
                 vessel,
                 link,

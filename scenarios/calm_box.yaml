@@ -11,7 +11,7 @@ target: softplc
 duration_s: 1800
 dt_s: 0.05
 environment: {seed: 3}
-initial: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
+initial: {state: settled, north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 timeline:
   - {at_s: 200, event: setpoint, north_m: 10.0}
@@ -21,7 +21,7 @@ timeline:
   - {at_s: 1400, event: setpoint, heading_deg: 10.0}
   - {at_s: 1600, event: setpoint, heading_deg: 0.0}
 criteria:
-  settle_s: 100
+  settle_s: 0                    # settled at t = 0: the whole run is graded
   position_max_m: 12.0           # a 10 m step, and some overshoot
   position_p95_m: 10.0
   heading_max_deg: 12.0

@@ -14,7 +14,9 @@ environment:
   # wave groups push it off by 50-140 m; see the vessel model's README.
   waves: {hs_m: 6.2, tp_s: 10.4, from_deg: 90, gamma: 3.3, slow_drift: false}
   seed: 1
-initial: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
+# As the paper ran it: at rest at t = 0, thrusters idle, in full weather (the first
+# 300 s, the start-up, are not graded). The DP-2 set starts settled instead.
+initial: {state: rest, north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 # No target: the embedded soft-PLC, started as a child process and run over OPC UA
 # (HIL on loopback). `--target softplc` runs the same ST in process in fast time (SIL-ST),

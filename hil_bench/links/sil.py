@@ -21,11 +21,13 @@ class SilLink:
     def __init__(self, regulator: Regulator | None = None) -> None:
         self.regulator = regulator or Regulator()
         self.cycle_s = self.regulator.p.cycle_s
-        self._next_s = 0.0
+        self._next_s: float | None = None  # the first scan at the first exchange
         self._outputs: dict[str, float] = {}
 
     def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
         """Scan if a cycle is due at ``t_s``; return the latest outputs."""
+        if self._next_s is None:
+            self._next_s = t_s
         while self._next_s <= t_s + 1e-9:
             self._outputs = self.regulator.step(inputs)
             self._next_s += self.cycle_s

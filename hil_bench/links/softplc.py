@@ -49,13 +49,19 @@ class SoftPlcLink:
         check_program_cycle(instance, config.cycle_ms, "plc.cycle_ms")
         self.task = PlcTask(TaggedProgram(instance, tags), config)
         self._frame: dict[str, float] | None = None
+        self._t0_s: float | None = None
 
     def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
         """Send the inputs at ``t_s``, run the scans due by then, return the latest outputs.
 
-        The outputs carry the runtime's ``SYS.*`` status as of the frame's arrival, as the
-        soft-PLC process publishes them in its image.
+        The PLC is switched on at the first exchange: its clock counts from there (a
+        settled start's pre-roll begins before the run's t = 0). The outputs carry the
+        runtime's ``SYS.*`` status as of the frame's arrival, as the soft-PLC process
+        publishes them in its image.
         """
+        if self._t0_s is None:
+            self._t0_s = t_s
+        t_s -= self._t0_s
         task = self.task
         task.write_inputs(t_s, inputs)
         task.advance(t_s)

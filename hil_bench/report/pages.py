@@ -15,6 +15,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from hil_bench.atomic import write_text_atomic
+from hil_bench.provenance import input_differences
 from hil_bench.report import figures
 from hil_bench.report.html import figure_section, page, table
 from hil_bench.report.metrics import metric_differences
@@ -137,7 +138,8 @@ def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
     header += [f"run {i + 1} − run 1" for i in range(1, len(runs))]
     metrics = table(header, ([r.name, *r.values, *r.differences[1:]] for r in rows))
     body = (
-        _nav()
+        _differences_banner(runs)
+        + _nav()
         + "<h2>Runs</h2>"
         + _run_table(runs)
         + "<h2>Metrics against run 1</h2>"
@@ -145,6 +147,15 @@ def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
         + _figures(overlay_styles(runs))
     )
     return _write(path, "compare.html", page("DP-HIL bench: comparison", body))
+
+
+def _differences_banner(runs: Sequence[RunData]) -> str:
+    """A warning naming the inputs and versions the runs differ in; nothing if none."""
+    differ = input_differences([run.meta for run in runs])
+    if not differ:
+        return ""
+    return (f'<div class="banner warn">These runs differ in {escape(", ".join(differ))}: '
+            "they are not the same unit under test (run.json, inputs).</div>")  # fmt: skip
 
 
 def _write(path: str | Path, default_name: str, text: str) -> Path:

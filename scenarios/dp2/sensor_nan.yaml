@@ -7,7 +7,9 @@ name: dp2_sensor_nan
 description: >
   The paper's beam-sea case; gyro 1 reads NaN, flagged valid, from 600 s for 5 s.
 target: softplc
+initial: {state: settled, north_m: 0.0, east_m: 0.0, heading_deg: 0.0}  # on DP at t = 0
 timeline:
   - {at_s: 600, event: sensor_nan, sensor: gyro1, value: nan, duration_s: 5}
 criteria:
+  settle_s: 0                    # settled at t = 0: the whole run is graded
   expected_alarms: [gyro1]

@@ -13,8 +13,10 @@ description: >
   The paper's beam-sea case; bow tunnel thruster bt1 trips at 600 s. The remaining
   bow tunnel cannot balance the beam load's yaw moment: station keeping is lost.
 target: softplc
+initial: {state: settled, north_m: 0.0, east_m: 0.0, heading_deg: 0.0}  # on DP at t = 0
 timeline:
   - {at_s: 600, event: thruster_trip, thruster: bt1}
 criteria:
+  settle_s: 0                    # settled at t = 0: the whole run is graded
   expect: fail                   # beyond the vessel's capability in this weather
   expected_alarms: [thruster, position]

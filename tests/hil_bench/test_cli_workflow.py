@@ -83,7 +83,9 @@ def test_run_passing_case_exits_0_and_writes_junit(tmp_path):
     for name in ("scenario.yaml", "run.json", "log.csv", "events.csv", "report.html"):
         assert (out / name).is_file(), name
     meta = json.loads((out / "run.json").read_text())
-    assert meta["overrides"] == {"target": "softplc", "duration_s": 300.0}
+    # the default settle_s (half of a run shorter than 600 s) followed the duration
+    overrides = {"target": "softplc", "duration_s": 300.0, "criteria.settle_s": 150.0}
+    assert meta["overrides"] == overrides
     root = _junit(junit)
     assert _counts(root) == (1, 0, 0)
     _check_counts(root)

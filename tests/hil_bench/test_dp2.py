@@ -3,9 +3,9 @@ expect, and the worst-thruster prediction follows from a force-and-moment balanc
 
 Each shipped ``scenarios/dp2/*.yaml`` is run (SIL-ST, fast time) through a short copy in
 tmp that ``extends`` it with ``duration_s: 700``: every fault there is at 600 s, so 700 s
-holds the fault, the alarms and 100 s of the vessel's answer; the criteria's settling time
-(300 s) is unchanged. The suite runs them on two worker processes, beside the calm-water
-box manoeuvre at its full length.
+holds the fault, the alarms and 100 s of the vessel's answer. They start settled
+(``initial: {state: settled}``), so the whole run is graded (``settle_s: 0``). The suite
+runs them on two worker processes, beside the calm-water box manoeuvre at its full length.
 """
 
 from __future__ import annotations
@@ -60,7 +60,8 @@ def test_the_short_copies_are_the_shipped_scenarios_cut_at_700_s(suite):
         assert [e.at_s for e in full.timeline] == [FAULT_S]
         assert short.criteria.expected_alarms == full.criteria.expected_alarms
         assert short.criteria.expect == full.criteria.expect
-        assert short.criteria.settle_s == full.criteria.settle_s == 300.0
+        assert short.criteria.settle_s == full.criteria.settle_s == 0.0  # they start settled
+        assert short.preroll == full.preroll is not None
         assert short.environment == full.environment
 
 
