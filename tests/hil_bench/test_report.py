@@ -96,7 +96,7 @@ TIME_AXES = {
     "fig7-azimuth-thrust": 2,
     "fig8-bow-thrust": 2,
     "power": 2,
-    "timing": 2,
+    "timing": 3,  # schedule lag, round trip, PLC cycle
 }
 
 
