@@ -80,7 +80,10 @@ def softplc(
     cmd = [sys.executable, "-m", "plc.softplc", "--report-s", "3600", *args,
            "--modbus", modbus_arg, "--opcua", opcua_arg]  # fmt: skip
     with open(log, "w+b") if log is not None else tempfile.TemporaryFile() as output:
-        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=output, stderr=subprocess.STDOUT)
+        # its own process group: a terminal's Ctrl-C is for the bench, which then stops it
+        proc = subprocess.Popen(
+            cmd, cwd=ROOT, stdout=output, stderr=subprocess.STDOUT, process_group=0
+        )
         try:
             try:
                 for key in ("modbus", "opcua"):
