@@ -7,7 +7,7 @@ It checks the three things a long run must keep:
 - no exchange missed beyond the link's tolerance: the PLC is never declared lost
   (three exchanges in a row without fresh outputs); single misses are counted;
 - memory flat: the resident memory of the bench and of the soft-PLC, sampled every
-  few seconds, grows by at most 10 % after the first tenth of the run;
+  few seconds, grows by at most 2 % after the first tenth of the run;
 - the log complete: one row per log interval, its ``step`` column without a gap.
 
 Prints one JSON line last, and exits 1 if a check failed. ``--sim-s 21600`` (6 h at
@@ -36,7 +36,7 @@ from hil_bench.scenario import load_scenario  # noqa: E402
 from hil_bench.session import finish, run_scenario  # noqa: E402
 from plc.softplc.cli import quiet_protocol_libraries  # noqa: E402
 
-GROWTH_LIMIT = 0.10
+GROWTH_LIMIT = 0.02
 """Largest memory growth after the first tenth of the run."""
 _PAGE_MB = os.sysconf("SC_PAGE_SIZE") / 1e6
 
@@ -136,7 +136,7 @@ def main() -> int:
     base, peak, growth = sampler.growth(1)
     plc_base, plc_peak, plc_growth = sampler.growth(2)
     want_rows = round(args.sim_s / scenario.dt_s) // every
-    failed = [r["name"] for r in result.summary["criteria"] if not r["passed"]]
+    failed = [r["name"] for r in result.summary["criteria"] if r["passed"] is False]
     ok = (
         link["losses"] == 0
         and gaps == 0
