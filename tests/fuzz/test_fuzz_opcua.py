@@ -432,12 +432,20 @@ def test_big_values_under_the_message_limit_are_type_mismatches(bench, value):
     ids=["double-1e6", "string-1e7"],
 )
 def test_messages_over_the_limit_close_the_connection(bench, value):
-    """8 and 10 MB in one Write: BadRequestTooLarge (an Error message), then the server
-    closes the connection; nothing is written, and a new connection is served."""
+    """8 and 10 MB in one Write: the server answers BadRequestTooLarge (an Error message)
+    at the first chunk past the limit and closes the connection; nothing is written, and a
+    new connection is served.
+
+    The client is still sending the rest of its message when the server closes, so the
+    server's kernel answers that unread data with a reset, which may reach the client
+    before it has read the Error message (TCP drops what was not yet read): the client
+    then sees the connection closed instead. Either way it is refused; what must hold is
+    that nothing was written and the server serves on."""
     before = bench.mark()
-    with pytest.raises(ua.UaStatusCodeError) as err:
+    with pytest.raises((ua.UaStatusCodeError, ConnectionError)) as err:
         bench.write([(NODE["GVL_IO.rSpNorth"], value)])
-    assert err.value.code == S.BadRequestTooLarge
+    if isinstance(err.value, ua.UaStatusCodeError):
+        assert err.value.code == S.BadRequestTooLarge
     bench.drop_raw()
     bench.check(before)
 

@@ -13,11 +13,15 @@ import contextlib
 import time
 
 import pytest
+from liveruns import scenario_file
 from tcpproxy import TcpProxy
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.links import SCHEMES, open_link
 from hil_bench.links.base import MISS_LIMIT
 from hil_bench.local_plc import softplc
+from hil_bench.scenario import load_scenario
+from hil_bench.targets import open_target
 from plc.tags import TagRoles, load_tags
 
 pytestmark = pytest.mark.network
@@ -92,6 +96,20 @@ def test_every_protocol_has_the_same_miss_limit(plc, scheme):
     with linked(plc, scheme) as (link, _):
         assert link.health.miss_limit == MISS_LIMIT == 3
         assert link.heartbeat_tag == HEARTBEAT  # by its role in the tag file
+
+
+@pytest.mark.parametrize("scheme", list(SCHEMES))
+def test_a_scenarios_miss_limit_reaches_the_link(plc, scheme, tmp_path):
+    target = url_of(scheme, plc[PORT[scheme]])
+    scenario = load_scenario(scenario_file(tmp_path, target, link=", miss_limit: 1"))
+    with open_target(scenario, TAGS, tmp_path) as (link, _):
+        assert link.health.miss_limit == 1
+
+
+def test_a_miss_limit_below_one_is_refused_naming_the_key(tmp_path):
+    path = scenario_file(tmp_path, "modbus://127.0.0.1:502", link=", miss_limit: 0")
+    with pytest.raises(ParameterError, match=r"held\.yaml:\d+.*miss_limit"):
+        load_scenario(path)
 
 
 @pytest.mark.parametrize("scheme", list(SCHEMES))
