@@ -88,7 +88,10 @@ class LiveView:
         self._steps += 1
         if self._steps % CHECK_EVERY_STEPS:
             return
-        behind = self.lag_max_s is not None and self.bench.lateness_s > self.lag_max_s
+        # a settled start's pre-roll (t <= 0) is not graded: its lag is not the run's
+        behind = (
+            t_s > 1e-6 and self.lag_max_s is not None and self.bench.lateness_s > self.lag_max_s
+        )
         changed, self._behind = behind != self._behind, behind
         if self._live is not None:
             now = time.perf_counter()

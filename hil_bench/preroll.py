@@ -119,3 +119,4 @@ def run_preroll(
     run(vessel, link, tags, steps * dt_s, dt_s, setpoint, observers, clock=clock,
         manipulators=[ramp], bench=bench)  # fmt: skip
     vessel.t = 0.0  # the sum of the steps, without its rounding
+    bench.lateness_s = bench.compute_s = 0.0  # the run's first step inherits no pre-roll lag

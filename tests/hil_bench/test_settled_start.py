@@ -16,10 +16,14 @@ import numpy as np
 import pytest
 
 from dpkit.yamlfile import ParameterError
-from hil_bench.preroll import scaled
+from hil_bench.clock import FastClock
+from hil_bench.links import SilLink
+from hil_bench.preroll import Preroll, run_preroll, scaled
 from hil_bench.runlog import read_run
+from hil_bench.runner import Bench, run
 from hil_bench.scenario import load_scenario
 from hil_bench.session import run_scenario
+from plc.tags import TAGS_FILE, load_tags
 from vessel_model import Environment, load_vessel
 from vessel_model.environment import Waves, Wind
 
@@ -113,3 +117,27 @@ def test_bad_initial_state_names_its_key(tmp_path, initial, key):
     path.write_text(f"extends: {PAPER}\ninitial: {initial}\n", encoding="utf-8")
     with pytest.raises(ParameterError, match=key.replace(".", r"\.")):
         load_scenario(path)
+
+
+class _LateClock(FastClock):
+    """Fast time whose every step reports itself 5 s late (a starved pre-roll)."""
+
+    def wait(self) -> float:
+        return 5.0
+
+
+def test_the_run_inherits_no_lateness_from_the_preroll():
+    """The first step of the run sees its own timing, not the pre-roll's last step's."""
+    scenario = load_scenario(ROOT / "scenarios" / "dp2" / "posref1_jump.yaml")
+    vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
+    vessel.set_environment(scenario.environment)
+    tags, link = load_tags(TAGS_FILE), SilLink()
+    bench = Bench(vessel, {})
+    preroll = Preroll(duration_s=20.0, ramp_s=10.0)
+    run_preroll(preroll, bench, link, tags, scenario.dt_s, scenario.setpoint,
+                scenario.environment, clock=_LateClock())  # fmt: skip
+    assert vessel.t == 0.0 and vessel.environment == scenario.environment
+    seen: list[float] = []
+    run(vessel, link, tags, 2 * scenario.dt_s, scenario.dt_s, scenario.setpoint,
+        [lambda *_: seen.append(bench.lateness_s)], bench=bench)  # fmt: skip
+    assert seen == [0.0, 0.0]
