@@ -80,7 +80,7 @@ def open_target(
     target = scenario.target
     fast = FastClock(speed)
     if target in MODES:
-        link = SilLink() if target == "sil" else SoftPlcLink(tags, scenario.plc)
+        link = SilLink() if target == "sil" else SoftPlcLink(tags, scenario.plc, scenario.st_path)
         try:
             yield link, fast
         finally:
@@ -89,7 +89,7 @@ def open_target(
     with contextlib.ExitStack() as stack:
         url, timeout_s = target, None
         if target == "embedded":
-            args = ["--config", str(_plc_config(scenario, folder))]
+            args = ["--config", str(_plc_config(scenario, folder)), "--st", str(scenario.st_path)]
             if "tags" in scenario.link:
                 args += ["--tags", str(scenario.link["tags"])]
             try:

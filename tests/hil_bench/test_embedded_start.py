@@ -7,6 +7,7 @@ out the port timeout, and keep the child's output in the run folder.
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
@@ -34,6 +35,24 @@ def _one_line(stderr: str) -> str:
     assert len(lines) == 1, stderr
     assert "Traceback" not in stderr
     return lines[0]
+
+
+def test_an_st_compile_error_ends_the_run_with_its_file_and_line(tmp_path):
+    st = tmp_path / "st"
+    shutil.copytree(ROOT / "plc" / "st", st)
+    gyros = st / "FB_Gyros.st"
+    lines = gyros.read_text(encoding="utf-8").splitlines()
+    row = next(i for i, ln in enumerate(lines) if ln.strip() == "rDiff : REAL;")
+    lines[row] = "    rDiff : REAL := ;"  # an initializer without a value
+    gyros.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(SCENARIO.format(extra="plc: {st: st}"), encoding="utf-8")
+    out = hil_bench("run", str(scenario), "--out", str(tmp_path / "run"))
+    assert out.returncode == BROKEN, out.stdout + out.stderr
+    line = _one_line(out.stderr)
+    assert "did not start" in line and f"{gyros}:{row + 1}:" in line  # ST lines count from 1
+    assert "exited with status 2" in line and "syntax error" in line
+    assert f"{gyros}:{row + 1}:" in (tmp_path / "run" / "softplc.log").read_text()
 
 
 def test_a_tag_the_st_program_lacks_ends_the_run_naming_file_and_tag(tmp_path):

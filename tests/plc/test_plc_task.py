@@ -716,6 +716,7 @@ def _zero_frame(tags, heartbeat: int) -> dict[str, float]:
 
 def test_softplc_link_heartbeat_counts_scans(real_tags):
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
+    link.exchange(0.0, _zero_frame(real_tags, 0))  # the PLC switches on: its time 0
     # off the scan grid: every scan due by t has published (exec is a few µs)
     for i, t in enumerate([0.02, 0.07, 0.12, 0.37, 0.99, 1.26]):
         out = link.exchange(t, _zero_frame(real_tags, i))
@@ -731,12 +732,22 @@ def test_softplc_link_heartbeat_counts_scans(real_tags):
 
 def test_softplc_link_on_the_scan_grid_lags_one_cycle(real_tags):
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
+    link.exchange(0.0, _zero_frame(real_tags, 0))  # the PLC switches on: its time 0
     for k in range(1, 16):
         t = 0.05 * k
         out = link.exchange(t, _zero_frame(real_tags, k))
         assert link.task.stats.scans == k
         assert out["GVL_IO.udiPlcHeartbeat"] == k - 1
     assert 0 < link.task.stats.exec_min_ms < 50
+
+
+def test_softplc_link_clock_counts_from_the_first_exchange(real_tags):
+    # switched on at bench time 100 s (a settled start's pre-roll begins before t = 0):
+    # its scans fall at 100.05, 100.10, ... s, so by 100.12 s two have run
+    link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
+    assert link.exchange(100.0, _zero_frame(real_tags, 0))["SYS.udiScans"] == 0
+    out = link.exchange(100.12, _zero_frame(real_tags, 1))
+    assert link.task.stats.scans == 2 and out["GVL_IO.udiPlcHeartbeat"] == 2
 
 
 # ---------------------------------------------------------------------------------------
