@@ -18,7 +18,7 @@ from tcpproxy import TcpProxy
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.links import SCHEMES, open_link
-from hil_bench.links.base import MISS_LIMIT
+from hil_bench.links.base import MISS_LIMIT, LinkHealth
 from hil_bench.local_plc import softplc
 from hil_bench.scenario import load_scenario
 from hil_bench.targets import open_target
@@ -89,6 +89,47 @@ def warm(link) -> dict[str, float]:
     health = link.health
     assert health.alive and health.missed == 0 and health.losses == 0, health.last_error
     return out
+
+
+# -- the model on its own: the README's numbers ---------------------------------------------
+
+
+def test_the_backoff_doubles_from_a_tenth_of_a_second_to_two_and_a_connection_resets_it():
+    health = LinkHealth(period_s=0.05, timeout_s=0.05)
+    delays = [health.connect_failed(100.0, "refused") for _ in range(7)]
+    assert delays == [0.1, 0.2, 0.4, 0.8, 1.6, 2.0, 2.0]
+    assert not health.may_connect(101.99) and health.may_connect(102.0)  # 100 s + 2 s
+    health.connected()
+    assert health.may_connect(100.0) and health.connect_failed(100.0, "refused") == 0.1
+
+
+def test_a_standing_heartbeat_is_a_miss_only_past_the_grace():
+    """Grace: 1.5 periods of 0.1 s, the 0.05 s timeout being shorter: 0.15 s."""
+    health = LinkHealth(period_s=0.1, timeout_s=0.05)
+    health.connected()
+    health.baseline(10.0, 7.0)
+    assert health.alive
+    assert health.answered(10.1, 0.001, 7.0) is None  # 0.1 s on: between two scans
+    assert health.answered(10.2, 0.001, 7.0) is False  # 0.2 s on: a miss
+    assert health.answered(10.3, 0.001, 7.0) is False
+    assert health.alive and health.missed == health.in_a_row == 2
+    assert health.answered(10.4, 0.001, 7.0) is False  # the third in a row: lost
+    assert not health.alive and health.losses == 1 and "stuck at 7" in health.last_error
+    assert health.answered(10.5, 0.001, 8.0) is True
+    assert health.alive and health.in_a_row == 0 and health.missed == 3 and health.losses == 1
+
+
+def test_round_trips_are_kept_in_a_bounded_ring_oldest_first():
+    health = LinkHealth(period_s=0.05, timeout_s=0.05, window=4)
+    rtts = [0.003, 0.001, 0.004, 0.001, 0.005, 0.009, 0.002, 0.006, 0.005, 0.003]
+    for k, rtt in enumerate(rtts):
+        health.answered(float(k), rtt, float(k))
+    assert health.rtt_count == 10 and health.rtt_max_s == 0.009 and health.rtt_s == 0.003
+    assert health.round_trips().tolist() == [0.002, 0.006, 0.005, 0.003]  # the last four
+    assert health.rtt_percentiles(0, 50, 100) == pytest.approx([0.002, 0.004, 0.006])
+
+
+# -- every protocol through real sockets ----------------------------------------------------
 
 
 @pytest.mark.parametrize("scheme", list(SCHEMES))
