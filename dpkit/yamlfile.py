@@ -171,6 +171,10 @@ class Section:
         place = f"{where}:{line}" if line is not None else where
         return f"{place}: {self.path + '.' if self.path else ''}{key}"
 
+    def location(self, key: str) -> str:
+        """``FILE:LINE: path.key``: where ``key`` is, as an error about it begins."""
+        return _one_line(self._loc(key))
+
     def error(self, key: str, message: str) -> ParameterError:
         """Return a :class:`ParameterError` located at ``key``, on one printable line."""
         return ParameterError(_one_line(f"{self._loc(key)}: {message}"))

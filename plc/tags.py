@@ -120,7 +120,7 @@ def _read(path: str | Path) -> tuple[list[Tag], str]:
             used[r] = name
         tags.append(t)
     root.done()
-    return tags, str(root.error("tags", "").args[0]).removesuffix(": ")
+    return tags, root.location("tags")
 
 
 PLC_HEARTBEAT, BENCH_HEARTBEAT = "plc_heartbeat", "bench_heartbeat"
