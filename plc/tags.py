@@ -126,7 +126,7 @@ def _read(path: str | Path) -> tuple[list[Tag], str]:
 PLC_HEARTBEAT, BENCH_HEARTBEAT = "plc_heartbeat", "bench_heartbeat"
 ROLE_KINDS = {
     PLC_HEARTBEAT: (FROM_PLC, ("UDINT", "DINT", "UINT", "INT", "WORD")),
-    BENCH_HEARTBEAT: (TO_PLC, ("UDINT", "DINT", "UINT", "INT", "WORD")),
+    BENCH_HEARTBEAT: (TO_PLC, ("UDINT", "DINT")),  # the bench counts modulo 2**32
     "alarm": (FROM_PLC, ("BOOL",)),
     "demand": (FROM_PLC, ("REAL",)),
     "status": (FROM_PLC, tuple(IEC_TYPES)),
@@ -205,9 +205,9 @@ class TagRoles:
     def get(self, role: str) -> str | None:
         """The tag with ``role`` (``plc_heartbeat``, ``alarm:watchdog``, ...), or None."""
         kind, _, name = role.partition(":")
-        if kind == PLC_HEARTBEAT:
+        if role == PLC_HEARTBEAT:
             return self.plc_heartbeat
-        if kind == BENCH_HEARTBEAT:
+        if role == BENCH_HEARTBEAT:
             return self.bench_heartbeat
         table = {"alarm": self.alarms, "demand": self.demands, "status": self.status}.get(kind)
         return None if table is None else table.get(name)

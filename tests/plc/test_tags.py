@@ -261,6 +261,7 @@ def test_roles_of_a_file_with_other_names(tmp_path) -> None:
     assert roles.status == {}
     assert roles.require("demand:az_ps") == "GVL_IO.rPortDemand"
     assert roles.get("alarm:watchdog") is None
+    assert roles.get("plc_heartbeat:x") is None and roles.get("alarm") is None
 
 
 def test_a_missing_role_names_the_role_and_file(tmp_path) -> None:
@@ -285,6 +286,7 @@ def test_a_missing_role_names_the_role_and_file(tmp_path) -> None:
         ("modbus: 16}", "modbus: 16, role: demand:az_ps}", 6, "already GVL_IO.rPortDemand's"),
         ("type: BOOL, dir: from_plc", "type: BOOL, dir: to_plc", 4, "must be from_plc"),
         ("type: BOOL, dir: from_plc", "type: INT, dir: from_plc", 4, "must be BOOL, not INT"),
+        ("UDINT, dir: to_plc", "INT, dir: to_plc", 3, "must be UDINT or DINT, not INT"),
         (
             'dir: to_plc, unit: "", modbus: 0',
             'dir: from_plc, unit: "", modbus: 0',
