@@ -274,9 +274,10 @@ def run_scenario(
         log(0.0, "run_start", f"target {scenario.target}")
         try:
             if scenario.preroll is not None:  # the same loop, seen by the live view only
+                paced = clock if mode_of(scenario.target) == "HIL" else None  # a PLC's own
                 run_preroll(scenario.preroll, bench, link, tags, scenario.dt_s,
                             scenario.setpoint, scenario.environment,
-                            [] if live is None else [live], clock)  # fmt: skip
+                            [] if live is None else [live], paced)  # fmt: skip
                 log(0.0, "preroll_end", scenario.preroll.describe())
                 start = time.perf_counter()  # the run's wall time is the graded part's
             stats = run(

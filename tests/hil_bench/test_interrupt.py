@@ -32,9 +32,10 @@ def _rows(log: Path) -> int:
 
 
 def _start(out: Path, target: str) -> subprocess.Popen:
-    """``hil-bench run`` as the leader of its own process group, as a shell starts it."""
+    """``hil-bench run`` as the leader of its own process group, as a shell starts it (the
+    paper's case starts at rest: no wall-clock pre-roll before the log begins)."""
     return subprocess.Popen(
-        [sys.executable, "-m", "hil_bench.cli", "run", "scenarios/dp2/posref1_jump.yaml",
+        [sys.executable, "-m", "hil_bench.cli", "run", "scenarios/paper_beam_sea.yaml",
          "--target", target, "--speed", "5", "--out", str(out)],
         cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, process_group=0,
     )  # fmt: skip
