@@ -178,10 +178,10 @@ def test_block_plan_of_the_real_tag_file():
     reads = plan_blocks(outputs, MAX_READ_REGISTERS)
     # By hand from tags.yaml: the 32-bit inputs come first from register 0 (all on even
     # registers), the 16-bit ones after, with no gap: 0..65 is one run. The outputs, the
-    # runtime's status included, fill 200..282 the same way: one run, under the 125 a read
+    # runtime's status included, fill 200..283 the same way: one run, under the 125 a read
     # carries.
     assert [(b.start, b.end - 1) for b in writes] == [(0, 65)]
-    assert [(b.start, b.end - 1) for b in reads] == [(200, 282)]
+    assert [(b.start, b.end - 1) for b in reads] == [(200, 283)]
     assert sum(len(b.tags) for b in writes) == len(inputs)
     assert sum(len(b.tags) for b in reads) == len(outputs)
     # Servers that map every register (an AC500's %MW) could take each side in one request.
@@ -395,6 +395,23 @@ def test_link_over_the_real_tag_file(serve):
         # One IoImage write per request: each block's tags arrive together.
         writes = image.take_inputs()
         assert [len(v) for _, v in writes] == [len(b.tags) for b in link.write_blocks]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_link_carries_a_real_nan_or_infinity_to_the_plc(serve, bad):
+    """A sensor that reads NaN or an infinity (scenario event sensor_nan) reaches the PLC's
+    image as that REAL: the bench never refuses to send it (issue 16)."""
+    tags = load_tags()
+    image = IoImage(tags)
+    server = serve(image)
+    reals = [t.tag for t in tags if t.direction == TO_PLC and t.iec_type == "REAL"]
+    inputs = {t.tag: 1.0 for t in tags if t.direction == TO_PLC}
+    inputs.update(dict.fromkeys(reals, bad))
+    image.publish({t.tag: 0.0 for t in tags if t.direction == FROM_PLC})
+    with link_to(server, tags) as link:
+        link.exchange(0.0, inputs)
+        got = image.read(reals)
+    assert all(math.isnan(v) if math.isnan(bad) else v == bad for v in got.values()), got
 
 
 def test_link_from_url(serve):

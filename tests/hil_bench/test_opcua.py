@@ -7,6 +7,7 @@ test's thread, as from the bench loop. RSA keys are made once per module.
 
 from __future__ import annotations
 
+import math
 import shutil
 import socket
 import struct
@@ -170,6 +171,20 @@ def test_every_type_round_trips_through_link_image_and_back(plc):
         assert all(type(v) is float for v in out.values())
         health = link.health
         assert health.alive and health.rtt_s > 0 and health.rtt_count == 2
+    finally:
+        link.close()
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_link_carries_a_real_nan_or_infinity_to_the_plc(plc, bad):
+    """A sensor that reads NaN or an infinity (scenario event sensor_nan) reaches the PLC's
+    image as that REAL (an OPC UA Float): the bench never refuses to send it (issue 16)."""
+    link = link_to(plc, [*TYPE_TAGS, HB_TAG])
+    try:
+        plc.publish()
+        link.exchange(0.0, {"T.to_plcREAL": bad})
+        got = plc.image.read(["T.to_plcREAL"])["T.to_plcREAL"]
+        assert math.isnan(got) if math.isnan(bad) else got == bad
     finally:
         link.close()
 
