@@ -105,9 +105,10 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
         rows.append((vessel.t, link.health.alive))
         time.sleep(period)
 
-    with softplc("--cycle-ms", "20", opcua=False) as plc:
+    with softplc(opcua=False) as plc:
         ports = {"modbus": plc["modbus"], "opcua": None}
-        link = ModbusLink(tags, "127.0.0.1", plc["modbus"], period_s=period, connect_wait_s=10.0)
+        # the heartbeat moves once a 50 ms scan: the link's period is the PLC's, the longer
+        link = ModbusLink(tags, "127.0.0.1", plc["modbus"], period_s=0.05, connect_wait_s=10.0)
         for _ in range(20):
             step(link)
         assert link.health.alive
@@ -119,7 +120,7 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
     dead = [k for k, (_, alive) in enumerate(rows) if k >= killed_at and not alive]
     assert dead and dead[0] - killed_at < 3
     assert vessel.thrusters.command_lost
-    with softplc("--cycle-ms", "20", opcua=False, ports=ports):
+    with softplc(opcua=False, ports=ports):
         deadline = time.monotonic() + 15.0
         while not link.health.alive and time.monotonic() < deadline:
             step(link)
@@ -154,7 +155,7 @@ def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):
 def test_garbage_on_the_opc_ua_port_does_not_stop_the_plc():
     """Bytes that are no OPC UA, and a peer that closes mid-frame: the PLC keeps serving."""
     tags = load_tags()
-    with softplc("--cycle-ms", "20", modbus=False) as plc:
+    with softplc(modbus=False) as plc:
         for junk in (b"\x00" * 64, b"HEL", b"GET / HTTP/1.1\r\n\r\n", b"MSGF" + b"\xff" * 200):
             with socket.create_connection(("127.0.0.1", plc["opcua"]), timeout=2.0) as s:
                 s.sendall(junk)

@@ -26,7 +26,7 @@ def test_probe_reads_every_tag_on_both_protocols_and_writes_nothing():
     """A set-point a client wrote is still there after probing; the heartbeat counts on."""
     tags = load_tags()
     sp = next(t for t in tags if t.tag == "GVL_IO.rSpNorth")
-    with softplc("--cycle-ms", "20") as plc:
+    with softplc() as plc:
         writer = ModbusTcpClient("127.0.0.1", port=plc["modbus"])
         writer.connect()
         writer.write_registers(sp.modbus, to_registers("REAL", 12.5, "big"), device_id=1)
