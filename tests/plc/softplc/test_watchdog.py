@@ -71,6 +71,16 @@ def test_a_deep_repeat_in_an_fb_names_the_fb_and_the_inner_loop():
     assert iterations - 20 <= prog["fb.n"] <= iterations + TICK_WORK  # 13 outer iterations
 
 
+def test_six_nested_repeats_stop_in_the_innermost():
+    # 100 iterations a level, 10**12 in all: the innermost REPEAT (line 22) runs the budget out
+    depth = 6
+    heads = "".join(f"k{d} := 0;\nREPEAT\n    k{d} := k{d} + 1;\n" for d in range(depth))
+    tails = "".join(f"UNTIL k{d} >= 100 END_REPEAT;\n" for d in reversed(range(depth)))
+    decls = " ".join(f"k{d} : DINT;" for d in range(depth))
+    err = _stopped(program(decls, heads + tails))
+    assert (err.pou, err.line) == ("PROGRAM Main", 6 + 3 * (depth - 1) + 1)
+
+
 def test_the_instance_runs_again_after_a_stop():
     prog = program("go : BOOL; k : INT;", "k := k + 1;\nWHILE go DO\nEND_WHILE")
     prog["go"] = True
