@@ -76,7 +76,13 @@ def _describe(scenario: Scenario) -> str:
         )
     else:
         how = f"the PLC at {scenario.target}, wall clock ×{scenario.link['speed']:g}"
-    return f"vessel {scenario.vessel}, {scenario.duration_s:g} s, {mode}: {how}"
+    return f"vessel {scenario.vessel}, {scenario.duration_s:g} s, {mode}: {how}{_start(scenario)}"
+
+
+def _start(scenario: Scenario) -> str:
+    """How the run starts, when it does not start at rest."""
+    p = scenario.preroll
+    return "" if p is None else f"; starts settled, after a {p.duration_s:g} s pre-roll"
 
 
 def _run(args: argparse.Namespace, console: Console) -> int:
@@ -152,7 +158,8 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
             continue
         events = f", {len(s.timeline)} events" if s.timeline else ""
         console.print(
-            "[green]ok[/] " + escape(f"{path}: {s.name}, {s.duration_s:g} s on {s.target}{events}"),
+            "[green]ok[/] "
+            + escape(f"{path}: {s.name}, {s.duration_s:g} s on {s.target}{events}{_start(s)}"),
             highlight=False,
         )
     return status

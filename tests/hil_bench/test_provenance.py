@@ -130,3 +130,14 @@ def test_duration_override_keeps_a_settle_that_fits(tmp_path, settle):
     assert s.criteria.settle_s == (10.0 if settle else 300.0)
     assert s.overrides == {"duration_s": 900.0}
     assert s.data["duration_s"] == 900.0
+
+
+def test_speed_is_a_link_key_for_a_plc_and_no_key_in_process(tmp_path):
+    opcua = load_scenario(ROOT / "scenarios" / "paper_beam_sea_opcua.yaml")
+    s = override(opcua, speed=5.0)
+    assert s.link["speed"] == 5.0 and s.data["link"]["speed"] == 5.0
+    assert s.data["link"]["timeout_s"] == opcua.data["link"]["timeout_s"]  # merged, not replaced
+    assert s.overrides == {"link.speed": 5.0}
+    in_process = override(load_scenario(PAPER), target="softplc", speed=5.0)
+    assert in_process.overrides == {"target": "softplc"}
+    assert in_process.link["speed"] == load_scenario(PAPER).link["speed"]
