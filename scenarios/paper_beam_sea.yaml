@@ -22,7 +22,9 @@ setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 # (HIL on loopback). `--target softplc` runs the same ST in process in fast time (SIL-ST),
 # `--target sil` the Python reference (SIL).
 link:
-  speed: 10                      # the embedded soft-PLC runs 10x faster than the wall clock
+  speed: 4                       # the embedded soft-PLC runs 4x faster than the wall clock: a
+                                 # 12.5 ms step for an OPC UA exchange of ~5 ms (p50), measured
+                                 # with one core busy; at 10x (5 ms) every step overran
 plc:                             # the emulated AC500 task
   cycle_ms: 50
   execution: modelled            # operations x PM591 instruction times
