@@ -24,7 +24,9 @@ def scenario_file(
     link: str = "",
     speed: float = SPEED,
 ) -> Path:
-    """Station keeping in light weather against ``target``, at ``speed``."""
+    """Station keeping in light weather against ``target``, at ``speed``. These runs test
+    the link and the recording; ``realtime_held`` is off, since whether a loaded machine
+    kept real time is not what they test (``test_grading`` grades it on a starved run)."""
     path = folder / f"{name}.yaml"
     path.write_text(
         f"name: {name}\nvessel: psv\ntarget: '{target}'\nduration_s: {duration_s}\n"
@@ -32,7 +34,7 @@ def scenario_file(
         "environment:\n  wind: {speed_kn: 10, from_deg: 90}\n  seed: 5\n"
         "initial: {north_m: 0, east_m: 0, heading_deg: 0}\n"
         "setpoint: {north_m: 0, east_m: 0, heading_deg: 0}\n"
-        "criteria: {settle_s: 20}\n",
+        "criteria: {settle_s: 20, realtime_held: false}\n",
         encoding="utf-8",
     )
     return path
