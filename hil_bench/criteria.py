@@ -54,12 +54,16 @@ class Defaults:
         Alarm name to its tag (the tag file's ``alarm:`` roles).
     plc : TaskConfig
         The emulated PLC task (cycle and watchdog).
+    settled : bool
+        The run starts settled (a pre-roll before t = 0): nothing to wait for, ``settle_s``
+        is 0 by default; else the smaller of 300 s and half the run.
     """
 
     duration_s: float
     lpp_m: float
     alarms: Mapping[str, str]
     plc: TaskConfig
+    settled: bool = False
 
 
 @dataclass(frozen=True)
@@ -647,7 +651,8 @@ def read_criteria(s: Section, d: Defaults) -> Criteria:
     ParameterError
         Naming the file, line and key of a bad value.
     """
-    settle = s.number("settle_s", min(SETTLE_S, 0.5 * d.duration_s), min_value=0.0)
+    start_up_s = 0.0 if d.settled else min(SETTLE_S, 0.5 * d.duration_s)
+    settle = s.number("settle_s", start_up_s, min_value=0.0)
     if settle >= d.duration_s:
         raise s.error("settle_s", f"{settle:g} s leaves nothing of a {d.duration_s:g} s run "
                       "to grade")  # fmt: skip

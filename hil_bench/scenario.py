@@ -268,7 +268,8 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
     if target in TARGETS:  # a network PLC's GVL_PAR is its own
         _check_cycle(root.section("plc", {}), plc, ST_DIR if target == "sil" else st_path)
     criteria = read_criteria(
-        criteria_section, Defaults(duration, params.tables.lpp_m, roles.alarms, plc)
+        criteria_section,
+        Defaults(duration, params.tables.lpp_m, roles.alarms, plc, preroll is not None),
     )
     scenario = Scenario(
         name=root.text("name"),

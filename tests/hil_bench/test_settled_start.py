@@ -18,6 +18,7 @@ import pytest
 from dpkit.yamlfile import ParameterError
 from hil_bench.clock import FastClock
 from hil_bench.links import SilLink
+from hil_bench.overrides import override
 from hil_bench.preroll import Preroll, run_preroll, scaled
 from hil_bench.runlog import read_run
 from hil_bench.runner import Bench, run
@@ -141,3 +142,14 @@ def test_the_run_inherits_no_lateness_from_the_preroll():
     run(vessel, link, tags, 2 * scenario.dt_s, scenario.dt_s, scenario.setpoint,
         [lambda *_: seen.append(bench.lateness_s)], bench=bench)  # fmt: skip
     assert seen == [0.0, 0.0]
+
+
+def test_a_settled_start_is_graded_from_t0_by_default(tmp_path):
+    """Nothing to settle from: settle_s is 0 unless the file says otherwise; at rest the
+    start-up (300 s, or half a shorter run) is not graded."""
+    path = tmp_path / "settled.yaml"
+    path.write_text(f"extends: {PAPER}\ninitial: {{state: settled}}\n", encoding="utf-8")
+    assert load_scenario(path).criteria.settle_s == 0.0
+    assert override(load_scenario(path), duration_s=400.0).criteria.settle_s == 0.0
+    assert load_scenario(PAPER).criteria.settle_s == 300.0
+    assert override(load_scenario(PAPER), duration_s=400.0).criteria.settle_s == 200.0
