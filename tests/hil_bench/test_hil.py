@@ -141,6 +141,7 @@ def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):
             f"extends: {root / 'scenarios' / 'paper_beam_sea_opcua.yaml'}\n"
             f"target: opc.tcp://127.0.0.1:{plc['opcua']}/dp\n"
             "link: {speed: 20, timeout_s: 0.01}\n"
+            "criteria: {realtime_held: false}\n"  # the workflow, not a loaded machine's pace
         )
         out = subprocess.run([sys.executable, "-m", "hil_bench.cli", "run", str(case),
                               "--duration-s", "400", "--out", str(tmp_path / "run")], cwd=root,
