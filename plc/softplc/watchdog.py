@@ -2,7 +2,7 @@
 
 The generated code's loops pay their work (iterations) into the down-counter ``_TICK``:
 a FOR its iteration count on entry (each iteration instead if an EXIT or RETURN can leave
-it early; a loop of at most :data:`TICK_WORK` constant iterations with no loop inside pays
+it early; a FOR nest that cannot run more than :data:`TICK_WORK` iterations in all pays
 nothing), a WHILE or REPEAT each iteration. When the counter runs out,
 :meth:`ScanBudget.check` weighs the scan so far against the budget: the modelled time of
 its operation counts (a unit of work costs at least one WORD operation, the loop's jump,
