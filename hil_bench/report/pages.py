@@ -210,11 +210,21 @@ def _run_table(runs: Sequence[RunData]) -> str:
     details = "".join(
         f"<p>{escape(run_label(run))}: {escape(str(run.meta.get('description', '')))}; "
         f"dt {run.meta.get('dt_s')} s, logged every {run.meta.get('log_interval_s')} s; "
+        f"{_start(run.meta)}; "
         f"overrides {escape(str(run.meta.get('overrides', {})))}; "
         f"versions {escape(str(run.meta.get('versions', {})))}.</p>"
         for run in runs
     )
     return table(header, rows) + details
+
+
+def _start(meta: dict) -> str:
+    """How the run started: at rest, or settled after a pre-roll (``run.json``'s initial)."""
+    initial = meta.get("initial", {"state": "rest"})
+    if initial["state"] != "settled":
+        return "started at rest"
+    return (f"started settled, after a {initial['duration_s']:g} s pre-roll (environment "
+            f"ramped in over {initial['ramp_s']:g} s)")  # fmt: skip
 
 
 def _events_table(run: RunData) -> str:
