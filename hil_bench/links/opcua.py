@@ -72,6 +72,10 @@ SCENARIO_OPTIONS = {
     "password": "password",
 }
 """A scenario's ``link:`` keys and the link's parameters they set."""
+LIBRARY_PROBE_S = 10.0
+"""asyncua's own keep-alive: it reads the server state this often and, if that read takes
+longer than this, drops the connection by itself. Far apart and patient, so that the link's
+health, not the library, judges a late PLC; it still keeps an idle session open."""
 _GRACE_S = 0.05
 """Beyond ``timeout_s``, how long the caller waits for the loop thread itself."""
 _HINTS = {
@@ -356,7 +360,9 @@ class OpcUaLink:
 
     async def _open(self) -> tuple[Client, dict[str, float]]:
         """Connect, log in, check every tag's node: the client, and the values read."""
-        client = Client(self.url, timeout=self.connect_timeout_s)
+        client = Client(
+            self.url, timeout=self.connect_timeout_s, watchdog_intervall=LIBRARY_PROBE_S
+        )
         client.name = client.description = "DP HIL bench"
         client.product_uri = "urn:dp-hil-bench:bench"
         client.session_timeout = 60_000  # ms: a vanished bench's session goes within a minute
