@@ -177,7 +177,8 @@ def test_late_answers_are_misses_and_the_nth_in_a_row_loses_the_plc(plc, scheme,
         assert alive == [k + 1 < limit for k in range(late)]
         assert health.losses == (1 if late >= limit else 0)
         until_alive(link)
-        assert health.missed == late and health.losses == (1 if late >= limit else 0), health.last_error
+        assert health.missed == late, health.last_error  # no miss after the late ones
+        assert health.losses == (1 if late >= limit else 0)
         assert exchange(link, 50)[HEARTBEAT] > good[HEARTBEAT]
 
 
