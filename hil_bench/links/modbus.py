@@ -164,6 +164,9 @@ class ModbusLink:
                 except (ModbusException, OSError, _DeadlineError, ValueError) as exc:
                     self._client.close()
                     self.health.last_error = f"{type(exc).__name__}: {exc}"
+                except ModbusLinkError:  # the map disagrees: no retry will help
+                    self._client.close()
+                    raise
                 else:
                     self._outputs = outputs
                     hb = self.heartbeat_tag
