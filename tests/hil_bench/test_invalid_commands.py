@@ -18,6 +18,7 @@ from hil_bench.criteria import (
 )
 from hil_bench.grading import Grader
 from hil_bench.links import SilLink
+from hil_bench.links.base import NULL_HEALTH
 from hil_bench.recorder import Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events
 from hil_bench.runner import Bench, run
@@ -32,6 +33,9 @@ DT_S = 0.05
 
 class PoisonedPlc:
     """The reference regulator, except that one set-point is NaN, then +inf, for a second."""
+
+    health = NULL_HEALTH
+    """In process: always alive."""
 
     def __init__(self) -> None:
         self.plc = SilLink()
