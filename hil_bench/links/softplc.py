@@ -44,7 +44,7 @@ class SoftPlcLink:
         program: str = "DP_MAIN",
     ) -> None:
         config = config or TaskConfig()
-        instance = compile_st(st_path).instance(program, cycle_ms=config.cycle_ms)
+        instance = compile_st(st_path, config.dialect).instance(program, cycle_ms=config.cycle_ms)
         check_against_program(tags, instance.variables(), where=f"tags for {program}")
         check_program_cycle(instance, config.cycle_ms, "plc.cycle_ms")
         self.task = PlcTask(TaggedProgram(instance, tags), config)

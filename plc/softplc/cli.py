@@ -15,6 +15,8 @@ from rich.console import Console
 from rich.markup import escape
 
 from dpkit.yamlfile import ParameterError, Section, load_yaml
+from plc.softplc.dialect_check import check_project
+from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS
 from plc.softplc.errors import StError
 from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig, read_task_config
@@ -45,6 +47,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="PLC time runs this much faster than the wall clock")  # fmt: skip
     parser.add_argument("--cycle-ms", type=int, default=None, help="task interval (ms, default 50)")
     parser.add_argument("--report-s", type=float, default=5.0, help="status line interval (s)")
+    parser.add_argument("--dialect", choices=DIALECTS, default=None,
+                        help="how untyped real literals are typed (default: the config's, "
+                        f"else {DEFAULT_DIALECT})")  # fmt: skip
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    check = commands.add_parser(
+        "check", help="list the constructs IEC compilers read differently (file:line warnings)"
+    )
+    check.add_argument("dir", nargs="?", type=Path, default=ST_DIR,
+                       help="ST folder, .st file or PLCopen XML file")  # fmt: skip
 
 
 def _host_port(text: str) -> tuple[str, int]:
@@ -76,6 +87,8 @@ def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfi
             task_config = dataclasses.replace(task_config, cycle_ms=args.cycle_ms)
         except ValueError as exc:
             raise ParameterError(f"--cycle-ms: {exc}") from None
+    if args.dialect is not None:
+        task_config = dataclasses.replace(task_config, dialect=args.dialect)
     modbus = None if str(args.modbus).lower() == "off" else _host_port(str(args.modbus))
     if modbus is not None and not _is_loopback(modbus[0]):
         console.print(f"[yellow]warning:[/] Modbus TCP on {modbus[0]} has no authentication; "
@@ -115,8 +128,23 @@ def report(plc: SoftPlc, console: Console) -> None:
         console.print(f"[red]{escape(st.fault)}[/]")
 
 
+def run_check(args: argparse.Namespace) -> int:
+    """``check [DIR]``: print each warning; 0 if there is none, 1 if there are, 2 on bad input."""
+    try:
+        found = check_project(args.dir)
+    except StError as exc:
+        Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
+        return 2
+    for finding in found:
+        print(finding)
+    print(f"{args.dir}: {len(found)} warning(s)")
+    return 1 if found else 0
+
+
 def run(args: argparse.Namespace) -> int:
-    """Start and serve; 0 on a clean stop, 2 on bad input."""
+    """Start and serve (or run the COMMAND given); 0 on a clean stop, 2 on bad input."""
+    if getattr(args, "command", None) == "check":
+        return run_check(args)
     console = Console()
     err = Console(stderr=True)
     try:

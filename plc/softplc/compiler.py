@@ -9,12 +9,14 @@ from types import CodeType
 
 from . import nodes as n
 from .codegen import Generator
+from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError
 from .expressions import ExprCompiler
 from .parser import parse_source
 from .runtime import CODE_FILE, Faults
 from .scope import Scope
 from .source import Source
+from .standard_names import check_declarations
 from .symbols import Model, PouInfo, label
 
 
@@ -34,12 +36,15 @@ def _stdlib() -> tuple[n.Item, ...]:
     return tuple(parse_source(Source(str(path), "STDLIB", path.read_text(encoding="utf-8"))))
 
 
-def compile_sources(sources: list[Source]) -> CompiledCode:
-    """Parse, check and compile ``sources`` (plus the standard function blocks)."""
-    items = list(_stdlib())
+def compile_sources(sources: list[Source], dialect: str = DEFAULT_DIALECT) -> CompiledCode:
+    """Parse, check and compile ``sources`` (plus the standard function blocks), typing
+    untyped real literals as ``dialect`` does (see :mod:`.dialects`)."""
+    user: list[n.Item] = []
     for src in sources:
-        items.extend(parse_source(src))
-    model = Model(items)
+        user.extend(parse_source(src))
+    check_declarations(user)
+    model = Model([*_stdlib(), *user])
+    model.dialect = check_dialect(dialect)
     faults = Faults()
 
     def evaluate(expr: n.Expr, pou: PouInfo | None) -> object:

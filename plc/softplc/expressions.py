@@ -163,7 +163,7 @@ class ExprCompiler:
 
     def coerce(self, v: Value, dst: t.IecType, pos: n.Pos, what: str) -> str:
         """Code of ``v`` converted for a store into ``dst``; raises on a forbidden conversion."""
-        if not t.assignable(v.type, dst, v.const):
+        if not (t.assignable(v.type, dst, v.const) or self._narrows_real(v.type, dst)):
             if isinstance(v.const, int) and t.is_kind(dst, "int") and t.is_kind(v.type, "int"):
                 raise error_at(StTypeError, f"constant {v.const} out of range of {dst} {what}", pos)
             raise error_at(StTypeError, f"cannot assign {v.type} to {dst} {what}", pos)
@@ -185,7 +185,7 @@ class ExprCompiler:
             return const_code(f32(value) if dst == t.REAL else value)
         src = t.base_of(v.type)
         if src.kind == "real":
-            return v.code
+            return f32_code(v.code) if dst == t.REAL and src == t.LREAL else v.code
         limit = 24 if dst == t.REAL else 53
         if src.bits <= limit and v.wrapped:
             return f"({v.code} + 0.0)"
@@ -427,7 +427,7 @@ class ExprCompiler:
             raise error_at(
                 StTypeError, f"operator {e.op} needs numbers, not {a.type} and {b.type}", e.pos
             )
-        typ = t.common_numeric(ta, tb)
+        typ = self._calc_type(t.common_numeric(ta, tb), ta, tb)
         if typ.kind == "real":
             if e.op == "MOD":
                 raise error_at(StTypeError, "MOD needs integer operands", e.pos)
@@ -437,6 +437,17 @@ class ExprCompiler:
                 code = f32_code(code, small_exact=e.op in ("+", "-"))
             return self.fold(code, typ, [a, b], e.pos)
         return self._int_arith(e.op, a, b, typ, e.pos)
+
+    def _calc_type(self, typ: t.Elementary, ta: t.IecType, tb: t.IecType) -> t.Elementary:
+        """The type a REAL calculation runs in: LREAL under the codesys dialect when one
+        operand is an untyped real literal (see :mod:`.dialects`), else ``typ``."""
+        if typ == t.REAL and self.model.dialect == "codesys" and t.ANY_REAL in (ta, tb):
+            return t.LREAL
+        return typ
+
+    def _narrows_real(self, src: t.IecType, dst: t.IecType) -> bool:
+        """An LREAL stored in a REAL: implicit (rounded once) under the codesys dialect."""
+        return self.model.dialect == "codesys" and src == t.LREAL and dst == t.REAL
 
     def _as_real(self, v: Value, typ: t.Elementary) -> str:
         return self.to_real(v, t.LREAL if typ.literal else typ)
@@ -469,7 +480,8 @@ class ExprCompiler:
     def power(self, e: n.Binary, a: Value, b: Value) -> Value:
         if not (t.is_kind(a.type, "int", "real") and t.is_kind(b.type, "int", "real")):
             raise error_at(StTypeError, f"** needs numbers, not {a.type} and {b.type}", e.pos)
-        typ = t.LREAL if t.LREAL in (t.base_of(a.type), t.base_of(b.type)) else t.REAL
+        ta, tb = t.base_of(a.type), t.base_of(b.type)
+        typ = self._calc_type(t.LREAL if t.LREAL in (ta, tb) else t.REAL, ta, tb)
         code = f"_pow({self.to_real(a, typ)}, {self.to_real(b, typ)})"
         return self.fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
 
@@ -495,7 +507,7 @@ class ExprCompiler:
         ta, tb = t.base_of(a.type), t.base_of(b.type)
         op = _COMPARE[e.op]
         if t.is_kind(ta, "int", "real") and t.is_kind(tb, "int", "real"):
-            typ = t.common_numeric(ta, tb)
+            typ = self._calc_type(t.common_numeric(ta, tb), ta, tb)
             if typ.kind == "real":
                 ca, cb = self._as_real(a, typ), self._as_real(b, typ)
             else:

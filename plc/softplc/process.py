@@ -57,7 +57,7 @@ class SoftPlc:
             raise ValueError("speed must be > 0")
         self.config = config
         self.tags = load_tags(config.tags_path)
-        instance = compile_st(config.st_path).instance(
+        instance = compile_st(config.st_path, config.task.dialect).instance(
             config.program, cycle_ms=config.task.cycle_ms
         )
         check_against_program(self.tags, instance.variables(), where=str(config.tags_path))

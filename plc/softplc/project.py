@@ -10,6 +10,7 @@ import numpy as np
 
 from . import iectypes as t
 from .compiler import CompiledCode, compile_sources
+from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError, StNameError, StTypeError
 from .paths import Location, resolve, scalar_paths
 from .runtime import f32, helpers
@@ -21,8 +22,11 @@ from .watchdog import Costs, ScanBudget, cpu_costs
 _TIME_MASK = 0xFFFFFFFF
 
 
-def compile_st(spec: str | Path) -> Project:
+def compile_st(spec: str | Path, dialect: str = DEFAULT_DIALECT) -> Project:
     """Compile ST: a folder (all ``*.st`` inside, sorted), an ``.st`` file, or ST source text.
+
+    ``dialect`` (``codesys`` or ``iec``) says how untyped real literals are typed in
+    calculations (see :mod:`plc.softplc.dialects`).
 
     Raises
     ------
@@ -30,7 +34,11 @@ def compile_st(spec: str | Path) -> Project:
         StSyntaxError, StTypeError or StNameError with the file, line and column.
     """
     try:
-        return Project(compile_sources(load_sources(spec)))
+        check_dialect(dialect)
+    except ValueError as exc:
+        raise StError(str(exc)) from None
+    try:
+        return Project(compile_sources(load_sources(spec), dialect))
     except StError:
         raise
     except (OSError, UnicodeDecodeError) as exc:

@@ -93,6 +93,7 @@ class Model:
         self.globals: dict[str, list[Var]] = {}
         self.enum_values: dict[str, list[tuple[t.EnumType, int]]] = {}
         self.evaluate: ConstEvaluator | None = None
+        self.dialect = "codesys"  # how untyped real literals are typed (dialects.py)
         self._type_defs: dict[str, n.TypeDef] = {}
         self._types: dict[str, t.IecType] = {}
         self._resolving: set[int] = set()

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dpkit.yamlfile import Section
+from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS, check_dialect
 from plc.softplc.errors import StWatchdogError
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.watchdog import CPU_US_PER_OP, cpu_costs, modelled_us
@@ -54,6 +55,9 @@ class TaskConfig:
         Overruns in a row that stop the PLC.
     seed : int
         Seed of the jitter.
+    dialect : str
+        How the compiler types untyped real literals: ``codesys`` (the AC500 V3's) or
+        ``iec`` (see :mod:`plc.softplc.dialects`).
     """
 
     cycle_ms: int = 50
@@ -67,6 +71,7 @@ class TaskConfig:
     watchdog_ms: float | None = None
     watchdog_sensitivity: int = 3
     seed: int = 0
+    dialect: str = DEFAULT_DIALECT
 
     def __post_init__(self) -> None:
         if int(self.cycle_ms) != self.cycle_ms or self.cycle_ms < 1:
@@ -78,6 +83,7 @@ class TaskConfig:
         for name in ("input_delay_ms", "input_jitter_ms", "output_delay_ms", "output_jitter_ms"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0")
+        check_dialect(self.dialect)
         if self.watchdog_sensitivity < 1:
             raise ValueError("watchdog_sensitivity must be >= 1")
         if self.execution_scale < 0:
@@ -105,6 +111,7 @@ def read_task_config(s: Section) -> TaskConfig:
         "output_jitter_ms": s.number("output_jitter_ms", 0.0, **limit),
         "watchdog_sensitivity": s.integer("watchdog_sensitivity", 3, min_value=1),
         "seed": s.integer("seed", 0),
+        "dialect": s.text("dialect", DEFAULT_DIALECT, choices=DIALECTS),
     }
     if s.has("watchdog_ms"):
         fields["watchdog_ms"] = s.number("watchdog_ms", positive=True)

@@ -15,47 +15,50 @@ VAR
     fbGyros : FB_Gyros;
     fbPosRefs : FB_PosRefs;
     fbWind : FB_WindSensor;
-    afbLp : ARRAY[1..3] OF FB_LowPass2;    (* north, east, heading *)
+    fbLpN : FB_LowPass2;                   (* north *)
+    fbLpE : FB_LowPass2;                   (* east *)
+    fbLpPsi : FB_LowPass2;                 (* heading *)
     fbRef : FB_RefFilter;
     fbAvg : FB_MovingAverage;
     fbWindFF : FB_WindFF;
     fbFal : FB_FAL;
+    eMode : E_DpMode;                      (* GVL_IO.iModeActive, as an INT *)
     xHaveEst : BOOL;
-    arHold : ARRAY[1..3] OF REAL;          (* filter inputs, held when refs are lost *)
+    arHold : T_Real3;                      (* filter inputs, held when refs are lost *)
     udiLastBenchHb : UDINT;
     xHbStarted : BOOL;
     diWdN : DINT;
     diHoldN : DINT;
+    arSp : T_Real3;                        (* the set-point in force (m, m, rad) *)
+END_VAR
+VAR_TEMP
     xStale : BOOL;
     xWasAuto : BOOL;
     rEstPsi : REAL;
-    arGyroDeg : ARRAY[1..2] OF REAL;
-    axGyroGood : ARRAY[1..2] OF BOOL;
-    arRefN : ARRAY[1..2] OF REAL;
-    arRefE : ARRAY[1..2] OF REAL;
-    aiRefQ : ARRAY[1..2] OF INT;
+    arGyroDeg : T_Real2;
+    axGyroGood : T_Bool2;
+    arRefN : T_Real2;
+    arRefE : T_Real2;
+    aiRefQ : T_Int2;
     rPsi : REAL;
     rGain : REAL;
     rTf : REAL;
-    arSp : ARRAY[1..3] OF REAL;
-    arE : ARRAY[1..3] OF REAL;
-    arDe : ARRAY[1..3] OF REAL;
-    arPd : ARRAY[1..3] OF REAL;
-    arTau : ARRAY[1..3] OF REAL;
-    arSample : ARRAY[1..3] OF REAL;
-    axReady : ARRAY[1..4] OF BOOL;
-    arAngleFb : ARRAY[1..2] OF REAL;
-    arStart : ARRAY[1..3] OF REAL;
+    arE : T_Real3;
+    arDe : T_Real3;
+    arPd : T_Real3;
+    arTau : T_Real3;
+    arSample : T_Real3;
+    axReady : T_Bool4;
+    arAngleFb : T_Real2;
+    arStart : T_Real3;
     xNumFault : BOOL;                      (* a state or demand was no number this scan *)
-    rC : REAL;
-    rS : REAL;
+    rCos : REAL;
+    rSin : REAL;
     k : INT;
 END_VAR
 VAR CONSTANT
-    STANDBY : INT := 0;
-    AUTO : INT := 1;
-    SAFE : INT := 2;
     DEG : REAL := 0.0174532925199433;      (* rad per degree *)
+    TURN_DEG : REAL := 360.0;
 END_VAR
     (* ---- supervision: heartbeat and the bench watchdog ---- *)
     GVL_IO.udiPlcHeartbeat := GVL_IO.udiPlcHeartbeat + 1;
@@ -66,13 +69,14 @@ END_VAR
     END_IF;
     udiLastBenchHb := GVL_IO.udiBenchHeartbeat;
     xHbStarted := TRUE;
-    xStale := diWdN >= FC_Scans(GVL_PAR.rWatchdogS);
+    xStale := diWdN >= FC_Scans(GVL_PAR.rWatchdogS, GVL_PAR.rCycleS);
     GVL_IO.xAlmWatchdog := xStale;
     IF xStale THEN
         (* hold the set-points, then the defined safe state: no thrust *)
         diHoldN := MIN(diHoldN + 1, 1000000);
-        GVL_IO.iModeActive := SAFE;
-        IF diHoldN >= FC_Scans(GVL_PAR.rWatchdogHoldS) THEN
+        eMode := E_DpMode.SAFE;
+        GVL_IO.iModeActive := eMode;
+        IF diHoldN >= FC_Scans(GVL_PAR.rWatchdogHoldS, GVL_PAR.rCycleS) THEN
             GVL_IO.rAzPsRpmSp := 0.0;
             GVL_IO.rAzSbRpmSp := 0.0;
             GVL_IO.rBt1PitchSp := 0.0;
@@ -88,12 +92,12 @@ END_VAR
 
     (* ---- measurement handling ---- *)
     xNumFault := FALSE;
-    rEstPsi := FC_WrapPi(afbLp[3].rX2);
+    rEstPsi := FC_WrapPi(fbLpPsi.rX2);
     arGyroDeg[1] := GVL_IO.rGyro1Heading;
     arGyroDeg[2] := GVL_IO.rGyro2Heading;
     axGyroGood[1] := GVL_IO.xGyro1Valid;
     axGyroGood[2] := GVL_IO.xGyro2Valid;
-    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := (afbLp[3].rX1 - afbLp[3].rX2) / GVL_PAR.rFilterTs);
+    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := (fbLpPsi.rX1 - fbLpPsi.rX2) / GVL_PAR.rFilterTs);
     IF fbGyros.xValid THEN
         rPsi := fbGyros.rHeading;
     ELSE
@@ -105,9 +109,10 @@ END_VAR
     arRefE[2] := GVL_IO.rPosRef2East;
     aiRefQ[1] := GVL_IO.iPosRef1Quality;
     aiRefQ[2] := GVL_IO.iPosRef2Quality;
-    fbPosRefs(arNorth := arRefN, arEast := arRefE, aiQuality := aiRefQ, rPsi := rPsi, rPredN := afbLp[1].rX2, rPredE := afbLp[2].rX2,
-        rVelN := (afbLp[1].rX1 - afbLp[1].rX2) / GVL_PAR.rFilterTs,
-        rVelE := (afbLp[2].rX1 - afbLp[2].rX2) / GVL_PAR.rFilterTs);
+    fbPosRefs(arNorth := arRefN, arEast := arRefE, aiQuality := aiRefQ, rPsi := rPsi,
+        rPredN := fbLpN.rX2, rPredE := fbLpE.rX2,
+        rVelN := (fbLpN.rX1 - fbLpN.rX2) / GVL_PAR.rFilterTs,
+        rVelE := (fbLpE.rX1 - fbLpE.rX2) / GVL_PAR.rFilterTs);
     fbWind(rSpeed := GVL_IO.rWindSpeed, rFromRelDeg := GVL_IO.rWindDirRel,
         xGood := GVL_IO.xWindValid);
     GVL_IO.xAlmPosRef1 := NOT fbPosRefs.axUsable[1];
@@ -124,9 +129,9 @@ END_VAR
             arHold[1] := fbPosRefs.rNorth;
             arHold[2] := fbPosRefs.rEast;
             arHold[3] := fbGyros.rHeading;
-            FOR k := 1 TO 3 DO
-                afbLp[k](rIn := arHold[k], xReset := TRUE);
-            END_FOR;
+            fbLpN(rIn := arHold[1], xReset := TRUE);
+            fbLpE(rIn := arHold[2], xReset := TRUE);
+            fbLpPsi(rIn := arHold[3], xReset := TRUE);
             xHaveEst := TRUE;
         END_IF;
     ELSE
@@ -135,29 +140,30 @@ END_VAR
             arHold[2] := fbPosRefs.rEast;
         END_IF;
         IF fbGyros.xValid THEN
-            arHold[3] := afbLp[3].rX1 + FC_WrapPi(fbGyros.rHeading - afbLp[3].rX1);
+            arHold[3] := fbLpPsi.rX1 + FC_WrapPi(fbGyros.rHeading - fbLpPsi.rX1);
         END_IF;
-        rGain := 1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rFilterTs);
-        afbLp[1](rIn := arHold[1], rGain := rGain, xReset := FALSE, xWrap := FALSE);
-        afbLp[2](rIn := arHold[2], rGain := rGain, xReset := FALSE, xWrap := FALSE);
-        afbLp[3](rIn := arHold[3], rGain := rGain, xReset := FALSE, xWrap := TRUE);
-        arHold[3] := arHold[3] - afbLp[3].rShift;
-        xNumFault := afbLp[1].xFault OR afbLp[2].xFault OR afbLp[3].xFault;
+        rGain := REAL#1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rFilterTs);
+        fbLpN(rIn := arHold[1], rGain := rGain, xReset := FALSE, xWrap := FALSE);
+        fbLpE(rIn := arHold[2], rGain := rGain, xReset := FALSE, xWrap := FALSE);
+        fbLpPsi(rIn := arHold[3], rGain := rGain, xReset := FALSE, xWrap := TRUE);
+        arHold[3] := arHold[3] - fbLpPsi.rShift;
+        xNumFault := fbLpN.xFault OR fbLpE.xFault OR fbLpPsi.xFault;
     END_IF;
     xNumFault := xNumFault OR fbWind.xFault;
 
     (* ---- mode ---- *)
-    xWasAuto := GVL_IO.iModeActive = AUTO;
-    IF GVL_IO.iModeCmd = AUTO AND xHaveEst THEN
-        GVL_IO.iModeActive := AUTO;
+    xWasAuto := eMode = E_DpMode.AUTO;
+    IF GVL_IO.iModeCmd = E_DpMode.AUTO AND xHaveEst THEN
+        eMode := E_DpMode.AUTO;
     ELSE
-        GVL_IO.iModeActive := STANDBY;
+        eMode := E_DpMode.STANDBY;
     END_IF;
+    GVL_IO.iModeActive := eMode;
 
-    arStart[1] := afbLp[1].rX2;            (* the vessel: where the reference starts *)
-    arStart[2] := afbLp[2].rX2;
-    arStart[3] := FC_WrapPi(afbLp[3].rX2);
-    IF GVL_IO.iModeActive = AUTO THEN
+    arStart[1] := fbLpN.rX2;               (* the vessel: where the reference starts *)
+    arStart[2] := fbLpE.rX2;
+    arStart[3] := FC_WrapPi(fbLpPsi.rX2);
+    IF eMode = E_DpMode.AUTO THEN
         IF NOT xWasAuto THEN
             (* entering auto: the reference starts at the vessel *)
             fbRef(xReset := TRUE, arStart := arStart);
@@ -174,20 +180,22 @@ END_VAR
         END_IF;
         fbRef(arSetpoint := arSp, arStart := arStart, xReset := FALSE);
         xNumFault := xNumFault OR fbRef.xFault;
-        rPsi := FC_WrapPi(afbLp[3].rX2);
+        rPsi := FC_WrapPi(fbLpPsi.rX2);
         rTf := GVL_PAR.rFilterTs;
-        arE[1] := afbLp[1].rX2 - fbRef.arPos[1];
-        arE[2] := afbLp[2].rX2 - fbRef.arPos[2];
+        arE[1] := fbLpN.rX2 - fbRef.arPos[1];
+        arE[2] := fbLpE.rX2 - fbRef.arPos[2];
         arE[3] := FC_WrapPi(rPsi - fbRef.arPos[3]);
+        arDe[1] := (fbLpN.rX1 - fbLpN.rX2) / rTf - fbRef.arVel[1];
+        arDe[2] := (fbLpE.rX1 - fbLpE.rX2) / rTf - fbRef.arVel[2];
+        arDe[3] := (fbLpPsi.rX1 - fbLpPsi.rX2) / rTf - fbRef.arVel[3];
         FOR k := 1 TO 3 DO
-            arDe[k] := (afbLp[k].rX1 - afbLp[k].rX2) / rTf - fbRef.arVel[k];
             arPd[k] := -(GVL_PAR.arKp[k] * arE[k] + GVL_PAR.arKd[k] * arDe[k]);
         END_FOR;
-        rC := COS(rPsi);
-        rS := SIN(rPsi);
+        rCos := COS(rPsi);
+        rSin := SIN(rPsi);
         fbWindFF(rU := fbWind.rU, rV := fbWind.rV);
-        arTau[1] := (rC * arPd[1] + rS * arPd[2]) + fbAvg.arOut[1] + fbWindFF.arTau[1];
-        arTau[2] := (-rS * arPd[1] + rC * arPd[2]) + fbAvg.arOut[2] + fbWindFF.arTau[2];
+        arTau[1] := (rCos * arPd[1] + rSin * arPd[2]) + fbAvg.arOut[1] + fbWindFF.arTau[1];
+        arTau[2] := (-rSin * arPd[1] + rCos * arPd[2]) + fbAvg.arOut[2] + fbWindFF.arTau[2];
         arTau[3] := arPd[3] + fbAvg.arOut[3] + fbWindFF.arTau[3];
         xNumFault := xNumFault OR fbWindFF.xFault;
         IF NOT (FC_IsFinite(arTau[1]) AND FC_IsFinite(arTau[2]) AND FC_IsFinite(arTau[3])) THEN
@@ -228,7 +236,7 @@ END_VAR
         GVL_IO.rAzSbThrustSp := fbFal.arAzThrust[2];
         GVL_IO.rBt1ThrustSp := fbFal.arBtThrust[1];
         GVL_IO.rBt2ThrustSp := fbFal.arBtThrust[2];
-        GVL_IO.iFalConfig := fbFal.iConfig;
+        GVL_IO.iFalConfig := fbFal.eConfig;
         (* any thruster not ready, or an allocation without yaw or surge control *)
         GVL_IO.xAlmThruster := fbFal.xDegraded
             OR NOT (axReady[1] AND axReady[2] AND axReady[3] AND axReady[4]);
@@ -258,7 +266,7 @@ END_VAR
         GVL_IO.rTauWindX := 0.0;
         GVL_IO.rTauWindY := 0.0;
         GVL_IO.rTauWindN := 0.0;
-        GVL_IO.iFalConfig := 0;
+        GVL_IO.iFalConfig := E_FalConfig.NOTHING;
         GVL_IO.xAlmThruster := FALSE;
         GVL_IO.xAlmSaturation := FALSE;
     END_IF;
@@ -267,21 +275,21 @@ END_VAR
     GVL_IO.rTauAvgX := fbAvg.arOut[1];
     GVL_IO.rTauAvgY := fbAvg.arOut[2];
     GVL_IO.rTauAvgN := fbAvg.arOut[3];
-    GVL_IO.rEstNorth := afbLp[1].rX2;
-    GVL_IO.rEstEast := afbLp[2].rX2;
-    GVL_IO.rEstHeading := FC_WrapPi(afbLp[3].rX2) / DEG;
-    IF GVL_IO.rEstHeading < 0.0 THEN
-        GVL_IO.rEstHeading := GVL_IO.rEstHeading + 360.0;
+    GVL_IO.rEstNorth := fbLpN.rX2;
+    GVL_IO.rEstEast := fbLpE.rX2;
+    GVL_IO.rEstHeading := FC_WrapPi(fbLpPsi.rX2) / DEG;
+    IF GVL_IO.rEstHeading < REAL#0.0 THEN
+        GVL_IO.rEstHeading := GVL_IO.rEstHeading + TURN_DEG;
     END_IF;
     GVL_IO.rRefNorth := fbRef.arPos[1];
     GVL_IO.rRefEast := fbRef.arPos[2];
     GVL_IO.rRefHeading := fbRef.arPos[3] / DEG;
-    IF GVL_IO.rRefHeading < 0.0 THEN
-        GVL_IO.rRefHeading := GVL_IO.rRefHeading + 360.0;
+    IF GVL_IO.rRefHeading < REAL#0.0 THEN
+        GVL_IO.rRefHeading := GVL_IO.rRefHeading + TURN_DEG;
     END_IF;
-    GVL_IO.rPosError := SQRT((afbLp[1].rX2 - fbRef.arPos[1]) * (afbLp[1].rX2 - fbRef.arPos[1])
-        + (afbLp[2].rX2 - fbRef.arPos[2]) * (afbLp[2].rX2 - fbRef.arPos[2]));
-    GVL_IO.rHeadingError := FC_WrapPi(afbLp[3].rX2 - fbRef.arPos[3]) / DEG;
+    GVL_IO.rPosError := SQRT((fbLpN.rX2 - fbRef.arPos[1]) * (fbLpN.rX2 - fbRef.arPos[1])
+        + (fbLpE.rX2 - fbRef.arPos[2]) * (fbLpE.rX2 - fbRef.arPos[2]));
+    GVL_IO.rHeadingError := FC_WrapPi(fbLpPsi.rX2 - fbRef.arPos[3]) / DEG;
     GVL_IO.xAlmPosition := GVL_IO.rPosError > GVL_PAR.rPosAlarmM;
     GVL_IO.xAlmHeading := ABS(GVL_IO.rHeadingError) > GVL_PAR.rHeadAlarmDeg;
     GVL_IO.xAlmNumeric := xNumFault;

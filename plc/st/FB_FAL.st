@@ -1,16 +1,16 @@
 FUNCTION_BLOCK FB_FAL
 (* Force allocation, Eqs. (3)-(6), with degraded modes for DP-2.
-   Configurations (iConfig):
-     1 (6a) port azimuth along x, starboard azimuth across (sway to port aft)
-     2 (6b) port azimuth across, starboard azimuth along x (sway to starboard)
-     3 (6c) both azimuths along x
-     4 only the port azimuth ready: it steers freely, with the tunnels
-     5 only the starboard azimuth ready, likewise
-     6 no tunnel ready: both azimuths steer, sharing sway equally
-     7 one azimuth alone: X and Y, yaw not controlled
-     8 tunnels alone: Y and N (two) or Y (one); X not controlled
-     0 nothing ready
-   1-3 switch by Eq. (6) with the margin a on entering and leaving and a
+   Configurations (eConfig, E_FalConfig):
+     SPLIT_PS (6a) port azimuth along x, starboard azimuth across (sway to port aft)
+     SPLIT_SB (6b) port azimuth across, starboard azimuth along x (sway to starboard)
+     ALONG (6c) both azimuths along x
+     PS_FREE only the port azimuth ready: it steers freely, with the tunnels
+     SB_FREE only the starboard azimuth ready, likewise
+     NO_TUNNEL no tunnel ready: both azimuths steer, sharing sway equally
+     ONE_AZIMUTH one azimuth alone: X and Y, yaw not controlled
+     TUNNELS_ONLY tunnels alone: Y and N (two) or Y (one); X not controlled
+     NOTHING nothing ready
+   The first three switch by Eq. (6) with the margin a on entering and leaving and a
    minimum dwell. Past the thrusters' limits, N is kept and X and Y are scaled
    back by a common factor (heading first).
    Numbers only, whatever the demand: a share that comes out NaN is no share
@@ -20,17 +20,17 @@ FUNCTION_BLOCK FB_FAL
    vector, so that the angle kept between scans is always a number; xFault
    says so for the scan. *)
 VAR_INPUT
-    arTau : ARRAY[1..3] OF REAL;        (* kN, kN, kN.m *)
-    axReady : ARRAY[1..4] OF BOOL;      (* az_ps, az_sb, bt1, bt2 *)
-    arAngleFb : ARRAY[1..2] OF REAL;    (* azimuth angles (rad) *)
+    arTau : T_Real3;                    (* kN, kN, kN.m *)
+    axReady : T_Bool4;                  (* az_ps, az_sb, bt1, bt2 *)
+    arAngleFb : T_Real2;                (* azimuth angles (rad) *)
     xReset : BOOL;
 END_VAR
 VAR_OUTPUT
-    iConfig : INT := 3;
-    arAngle : ARRAY[1..2] OF REAL;      (* azimuth angle set-points (rad) *)
-    arAzThrust : ARRAY[1..2] OF REAL;   (* kN, >= 0 *)
-    arBtThrust : ARRAY[1..2] OF REAL;   (* kN *)
-    arAchieved : ARRAY[1..3] OF REAL;   (* loads the set thrusts give *)
+    eConfig : E_FalConfig := E_FalConfig.ALONG;
+    arAngle : T_Real2;                  (* azimuth angle set-points (rad) *)
+    arAzThrust : T_Real2;               (* kN, >= 0 *)
+    arBtThrust : T_Real2;               (* kN *)
+    arAchieved : T_Real3;               (* loads the set thrusts give *)
     xSaturated : BOOL;
     xDegraded : BOOL;
     xFault : BOOL;
@@ -38,19 +38,21 @@ END_VAR
 VAR
     fbDist : FB_FalDistribute;
     diDwellN : DINT;
-    arCap : ARRAY[1..2] OF REAL;
+END_VAR
+VAR_TEMP
+    arCap : T_Real2;                    (* tunnel capacities (kN) *)
     rCapBt : REAL;
     rXbt : REAL;
     xPsOk : BOOL;
     xSbOk : BOOL;
-    iNew : INT;
-    iCand : INT;
+    eNew : E_FalConfig;
+    eCand : E_FalConfig;
     xKeep : BOOL;
     rA : REAL;
     rD : REAL;
-    rS : REAL;
-    arFx : ARRAY[1..2] OF REAL;
-    arFy : ARRAY[1..2] OF REAL;
+    rSurge : REAL;                      (* |yaw moment of the surge demand| (kN.m) *)
+    arFx : T_Real2;
+    arFy : T_Real2;
     rTbt : REAL;
     rShare : REAL;
     rOver : REAL;
@@ -64,13 +66,13 @@ VAR
     rMag : REAL;
     rThrust : REAL;
     rCand : REAL;
-    arSplit : ARRAY[1..2] OF REAL;
-    arGx : ARRAY[1..2] OF REAL;
-    arGy : ARRAY[1..2] OF REAL;
+    arSplit : T_Real2;
+    arGx : T_Real2;
+    arGy : T_Real2;
     k : INT;
 END_VAR
     IF xReset THEN
-        iConfig := 3;
+        eConfig := E_FalConfig.ALONG;
         diDwellN := 0;
         RETURN;
     END_IF;
@@ -82,7 +84,7 @@ END_VAR
         END_IF;
     END_FOR;
     rCapBt := arCap[1] + arCap[2];
-    IF rCapBt > 0.0 THEN
+    IF rCapBt > REAL#0.0 THEN
         rXbt := (GVL_PAR.arBtX[1] * arCap[1] + GVL_PAR.arBtX[2] * arCap[2]) / rCapBt;
     ELSE
         rXbt := 0.0;
@@ -90,73 +92,73 @@ END_VAR
     xPsOk := axReady[1];
     xSbOk := axReady[2];
     (* ---- which configuration ---- *)
-    IF xPsOk AND xSbOk AND rCapBt > 0.0 THEN
-        IF iConfig > 3 OR iConfig = 0 THEN
-            iConfig := 3;
+    IF xPsOk AND xSbOk AND rCapBt > REAL#0.0 THEN
+        IF eConfig > E_FalConfig.ALONG OR eConfig = E_FalConfig.NOTHING THEN
+            eConfig := E_FalConfig.ALONG;
             diDwellN := 0;
         END_IF;
         rA := GVL_PAR.rHystKnm;
         rD := rXbt * arTau[2] - arTau[3];
-        rS := ABS(GVL_PAR.arAzY[1] * arTau[1]);
-        IF rD < -rA AND rS <= ABS(rD) - rA THEN
-            iCand := 1;
-        ELSIF rD >= rA AND rS <= ABS(rD) - rA THEN
-            iCand := 2;
+        rSurge := ABS(GVL_PAR.arAzY[1] * arTau[1]);
+        IF rD < -rA AND rSurge <= ABS(rD) - rA THEN
+            eCand := E_FalConfig.SPLIT_PS;
+        ELSIF rD >= rA AND rSurge <= ABS(rD) - rA THEN
+            eCand := E_FalConfig.SPLIT_SB;
         ELSE
-            iCand := 3;
+            eCand := E_FalConfig.ALONG;
         END_IF;
-        CASE iConfig OF
-            1: xKeep := rD < 0.0 AND rS <= ABS(rD) + rA;
-            2: xKeep := rD > 0.0 AND rS <= ABS(rD) + rA;
+        CASE eConfig OF
+            E_FalConfig.SPLIT_PS: xKeep := rD < REAL#0.0 AND rSurge <= ABS(rD) + rA;
+            E_FalConfig.SPLIT_SB: xKeep := rD > REAL#0.0 AND rSurge <= ABS(rD) + rA;
         ELSE
-            xKeep := iCand = 3;
+            xKeep := eCand = E_FalConfig.ALONG;
         END_CASE;
-        IF diDwellN < FC_Scans(GVL_PAR.rMinDwellS) OR xKeep THEN
-            iNew := iConfig;
+        IF diDwellN < FC_Scans(GVL_PAR.rMinDwellS, GVL_PAR.rCycleS) OR xKeep THEN
+            eNew := eConfig;
         ELSE
-            iNew := iCand;
+            eNew := eCand;
         END_IF;
-    ELSIF rCapBt > 0.0 AND (xPsOk OR xSbOk) THEN
+    ELSIF rCapBt > REAL#0.0 AND (xPsOk OR xSbOk) THEN
         IF xPsOk THEN
-            iNew := 4;
+            eNew := E_FalConfig.PS_FREE;
         ELSE
-            iNew := 5;
+            eNew := E_FalConfig.SB_FREE;
         END_IF;
     ELSIF xPsOk AND xSbOk THEN
-        iNew := 6;
+        eNew := E_FalConfig.NO_TUNNEL;
     ELSIF xPsOk OR xSbOk THEN
-        iNew := 7;
-    ELSIF rCapBt > 0.0 THEN
-        iNew := 8;
+        eNew := E_FalConfig.ONE_AZIMUTH;
+    ELSIF rCapBt > REAL#0.0 THEN
+        eNew := E_FalConfig.TUNNELS_ONLY;
     ELSE
-        iNew := 0;
+        eNew := E_FalConfig.NOTHING;
     END_IF;
-    IF iNew <> iConfig THEN
-        iConfig := iNew;
+    IF eNew <> eConfig THEN
+        eConfig := eNew;
         diDwellN := 0;
     ELSE
         diDwellN := MIN(diDwellN + 1, 1000000);
     END_IF;
-    xDegraded := iConfig > 3 OR iConfig = 0;
+    xDegraded := eConfig > E_FalConfig.ALONG OR eConfig = E_FalConfig.NOTHING;
     (* ---- distribute, heading first when saturated ---- *)
-    fbDist(arTau := arTau, rShare := 1.0, rXbt := rXbt, iConfig := iConfig, xPsOk := xPsOk);
+    fbDist(arTau := arTau, rShare := 1.0, rXbt := rXbt, eConfig := eConfig, xPsOk := xPsOk);
     arFx := fbDist.arFx;
     arFy := fbDist.arFy;
     rTbt := fbDist.rTbt;
     xSaturated := NOT (SQRT(arFx[1] * arFx[1] + arFy[1] * arFy[1]) <= GVL_PAR.arAzMax[1]
         AND SQRT(arFx[2] * arFx[2] + arFy[2] * arFy[2]) <= GVL_PAR.arAzMax[2]
         AND ABS(rTbt) <= rCapBt);
-    IF xSaturated AND iConfig <= 6 THEN
+    IF xSaturated AND eConfig <= E_FalConfig.NO_TUNNEL THEN
         (* Keep N, scale X and Y by the largest share that fits. The solution is
            linear in the share, so each limit gives it in closed form: a line
            for the tunnels, a quadratic for an azimuth's thrust circle. *)
-        fbDist(arTau := arTau, rShare := 0.0, rXbt := rXbt, iConfig := iConfig, xPsOk := xPsOk);
+        fbDist(arTau := arTau, rShare := 0.0, rXbt := rXbt, eConfig := eConfig, xPsOk := xPsOk);
         rShare := 1.0;
         rDbt := rTbt - fbDist.rTbt;
         IF ABS(fbDist.rTbt) > rCapBt THEN
             rShare := 0.0;
-        ELSIF rDbt <> 0.0 THEN
-            IF rDbt > 0.0 THEN
+        ELSIF rDbt <> REAL#0.0 THEN
+            IF rDbt > REAL#0.0 THEN
                 rBound := rCapBt;
             ELSE
                 rBound := -rCapBt;
@@ -172,12 +174,12 @@ END_VAR
             rDx := arFx[k] - fbDist.arFx[k];
             rDy := arFy[k] - fbDist.arFy[k];
             rQa := rDx * rDx + rDy * rDy;
-            rQb := 2.0 * (fbDist.arFx[k] * rDx + fbDist.arFy[k] * rDy);
+            rQb := REAL#2.0 * (fbDist.arFx[k] * rDx + fbDist.arFy[k] * rDy);
             rQc := fbDist.arFx[k] * fbDist.arFx[k] + fbDist.arFy[k] * fbDist.arFy[k]
                 - GVL_PAR.arAzMax[k] * GVL_PAR.arAzMax[k];
-            IF rQc > 0.0 THEN
+            IF rQc > REAL#0.0 THEN
                 rShare := 0.0;
-            ELSIF rQa > 0.0 THEN
+            ELSIF rQa > REAL#0.0 THEN
                 rCand := (-rQb + SQRT(rQb * rQb - REAL#4.0 * rQa * rQc)) / (REAL#2.0 * rQa);
                 IF rCand = rCand THEN
                     rShare := MIN(rShare, rCand);
@@ -186,7 +188,7 @@ END_VAR
                 END_IF;
             END_IF;
         END_FOR;
-        rShare := MAX(0.0, rShare);
+        rShare := MAX(REAL#0.0, rShare);
         FOR k := 1 TO 2 DO
             arFx[k] := fbDist.arFx[k] + rShare * (arFx[k] - fbDist.arFx[k]);
             arFy[k] := fbDist.arFy[k] + rShare * (arFy[k] - fbDist.arFy[k]);
@@ -210,20 +212,20 @@ END_VAR
             rThrust := rMag;
         ELSE
             (* small demand: keep the angle, push only along it *)
-            rThrust := MAX(0.0, arFx[k] * COS(arAngle[k]) + arFy[k] * SIN(arAngle[k]));
+            rThrust := MAX(REAL#0.0, arFx[k] * COS(arAngle[k]) + arFy[k] * SIN(arAngle[k]));
         END_IF;
         rThrust := MIN(rThrust, GVL_PAR.arAzMax[k]);
         IF axReady[k] THEN
-            arAzThrust[k] := rThrust * MAX(0.0, COS(arAngle[k] - arAngleFb[k]));
+            arAzThrust[k] := rThrust * MAX(REAL#0.0, COS(arAngle[k] - arAngleFb[k]));
         ELSE
             arAzThrust[k] := 0.0;
         END_IF;
     END_FOR;
     (* ---- tunnels: the equivalent thrust back by capacity ---- *)
-    IF rCapBt <= 0.0 THEN
+    IF rCapBt <= REAL#0.0 THEN
         arSplit[1] := 0.0;
         arSplit[2] := 0.0;
-    ELSIF iConfig = 8 AND arCap[1] > 0.0 AND arCap[2] > 0.0 THEN
+    ELSIF eConfig = E_FalConfig.TUNNELS_ONLY AND arCap[1] > REAL#0.0 AND arCap[2] > REAL#0.0 THEN
         arSplit[1] := (arTau[3] - GVL_PAR.arBtX[2] * arTau[2]) / (GVL_PAR.arBtX[1] - GVL_PAR.arBtX[2]);
         arSplit[2] := arTau[2] - arSplit[1];
     ELSE
@@ -231,7 +233,7 @@ END_VAR
         arSplit[2] := rTbt * arCap[2] / rCapBt;
     END_IF;
     rOver := MAX(ABS(arSplit[1]) / GVL_PAR.arBtMax[1], ABS(arSplit[2]) / GVL_PAR.arBtMax[2]);
-    IF rOver > 1.0 THEN
+    IF rOver > REAL#1.0 THEN
         (* tunnels alone: scale both, so that Y and N keep their signs *)
         xSaturated := TRUE;
         arSplit[1] := arSplit[1] / rOver;

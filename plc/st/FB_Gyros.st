@@ -1,8 +1,8 @@
 FUNCTION_BLOCK FB_Gyros
 (* Two gyros: rejection and averaging on the circle (heading out in rad). *)
 VAR_INPUT
-    arHeadingDeg : ARRAY[1..2] OF REAL;
-    axGood : ARRAY[1..2] OF BOOL;
+    arHeadingDeg : T_Real2;             (* deg *)
+    axGood : T_Bool2;
     rPred : REAL;                       (* predicted heading (rad) *)
     rRate : REAL;                       (* predicted rate (rad/s) *)
 END_VAR
@@ -10,31 +10,37 @@ VAR_OUTPUT
     rHeading : REAL;
     xValid : BOOL;
     xDisagree : BOOL;
-    axUsable : ARRAY[1..2] OF BOOL;
+    axUsable : T_Bool2;
 END_VAR
 VAR
-    afbCheck : ARRAY[1..2] OF FB_RefCheck;
-    arH : ARRAY[1..2] OF REAL;
+    fbCheck1 : FB_RefCheck;
+    fbCheck2 : FB_RefCheck;
+END_VAR
+VAR_TEMP
+    arH : T_Real2;                      (* rad *)
     rDiff : REAL;
-    i : INT;
+    diFreezeN : DINT;
+    diRecoverN : DINT;
 END_VAR
 VAR CONSTANT
     DEG : REAL := 0.0174532925199433;   (* rad per degree *)
 END_VAR
-    FOR i := 1 TO 2 DO
-        arH[i] := arHeadingDeg[i] * DEG;
-        afbCheck[i](
-            xGood := axGood[i], rV1 := arHeadingDeg[i], rV2 := 0.0,
-            rRate1 := rRate / DEG, rRate2 := 0.0, xAngular := TRUE,
-            rJump := GVL_PAR.rGyroJumpDeg,
-            diFreezeN := FC_Scans(GVL_PAR.rGyroFreezeS),
-            diRecoverN := FC_Scans(GVL_PAR.rGyroRecoverS));
-        axUsable[i] := afbCheck[i].xUsable;
-    END_FOR;
+    diFreezeN := FC_Scans(GVL_PAR.rGyroFreezeS, GVL_PAR.rCycleS);
+    diRecoverN := FC_Scans(GVL_PAR.rGyroRecoverS, GVL_PAR.rCycleS);
+    arH[1] := arHeadingDeg[1] * DEG;
+    fbCheck1(xGood := axGood[1], rV1 := arHeadingDeg[1], rV2 := 0.0, rRate1 := rRate / DEG,
+        rRate2 := 0.0, xAngular := TRUE, rJump := GVL_PAR.rGyroJumpDeg,
+        diFreezeN := diFreezeN, diRecoverN := diRecoverN);
+    axUsable[1] := fbCheck1.xUsable;
+    arH[2] := arHeadingDeg[2] * DEG;
+    fbCheck2(xGood := axGood[2], rV1 := arHeadingDeg[2], rV2 := 0.0, rRate1 := rRate / DEG,
+        rRate2 := 0.0, xAngular := TRUE, rJump := GVL_PAR.rGyroJumpDeg,
+        diFreezeN := diFreezeN, diRecoverN := diRecoverN);
+    axUsable[2] := fbCheck2.xUsable;
     rDiff := FC_WrapPi(arH[2] - arH[1]);
     xDisagree := axUsable[1] AND axUsable[2] AND ABS(rDiff) > GVL_PAR.rGyroDisagreeDeg * DEG;
     IF axUsable[1] AND axUsable[2] AND NOT xDisagree THEN
-        rHeading := FC_WrapPi(arH[1] + 0.5 * rDiff);
+        rHeading := FC_WrapPi(arH[1] + REAL#0.5 * rDiff);
     ELSIF axUsable[1] AND axUsable[2] THEN
         IF ABS(FC_WrapPi(arH[1] - rPred)) <= ABS(FC_WrapPi(arH[2] - rPred)) THEN
             rHeading := FC_WrapPi(arH[1]);

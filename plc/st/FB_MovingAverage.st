@@ -6,11 +6,11 @@ FUNCTION_BLOCK FB_MovingAverage
    A sample that is NaN or infinite counts as zero, with xFault for the scan:
    the sums then hold finite REALs only, which LREAL cannot overflow. *)
 VAR_INPUT
-    arSample : ARRAY[1..3] OF REAL;     (* kN, kN, kN.m *)
+    arSample : T_Real3;                 (* kN, kN, kN.m *)
     xReset : BOOL;
 END_VAR
 VAR_OUTPUT
-    arOut : ARRAY[1..3] OF REAL;
+    arOut : T_Real3;
     xFault : BOOL;
 END_VAR
 VAR
@@ -19,12 +19,14 @@ VAR
     alrTotal : ARRAY[1..3] OF LREAL;
     diCount : DINT;
     iHead : INT;
+    xClear : BOOL := TRUE;
+END_VAR
+VAR_TEMP
     diPerBin : DINT;
     iBins : INT;
     k : INT;
     b : INT;
     lrMean : LREAL;
-    xClear : BOOL := TRUE;
 END_VAR
     xFault := FALSE;
     IF xReset AND xClear THEN
@@ -46,7 +48,7 @@ END_VAR
         RETURN;
     END_IF;
     xClear := FALSE;
-    diPerBin := MAX(1, FC_Scans(GVL_PAR.rAvgBinS));
+    diPerBin := MAX(1, FC_Scans(GVL_PAR.rAvgBinS, GVL_PAR.rCycleS));
     iBins := DINT_TO_INT(MIN(600, MAX(1, REAL_TO_DINT(GVL_PAR.rAvgWindowS / GVL_PAR.rAvgBinS))));
     FOR k := 1 TO 3 DO
         IF FC_IsFinite(arSample[k]) THEN

@@ -3,9 +3,9 @@ FUNCTION_BLOCK FB_PosRefs
    rejection, and averaging; when both are usable but disagree, the one nearer
    the prediction is used. *)
 VAR_INPUT
-    arNorth : ARRAY[1..2] OF REAL;      (* antenna north (m) *)
-    arEast : ARRAY[1..2] OF REAL;
-    aiQuality : ARRAY[1..2] OF INT;
+    arNorth : T_Real2;                  (* antenna north (m) *)
+    arEast : T_Real2;
+    aiQuality : T_Int2;
     rPsi : REAL;                        (* heading (rad) *)
     rPredN : REAL;                      (* predicted origin (m) *)
     rPredE : REAL;
@@ -17,38 +17,46 @@ VAR_OUTPUT
     rEast : REAL;
     xValid : BOOL;
     xDisagree : BOOL;
-    axUsable : ARRAY[1..2] OF BOOL;
+    axUsable : T_Bool2;
 END_VAR
 VAR
-    afbCheck : ARRAY[1..2] OF FB_RefCheck;
-    arN : ARRAY[1..2] OF REAL;
-    arE : ARRAY[1..2] OF REAL;
-    rC : REAL;
-    rS : REAL;
+    fbCheck1 : FB_RefCheck;
+    fbCheck2 : FB_RefCheck;
+END_VAR
+VAR_TEMP
+    arN : T_Real2;                      (* origin by each reference (m) *)
+    arE : T_Real2;
+    rCos : REAL;
+    rSin : REAL;
     i : INT;
     k : INT;
     rD0 : REAL;
     rD1 : REAL;
+    diFreezeN : DINT;
+    diRecoverN : DINT;
 END_VAR
-    rC := COS(rPsi);
-    rS := SIN(rPsi);
+    rCos := COS(rPsi);
+    rSin := SIN(rPsi);
     FOR i := 1 TO 2 DO
-        arN[i] := arNorth[i] - (rC * GVL_PAR.arAntX[i] - rS * GVL_PAR.arAntY[i]);
-        arE[i] := arEast[i] - (rS * GVL_PAR.arAntX[i] + rC * GVL_PAR.arAntY[i]);
-        afbCheck[i](
-            xGood := aiQuality[i] >= GVL_PAR.iPosMinQuality,
-            rV1 := arNorth[i], rV2 := arEast[i], rRate1 := rVelN, rRate2 := rVelE,
-            xAngular := FALSE, rJump := GVL_PAR.rPosJumpM,
-            diFreezeN := FC_Scans(GVL_PAR.rPosFreezeS),
-            diRecoverN := FC_Scans(GVL_PAR.rPosRecoverS));
-        axUsable[i] := afbCheck[i].xUsable;
+        arN[i] := arNorth[i] - (rCos * GVL_PAR.arAntX[i] - rSin * GVL_PAR.arAntY[i]);
+        arE[i] := arEast[i] - (rSin * GVL_PAR.arAntX[i] + rCos * GVL_PAR.arAntY[i]);
     END_FOR;
+    diFreezeN := FC_Scans(GVL_PAR.rPosFreezeS, GVL_PAR.rCycleS);
+    diRecoverN := FC_Scans(GVL_PAR.rPosRecoverS, GVL_PAR.rCycleS);
+    fbCheck1(xGood := aiQuality[1] >= GVL_PAR.iPosMinQuality, rV1 := arNorth[1],
+        rV2 := arEast[1], rRate1 := rVelN, rRate2 := rVelE, xAngular := FALSE,
+        rJump := GVL_PAR.rPosJumpM, diFreezeN := diFreezeN, diRecoverN := diRecoverN);
+    axUsable[1] := fbCheck1.xUsable;
+    fbCheck2(xGood := aiQuality[2] >= GVL_PAR.iPosMinQuality, rV1 := arNorth[2],
+        rV2 := arEast[2], rRate1 := rVelN, rRate2 := rVelE, xAngular := FALSE,
+        rJump := GVL_PAR.rPosJumpM, diFreezeN := diFreezeN, diRecoverN := diRecoverN);
+    axUsable[2] := fbCheck2.xUsable;
     xDisagree := axUsable[1] AND axUsable[2]
         AND SQRT((arN[1] - arN[2]) * (arN[1] - arN[2]) + (arE[1] - arE[2]) * (arE[1] - arE[2]))
             > GVL_PAR.rPosDisagreeM;
     IF axUsable[1] AND axUsable[2] AND NOT xDisagree THEN
-        rNorth := 0.5 * (arN[1] + arN[2]);
-        rEast := 0.5 * (arE[1] + arE[2]);
+        rNorth := REAL#0.5 * (arN[1] + arN[2]);
+        rEast := REAL#0.5 * (arE[1] + arE[2]);
     ELSIF axUsable[1] AND axUsable[2] THEN
         rD0 := SQRT((arN[1] - rPredN) * (arN[1] - rPredN) + (arE[1] - rPredE) * (arE[1] - rPredE));
         rD1 := SQRT((arN[2] - rPredN) * (arN[2] - rPredN) + (arE[2] - rPredE) * (arE[2] - rPredE));

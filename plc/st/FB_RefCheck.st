@@ -28,12 +28,18 @@ VAR
     diGoodN : DINT;
     xJumped : BOOL;
     xStarted : BOOL;
+END_VAR
+VAR_TEMP
     xOk : BOOL;
-    rSpan : REAL;
+    rSpan : REAL;           (* s since the last change *)
     rD1 : REAL;
     rE1 : REAL;
     rE2 : REAL;
     xFinite : BOOL;
+END_VAR
+VAR CONSTANT
+    HALF_TURN : REAL := 180.0;          (* deg *)
+    TURN : REAL := 360.0;               (* deg *)
 END_VAR
     xFinite := FC_IsFinite(rV1) AND FC_IsFinite(rV2);
     IF NOT xFinite OR (xStarted AND rV1 = rLast1 AND rV2 = rLast2) THEN
@@ -42,10 +48,10 @@ END_VAR
         IF xStarted THEN
             rSpan := DINT_TO_REAL(diStillN + 1) * GVL_PAR.rCycleS;
             rD1 := rV1 - rLast1;
-            IF xAngular AND rD1 > 180.0 THEN
-                rD1 := rD1 - 360.0;
-            ELSIF xAngular AND rD1 < -180.0 THEN
-                rD1 := rD1 + 360.0;
+            IF xAngular AND rD1 > HALF_TURN THEN
+                rD1 := rD1 - TURN;
+            ELSIF xAngular AND rD1 < -HALF_TURN THEN
+                rD1 := rD1 + TURN;
             END_IF;
             rE1 := rD1 - rRate1 * rSpan;
             rE2 := rV2 - rLast2 - rRate2 * rSpan;

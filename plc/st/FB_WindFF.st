@@ -8,32 +8,36 @@ VAR_INPUT
     rV : REAL;              (* speed * SIN(from) (m/s) *)
 END_VAR
 VAR_OUTPUT
-    arTau : ARRAY[1..3] OF REAL;   (* kN, kN, kN.m *)
+    arTau : T_Real3;        (* kN, kN, kN.m *)
     xFault : BOOL;
 END_VAR
-VAR
-    rSpeed : REAL;
-    rAng : REAL;
-    rSide : REAL;
-    rQ : REAL;
+VAR_TEMP
+    rSpeed : REAL;          (* m/s *)
+    rAng : REAL;            (* deg off the bow *)
+    rSide : REAL;           (* +1 starboard, -1 port *)
+    rQ : REAL;              (* dynamic pressure (kPa) *)
     rG : REAL;
     k : INT;
 END_VAR
+VAR CONSTANT
+    CALM : REAL := 0.001;                   (* m/s: below this, no wind load *)
+    DEG_PER_RAD : REAL := 57.2957795130823;  (* deg per rad *)
+END_VAR
     xFault := FALSE;
     rSpeed := SQRT(rU * rU + rV * rV);
-    IF rSpeed < 0.001 THEN
+    IF rSpeed < CALM THEN
         arTau[1] := 0.0;
         arTau[2] := 0.0;
         arTau[3] := 0.0;
         RETURN;
     END_IF;
-    rAng := FC_Atan2(ABS(rV), rU) * 57.2957795130823;
-    IF rV >= 0.0 THEN
+    rAng := FC_Atan2(ABS(rV), rU) * DEG_PER_RAD;
+    IF rV >= REAL#0.0 THEN
         rSide := 1.0;
     ELSE
         rSide := -1.0;
     END_IF;
-    rQ := 0.5 * GVL_PAR.rRhoAir * rSpeed * rSpeed / 1000.0;
+    rQ := REAL#0.5 * GVL_PAR.rRhoAir * rSpeed * rSpeed / REAL#1000.0;
     rG := GVL_PAR.rWindFfGain;
     arTau[1] := -rG * rQ * FC_Interp(rAng, GVL_PAR.iWindN, GVL_PAR.arWindDeg, GVL_PAR.arWindX);
     arTau[2] := -rG * rQ * rSide

@@ -17,17 +17,22 @@ VAR_OUTPUT
 END_VAR
 VAR
     fbCheck : FB_RefCheck;
-    rA : REAL;
-    rG : REAL;
+END_VAR
+VAR_TEMP
+    rA : REAL;              (* filter gain of this scan *)
+    rG : REAL;              (* direction (rad) *)
+END_VAR
+VAR CONSTANT
+    DEG : REAL := 0.0174532925199433;   (* rad per degree *)
 END_VAR
     fbCheck(xGood := xGood, rV1 := rSpeed, rV2 := rFromRelDeg, rRate1 := 0.0, rRate2 := 0.0,
-        xAngular := FALSE, rJump := 1.0E6, diFreezeN := FC_Scans(GVL_PAR.rWindFreezeS),
-        diRecoverN := FC_Scans(GVL_PAR.rGyroRecoverS));
+        xAngular := FALSE, rJump := 1.0E6, diFreezeN := FC_Scans(GVL_PAR.rWindFreezeS, GVL_PAR.rCycleS),
+        diRecoverN := FC_Scans(GVL_PAR.rGyroRecoverS, GVL_PAR.rCycleS));
     xValid := fbCheck.xUsable;
     xFault := FALSE;
     IF xValid THEN
-        rA := 1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rWindFilterTs);
-        rG := rFromRelDeg * 0.0174532925199433;
+        rA := REAL#1.0 - EXP(-GVL_PAR.rCycleS / GVL_PAR.rWindFilterTs);
+        rG := rFromRelDeg * DEG;
         rU := rU + rA * (rSpeed * COS(rG) - rU);
         rV := rV + rA * (rSpeed * SIN(rG) - rV);
         IF NOT (FC_IsFinite(rU) AND FC_IsFinite(rV)) THEN

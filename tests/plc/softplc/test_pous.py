@@ -179,8 +179,8 @@ def test_globals_with_and_without_gvl_prefix(tmp_path):
 
 def test_program_calls_another_program():
     src = """
-PROGRAM Sub VAR_INPUT k : INT; END_VAR VAR_OUTPUT y : INT; END_VAR y := y + k; END_PROGRAM
-PROGRAM Main VAR r : INT; END_VAR Sub(k := 3, y => r); END_PROGRAM
+PROGRAM Inner VAR_INPUT k : INT; END_VAR VAR_OUTPUT y : INT; END_VAR y := y + k; END_PROGRAM
+PROGRAM Main VAR r : INT; END_VAR Inner(k := 3, y => r); END_PROGRAM
 """
     prog = compile_st(src).instance("Main")
     prog.scan()
