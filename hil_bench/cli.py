@@ -1,8 +1,8 @@
 """hil-bench: run DP test scenarios against a PLC or the soft-PLC, record, grade and report them.
 
 Exit status: 0 the run passed (or failed as its scenario predicts), 1 it failed its
-criteria, 2 a usage or configuration error, 3 the run broke (no PLC at the address),
-130 interrupted.
+criteria, 2 a usage or configuration error, 3 the run broke or the PLC cannot be reached
+(run, suite and probe alike), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from dpkit import terminal
 from dpkit.yamlfile import ParameterError
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
@@ -102,7 +103,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         )
     except RunInterrupted as stop:
         _show(stop.result, console)
-        Console(stderr=True, emoji=False).print(
+        terminal.console(stderr=True).print(
             "[yellow]interrupted:[/] run stopped; graded as far as it got"
         )
         return INTERRUPTED
@@ -151,7 +152,7 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
         try:
             s = load_scenario(path)
         except ParameterError as exc:
-            Console(stderr=True, emoji=False).print(
+            terminal.console(stderr=True).print(
                 f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True
             )
             status = BAD_INPUT
@@ -167,7 +168,7 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
 
 def _report(args: argparse.Namespace, console: Console) -> int:
     result = finish(args.run_dir)
-    warn = Console(stderr=True, emoji=False)
+    warn = terminal.console(stderr=True)
     for damage in result.summary["damaged_rows"]:
         warn.print(f"[yellow]warning:[/] {escape(damage)}; row passed over", highlight=False,
                    soft_wrap=True)  # fmt: skip
@@ -188,7 +189,7 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
             run.summary = finish(d, report=False).summary
     differ = input_differences([run.meta for run in runs])
     if differ:
-        Console(stderr=True, emoji=False).print(
+        terminal.console(stderr=True).print(
             f"[yellow]warning:[/] the runs differ in {escape(', '.join(differ))}: not the same "
             "unit under test",
             highlight=False,
@@ -236,63 +237,73 @@ def _probe(args: argparse.Namespace, console: Console) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``hil-bench``."""
     parser = argparse.ArgumentParser(
-        prog="hil-bench", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="hil-bench", description=__doc__, formatter_class=terminal.DefaultsHelpFormatter
     )
     sub = parser.add_subparsers(dest="command", required=True)
     target_help = (
         "run against this instead of the scenario's target: embedded, sil, softplc, "
-        "modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH"
+        "modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH (default: the scenario's target)"
     )
     speed_help = (
         "real-time factor: of the wall clock for a PLC (a soft-PLC must be started "
-        "with the same --speed), or a pace for in-process targets"
+        "with the same --speed), or a pace for in-process targets (default: the "
+        "scenario's link.speed for a PLC; in process, as fast as it can)"
     )
+    duration_help = "override the duration (s) (default: the scenario's duration_s)"
+
+    def command(name: str, what: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=what, description=what,
+                              formatter_class=terminal.DefaultsHelpFormatter)  # fmt: skip
 
     def runs(name: str, what: str, out: str) -> argparse.ArgumentParser:
         """A command that runs scenarios: the options ``run`` and ``suite`` share."""
-        p = sub.add_parser(name, help=what)
+        p = command(name, what)
         p.add_argument("--target", help=target_help)
         p.add_argument("--out", type=Path, help=out)
         p.add_argument("--speed", type=float, help=speed_help)
-        p.add_argument("--duration-s", type=float, help="override the duration (s)")
-        p.add_argument("--junit", type=Path, help="write the verdicts as JUnit XML for CI")
+        p.add_argument("--duration-s", type=float, help=duration_help)
+        p.add_argument("--junit", type=Path, help="write the verdicts as JUnit XML for CI "
+                       "(default: not written)")  # fmt: skip
         return p
 
     run = runs("run", "run one scenario, record, grade and report it",
-               "run folder (default runs/<scenario>-<UTC time>)")  # fmt: skip
+               "run folder (default: runs/<scenario>-<UTC time>)")  # fmt: skip
     run.add_argument("scenario", help="scenario YAML file")
     run.set_defaults(func=_run)
     suite = runs("suite", "run many scenarios, in parallel where in fast time",
-                 "folder of the run folders (default runs/suite)")  # fmt: skip
-    suite.add_argument("--workers", type=int, help="processes for fast-time runs (default: cores)")
+                 "folder of the run folders (default: runs/suite)")  # fmt: skip
+    suite.add_argument("--workers", type=int,
+                       help="processes for fast-time runs (default: one per core)")  # fmt: skip
     suite.add_argument("scenarios", help="folder of scenario files, or a glob ('dp2/*.yaml')")
     suite.set_defaults(func=_suite)
 
-    validate = sub.add_parser("validate", help="check scenario files without running them")
+    validate = command("validate", "check scenario files without running them")
     validate.add_argument("scenarios", nargs="+", help="scenario YAML files")
     validate.set_defaults(func=_validate)
 
-    report = sub.add_parser("report", help="grade a run folder again and draw its report")
+    report = command("report", "grade a run folder again and draw its report")
     report.add_argument("run_dir", type=Path, help="a run folder (also of a killed run)")
     report.set_defaults(func=_report)
 
-    compare = sub.add_parser("compare", help="overlay runs on the paper's figures")
+    compare = command("compare", "overlay runs on the paper's figures")
     compare.add_argument("runs", nargs="+", type=Path, help="run folders; the first is the base")
-    compare.add_argument("--out", type=Path, help="HTML file (default RUN_A/compare.html)")
+    compare.add_argument("--out", type=Path, help="HTML file (default: RUN_A/compare.html)")
     compare.set_defaults(func=_compare)
 
-    probe = sub.add_parser("probe", help="read every tag of a PLC once (reads only)")
+    probe = command("probe", "read every tag of a PLC once (reads only)")
     probe.add_argument("url", help="modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")
     probe.add_argument("--tags", type=Path, default=TAGS_FILE, help="tag file")
-    probe.add_argument("--word-order", choices=("big", "little"), default="big")
+    probe.add_argument("--word-order", choices=("big", "little"), default="big",
+                       help="Modbus: the order of a REAL's two registers (big: high word "
+                            "first), as the PLC was configured")  # fmt: skip
     probe.set_defaults(func=_probe)
 
-    sim = sub.add_parser("simulate", help="run the vessel alone in a scenario, in fast time")
+    sim = command("simulate", "run the vessel alone in a scenario, in fast time")
     sim.add_argument("scenario", help="scenario YAML file")
-    sim.add_argument("--duration-s", type=float, help="override the scenario's duration (s)")
+    sim.add_argument("--duration-s", type=float, help=duration_help)
     sim.set_defaults(func=_simulate)
 
-    plc = sub.add_parser("plc", help="run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
+    plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)
     plc.set_defaults(func=lambda args, console: softplc_cli.run(args))
     return parser
@@ -302,8 +313,8 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (see the module's description)."""
     softplc_cli.quiet_protocol_libraries()
     args = build_parser().parse_args(argv)
-    console = Console(emoji=False)
-    errors = Console(stderr=True, emoji=False)
+    console = terminal.console()
+    errors = terminal.console(stderr=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return args.func(args, console)
@@ -313,7 +324,11 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenRunError as exc:
         errors.print(f"[red]run broken:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BROKEN
-    except (ConnectionError, OSError) as exc:  # probe: no PLC there; plc: port taken
+    except ConnectionError as exc:  # probe: no PLC there, the same cause as a broken run
+        errors.print(f"[red]PLC unreachable:[/] {escape(str(exc))}", highlight=False,
+                     soft_wrap=True)  # fmt: skip
+        return BROKEN
+    except OSError as exc:  # a file the command could not read or write
         errors.print(f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BAD_INPUT
     except KeyboardInterrupt:

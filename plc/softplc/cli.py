@@ -14,6 +14,8 @@ from urllib.parse import urlparse
 from rich.console import Console
 from rich.markup import escape
 
+from dpkit import terminal
+from dpkit.certs import config_dir
 from dpkit.yamlfile import ParameterError, Section, load_yaml
 from plc.softplc.dialect_check import check_project
 from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS
@@ -25,10 +27,15 @@ from plc.tags import TAGS_FILE
 ONE_LINE = {"highlight": False, "soft_wrap": True}
 """An error is one line, however narrow the terminal or file (the bench reads the last)."""
 
+PKI_DIR = config_dir("softplc-pki")
+"""The OPC UA server's default PKI folder: ``own/`` (its certificate and key), ``trusted/``
+(client certificates it accepts) and ``rejected/`` (those it refused, to move across)."""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The soft-PLC's options (shared with ``hil-bench plc``)."""
-    parser.add_argument("--config", type=Path, help="YAML file with any of these options")
+    parser.add_argument("--config", type=Path,
+                        help="YAML file with any of these options (default: none)")  # fmt: skip
     parser.add_argument("--st", type=Path, default=ST_DIR, help="ST folder or file")
     parser.add_argument("--tags", type=Path, default=TAGS_FILE, help="tag file")
     parser.add_argument("--program", default="DP_MAIN", help="the PROGRAM the task runs")
@@ -40,12 +47,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="OPC UA endpoint URL, or 'off'")  # fmt: skip
     parser.add_argument("--secure", action="store_true",
                         help="OPC UA: offer only encrypted endpoints")  # fmt: skip
-    parser.add_argument("--pki", type=Path, help="OPC UA: folder of the server's certificate")
-    parser.add_argument("--trust", type=Path, help="OPC UA: folder of trusted client certificates")
-    parser.add_argument("--users", type=Path, help="OPC UA: YAML file of user: password")
+    parser.add_argument("--pki", type=Path, default=PKI_DIR,
+                        help="OPC UA: PKI folder: own/ holds the server's certificate, "
+                             "rejected/ the client certificates it refused")  # fmt: skip
+    parser.add_argument("--trust", type=Path,
+                        help="OPC UA: folder of trusted client certificates "
+                             "(default: PKI/trusted)")  # fmt: skip
+    parser.add_argument("--users", type=Path, help="OPC UA: YAML file of user: password "
+                        "(default: none, anonymous sessions)")  # fmt: skip
     parser.add_argument("--speed", type=float, default=1.0,
                         help="PLC time runs this much faster than the wall clock")  # fmt: skip
-    parser.add_argument("--cycle-ms", type=int, default=None, help="task interval (ms, default 50)")
+    parser.add_argument("--cycle-ms", type=int, default=None,
+                        help="task interval (ms) (default: the config's, else 50)")  # fmt: skip
     parser.add_argument("--report-s", type=float, default=5.0, help="status line interval (s)")
     parser.add_argument("--dialect", choices=DIALECTS, default=None,
                         help="how untyped real literals are typed (default: the config's, "
@@ -96,9 +109,7 @@ def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfi
     opcua = None if str(args.opcua).lower() == "off" else str(args.opcua)
     if opcua is not None and urlparse(opcua).scheme != "opc.tcp":
         raise ParameterError(f"--opcua: expected opc.tcp://HOST:PORT/PATH, got {opcua!r}")
-    options: dict = {"secure": args.secure}
-    if args.pki is not None:
-        options["pki_dir"] = args.pki
+    options: dict = {"secure": args.secure, "pki_dir": args.pki}
     if args.trust is not None:
         options["trust_dir"] = args.trust
     if args.users is not None:
@@ -128,6 +139,41 @@ def report(plc: SoftPlc, console: Console) -> None:
         console.print(f"[red]{escape(st.fault)}[/]")
 
 
+def banner(config: SoftPlcConfig) -> str:
+    """What the soft-PLC serves, in one line: program, task, speed, tag file, ports with the
+    Modbus word order, and the OPC UA PKI folder (what a bench must agree with)."""
+    served = []
+    if config.modbus is not None:
+        host, port = config.modbus
+        served.append(f"Modbus TCP {host}:{port} (word order {config.word_order})")
+    if config.opcua is not None:
+        options = config.opcua_options
+        security = "SignAndEncrypt only" if options.get("secure") else "security None or signed"
+        served.append(f"OPC UA {config.opcua} ({security}; PKI {options.get('pki_dir', PKI_DIR)})")
+    return (
+        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms at speed {config.speed:g}x, "
+        f"tags {config.tags_path}; serving {', '.join(served) or 'nothing'}"
+    )
+
+
+class _WarningLines(logging.Handler):
+    """The soft-PLC's warnings (a refused OPC UA session or certificate), one line each."""
+
+    def __init__(self, console: Console) -> None:
+        super().__init__(logging.WARNING)
+        self.console = console
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.console.print(f"[yellow]warning:[/] {escape(record.getMessage())}", **ONE_LINE)
+
+
+def _log_warnings(err: Console) -> None:
+    """Show the soft-PLC's logged warnings on ``err`` (once per process)."""
+    logger = logging.getLogger("plc.softplc")
+    if not any(isinstance(h, _WarningLines) for h in logger.handlers):
+        logger.addHandler(_WarningLines(err))
+
+
 def run_check(args: argparse.Namespace) -> int:
     """``check [DIR]``: print each warning; 0 if there is none, 1 if there are, 2 on bad input."""
     try:
@@ -145,21 +191,16 @@ def run(args: argparse.Namespace) -> int:
     """Start and serve (or run the COMMAND given); 0 on a clean stop, 2 on bad input."""
     if getattr(args, "command", None) == "check":
         return run_check(args)
-    console = Console()
-    err = Console(stderr=True)
+    console = terminal.console()
+    err = terminal.console(stderr=True)
+    _log_warnings(err)
     try:
         config = config_from_args(args, console)
         plc = SoftPlc(config)
     except (ParameterError, StError) as exc:
         err.print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
         return 2
-    where = [f"Modbus TCP {config.modbus[0]}:{config.modbus[1]}" if config.modbus else None,
-             f"OPC UA {config.opcua}" if config.opcua else None]  # fmt: skip
-    console.print(
-        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms"
-        f"{f' at {config.speed:g}x' if config.speed != 1 else ''}; serving "
-        + ", ".join(w for w in where if w)
-    )
+    console.print(escape(banner(config)), **ONE_LINE)
     try:
         asyncio.run(plc.run(report=lambda p: report(p, console)))
     except OSError as exc:
@@ -179,7 +220,11 @@ def quiet_protocol_libraries() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m plc.softplc``."""
     quiet_protocol_libraries()
-    parser = argparse.ArgumentParser(prog="python -m plc.softplc", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m plc.softplc",
+        description=__doc__,
+        formatter_class=terminal.DefaultsHelpFormatter,
+    )
     add_arguments(parser)
     return run(parser.parse_args(argv))
 

@@ -28,7 +28,8 @@ key are made on first use under ``pki_dir/own``. On a secure channel, the
 channel's client certificate must be in the trust list (a folder,
 ``pki_dir/trusted`` by default, rescanned at each new session, or a list of
 files), else the session is refused with BadCertificateUntrusted and the
-certificate is saved under ``pki_dir/rejected`` for an operator to move across.
+certificate is saved under ``pki_dir/rejected``; the warning logged names its path and
+the ``mv`` into the trusted folder that trusts it from the next session on.
 The trust list governs secure channels only: on a channel without security, the
 certificate a client names in CreateSession (most stacks but asyncua's send
 their application certificate even then) is ignored, as OPC UA Part 4 asks.
@@ -49,6 +50,8 @@ import dataclasses
 import hmac
 import logging
 import math
+import os
+import shlex
 import socket
 from collections.abc import Callable, Iterable, Mapping
 from datetime import UTC, datetime
@@ -67,6 +70,7 @@ from cryptography.hazmat.primitives.serialization import Encoding
 
 from dpkit.certs import (
     AppCertificate,
+    application_uri,
     config_dir,
     ensure_certificate,
     load_certificate,
@@ -243,8 +247,7 @@ class TrustList:
             raise ServiceError(ua.StatusCodes.BadCertificateTimeInvalid)
         tp = thumbprint(cert)
         if tp not in self.thumbprints():
-            _log.warning("OPC UA client certificate %s is not trusted", tp)
-            self._keep_rejected(cert, tp)
+            _log.warning("%s", self.refusal(cert, tp, self._keep_rejected(cert, tp)))
             raise ServiceError(ua.StatusCodes.BadCertificateUntrusted)
         try:
             san = cert.extensions.get_extension_for_class(x509.SubjectAlternativeName).value
@@ -254,14 +257,32 @@ class TrustList:
         if self._named.get(tp) not in uris:  # none given with this certificate: refused too
             raise ServiceError(ua.StatusCodes.BadCertificateUriInvalid)
 
-    def _keep_rejected(self, cert: x509.Certificate, tp: str) -> None:
+    def refusal(self, cert: x509.Certificate, tp: str, saved: Path | None) -> str:
+        """The one line that says a client certificate was refused, where it was saved, and
+        the command that trusts it (a move into the first trusted folder)."""
+        uri = application_uri(cert) or "no application URI"
+        line = f"OPC UA client certificate {tp} ({uri}) is not trusted"
+        if saved is None:
+            return f"{line}; not saved; add it to the trust list to trust it"
+        line += f"; saved as {saved}"
+        folder = next((s for s in self.sources if s.is_dir()), None)
+        if folder is None:
+            return f"{line}; to trust it, add it to the trust list"
+        move = shlex.join(["mv", str(saved), f"{folder}{os.sep}"])
+        return f"{line}; to trust it, check the thumbprint with its owner, then: {move}"
+
+    def _keep_rejected(self, cert: x509.Certificate, tp: str) -> Path | None:
+        """Save a refused certificate under ``rejected``; its path, or None if not saved."""
         if self.rejected is None:
-            return
+            return None
+        path = self.rejected / f"{tp}.der"
         try:
             self.rejected.mkdir(parents=True, exist_ok=True)
-            (self.rejected / f"{tp}.der").write_bytes(cert.public_bytes(Encoding.DER))
+            path.write_bytes(cert.public_bytes(Encoding.DER))
         except OSError as exc:
             _log.warning("OPC UA: cannot keep the rejected certificate (%s)", exc)
+            return None
+        return path
 
 
 # -- the server ---------------------------------------------------------------------------

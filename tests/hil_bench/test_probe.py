@@ -40,13 +40,15 @@ def test_probe_reads_every_tag_on_both_protocols_and_writes_nothing():
     assert rtt > 0
 
 
-def test_probe_of_nothing_exits_2_naming_the_address():
-    """No PLC at the address: one error line, status 2."""
+def test_probe_of_nothing_exits_3_naming_the_address():
+    """No PLC at the address: one error line, status 3, as ``run`` gives for the same URL
+    (issue 12: the same cause is the same status)."""
     out = subprocess.run([sys.executable, "-m", "hil_bench.cli", "probe", "modbus://127.0.0.1:9"],
                          cwd=ROOT, capture_output=True, text=True, timeout=60)  # fmt: skip
-    assert out.returncode == 2
+    assert out.returncode == 3
     assert "127.0.0.1:9" in out.stderr
     assert "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
 
 
 def test_probe_of_a_secure_plc_takes_the_links_url_options(tmp_path):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -134,12 +133,14 @@ def test_process_serves_until_sigterm_and_exits_cleanly():
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
-        time.sleep(2.0)
+        # serving once its first status line is out (a loaded machine compiles slowly)
+        first = [proc.stdout.readline() for _ in range(2)]
         proc.send_signal(signal.SIGTERM)
         out, err = proc.communicate(timeout=20)
     finally:
         proc.kill()
     assert proc.returncode == 0, err
+    assert first[0].startswith("soft-PLC: DP_MAIN") and first[1].startswith("running")
     assert "running" in out and "scans" in out
     assert "Traceback" not in err
 
