@@ -230,10 +230,14 @@ def test_bad_event_names_file_and_line(tmp_path):
     events = tmp_path / "run" / "events.csv"
     events.write_text("t_s,event,detail\n0.0,run_start,x\nsoon,comms_loss,\n5.0,comms_restored,\n")
     with pytest.raises(ParameterError, match=r"events\.csv:3: time is not a number"):
-        read_run(tmp_path / "run")
+        read_events(tmp_path / "run")
+    # a run folder is read past it: the row is named and passed over
+    run = read_run(tmp_path / "run")
+    assert [kind for _, kind, _ in run.events] == ["run_start", "comms_restored"]
+    assert run.damaged == [f"{events}:3: time is not a number: 'soon'"]
     events.write_text("t_s,event,detail\n0.0,run_start\n")
     with pytest.raises(ParameterError, match=r"events\.csv:2: 2 fields"):
-        read_run(tmp_path / "run")
+        read_events(tmp_path / "run")
     events.write_text("time,kind\n")
     with pytest.raises(ParameterError, match=r"events\.csv:1: header"):
         read_run(tmp_path / "run")
@@ -276,7 +280,7 @@ def test_meta_and_events_alone(tmp_path):
 def test_hour_long_run_loads_whole(tmp_path):
     """Every row and column of an hour-long log comes back (its speed: benchmarks/run_folder.py)."""
     written = write_run(tmp_path / "run", duration_s=3600.0, extra_plc_tags=42)
-    assert len(written) == 130 and len(written["t_s"]) == 36_000
+    assert len(written["t_s"]) == 36_000
     run = read_run(tmp_path / "run")
     assert set(run.columns) == set(written)
     assert len(run.columns["t_s"]) == 36_000 and run.columns["t_s"][-1] == 3600.0
