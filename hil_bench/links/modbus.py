@@ -45,6 +45,10 @@ from plc.modbus_codec import (
 from plc.tags import FROM_PLC, TO_PLC, Tag
 
 DEFAULT_PORT = 502
+CONNECT_WAIT_S = 5.0
+"""How long a new link keeps trying to connect and read the outputs once (s): the
+soft-PLC's first answer alone takes some 0.3 s on an idle machine, and a PLC may be
+booting; the OPC UA link's budget for each connecting request is the same."""
 CONFIG_ERRORS = {1: "ILLEGAL FUNCTION", 2: "ILLEGAL DATA ADDRESS", 3: "ILLEGAL DATA VALUE"}
 """Exception codes that mean the PLC's map and the tag file disagree: raised, not retried."""
 _CASTS = {"word_order": str, "device_id": int, "timeout_s": float, "period_s": float,
@@ -121,7 +125,7 @@ class ModbusLink:
         miss_limit: int = MISS_LIMIT,
         backoff_s: tuple[float, float] = BACKOFF_S,
         max_gap: int = 0,
-        connect_wait_s: float = 1.0,
+        connect_wait_s: float = CONNECT_WAIT_S,
     ) -> None:
         tags = list(tags)
         timeout_s = period_s if timeout_s is None else timeout_s

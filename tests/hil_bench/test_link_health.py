@@ -183,6 +183,27 @@ def test_late_answers_are_misses_and_the_nth_in_a_row_loses_the_plc(plc, scheme,
 
 
 @pytest.mark.parametrize("scheme", list(SCHEMES))
+def test_a_cold_first_answer_costs_no_miss(plc, scheme):
+    """The PLC's first answers come later than an exchange's budget (a cold server): the
+    link reads them when it connects, with the connection's budget, and starts alive."""
+    proxy = TcpProxy(plc[PORT[scheme]])
+    try:
+        proxy.reply_delay_s = 1.5 * TIMEOUT_S  # within the 1 s a connection may take
+        opts = {"period_s": PERIOD_S, "timeout_s": TIMEOUT_S}
+        link = open_link(url_of(scheme, proxy.port), TAGS, opts)
+        proxy.reply_delay_s = 0.0
+        proxy.drain()
+        try:
+            health = link.health
+            assert health.alive and health.missed == 0 and health.exchanges == 0
+            warm(link)
+        finally:
+            link.close()
+    finally:
+        proxy.close()
+
+
+@pytest.mark.parametrize("scheme", list(SCHEMES))
 def test_a_network_stall_loses_the_plc_on_the_third_miss_and_it_comes_back(plc, scheme):
     with linked(plc, scheme) as (link, proxy):
         good = warm(link)
