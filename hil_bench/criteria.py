@@ -85,6 +85,8 @@ class Log:
         Expected alarms count from this time on (the first fault, s).
     speed : float or None
         The wall-clock factor of a HIL run (simulated s per wall s); None in fast time.
+    status : mapping
+        Runtime status name (``stopped``, ``scans``) to its PLC tag (``status:`` roles).
     """
 
     columns: Mapping[str, int]
@@ -93,6 +95,7 @@ class Log:
     settle_s: float = 0.0
     faults_from_s: float = 0.0
     speed: float | None = None
+    status: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -326,14 +329,13 @@ class ThrustersWithinLimits(_Flag):
 @dataclass
 class NoWatchdogTrip(_Flag):
     """``no_watchdog_trip``: neither the PLC's comms watchdog alarm (role ``alarm:watchdog``)
-    rises nor its task stops (E2), at any time (log rows)."""
+    rises nor its task stops (E2, role ``status:stopped``), at any time (log rows)."""
 
     key: ClassVar[str] = "no_watchdog_trip"
-    stopped_column: ClassVar[str] = "plc.SYS.xStopped"
 
     def start(self, log: Log) -> None:
         self._alarm = log.columns.get(f"plc.{log.alarms.get('watchdog', '')}")
-        self._stopped = log.columns.get(self.stopped_column)
+        self._stopped = log.columns.get(f"plc.{log.status.get('stopped', '')}")
         self._before: bool | None = None
         self._count = _Count()
 

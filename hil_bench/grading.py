@@ -16,13 +16,13 @@ import numpy as np
 
 from hil_bench.criteria import Criteria, Log, Outages, Rows
 from hil_bench.faults import FAULT_KINDS
+from hil_bench.plc_cycle import RunCycle
 from hil_bench.quantiles import QuantileSketch
 
 PASSING = ("PASS", "XFAIL")
 """Verdicts of a run that did what its scenario says: met the criteria, or lost station
 keeping where the scenario predicts it."""
 TIMING = ("timing.lateness_ms", "timing.compute_ms", "timing.rtt_ms")
-PLC_PEAKS = ("plc.SYS.rCycleMaxMs", "plc.SYS.udiOverruns")
 
 
 def first_fault_s(events: Sequence[tuple[float, str, str]]) -> float:
@@ -48,6 +48,9 @@ class Grader:
     speed : float, optional
         The wall-clock factor of a HIL run; None (fast time) leaves ``realtime_held``
         not graded.
+    status : mapping, optional
+        Runtime status name (``scans``, ``stopped``) to its PLC tag (the tag file's
+        ``status:`` roles, ``run.json``'s ``roles.status``).
     """
 
     def __init__(
@@ -58,11 +61,13 @@ class Grader:
         alarms: Mapping[str, str],
         faults_from_s: float = 0.0,
         speed: float | None = None,
+        status: Mapping[str, str] | None = None,
     ) -> None:
         col = {name: k for k, name in enumerate(columns)}
         self.criteria = criteria
         self.speed = speed
-        log = Log(col, vessel, alarms, criteria.settle_s, faults_from_s, speed)
+        status = dict(status or {})
+        log = Log(col, vessel, alarms, criteria.settle_s, faults_from_s, speed, status)
         self._items = [c.fresh(log) for c in criteria.items]
         self._t = col["t_s"]
         self._alive = col.get("link.alive")
@@ -71,8 +76,7 @@ class Grader:
         self._missed_total = 0
         self._timing = {n: col[n] for n in TIMING if n in col}
         self._sketch = {n: QuantileSketch() for n in self._timing}
-        self._maxima = {n: col[n] for n in PLC_PEAKS if n in col}
-        self._max = dict.fromkeys(self._maxima, -math.inf)
+        self._cycle = RunCycle(col, status)
         self.rows = 0
         self.last_t_s = math.nan
 
@@ -92,10 +96,7 @@ class Grader:
             self._missed_total = int(block[-1, self._missed])
         for name, column in self._timing.items():
             self._sketch[name].add(block[:, column])
-        for name, column in self._maxima.items():
-            x = block[:, column]
-            if np.isfinite(x).any():
-                self._max[name] = max(self._max[name], float(np.nanmax(x)))
+        self._cycle.feed(block)
 
     def result(self) -> tuple[str, list[dict]]:
         """The verdict and the criteria rows.
@@ -143,7 +144,8 @@ class Grader:
         figures (ms) from the log, and the wall-clock factor (None in fast time).
 
         Percentiles come from :class:`QuantileSketch` (within its 0.5 %); extremes and
-        means are exact.
+        means are exact. The PLC's scans, overruns and cycle times are over the run
+        (:class:`hil_bench.plc_cycle.RunCycle`), not since the PLC started.
         """
 
         def stat(name: str, how: str, q: float = 0.0) -> float | None:
@@ -151,10 +153,6 @@ class Grader:
             if s is None or not s.n:
                 return None
             return {"max": s.high, "mean": s.mean(), "q": s.percentile(q)}[how]
-
-        def peak(name: str) -> float | None:
-            x = self._max.get(name, -math.inf)
-            return x if math.isfinite(x) else None
 
         return {
             "speed": self.speed,
@@ -164,8 +162,7 @@ class Grader:
             "compute_p99_ms": stat("timing.compute_ms", "q", 99.0),
             "rtt_p50_ms": stat("timing.rtt_ms", "q", 50.0),
             "rtt_p99_ms": stat("timing.rtt_ms", "q", 99.0),
-            "plc_cycle_max_ms": peak("plc.SYS.rCycleMaxMs"),
-            "plc_overruns": peak("plc.SYS.udiOverruns"),
+            **self._cycle.result(),
         }
 
 

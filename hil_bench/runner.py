@@ -30,7 +30,7 @@ import numpy as np
 from hil_bench.bench_io import BenchIO
 from hil_bench.clock import FastClock
 from hil_bench.links.base import NULL_HEALTH, LinkHealth, NullHealth, PlcLink
-from plc.tags import Tag
+from plc.tags import Tag, TagRoles
 from vessel_model import Vessel
 
 Observer = Callable[[float, Vessel, dict[str, float], dict[str, float]], None]
@@ -104,7 +104,7 @@ Manipulator = Callable[[float, Bench], None]
 class RunStats:
     """Timing of a run (s): per-step lateness and compute time (of the last
     :data:`KEEP_STEPS` steps, in order: memory stays flat however long the run), exchange
-    round trips, the PLC's own cycle statistics (its ``SYS.*`` status tags, last read), and
+    round trips, the PLC's own cycle statistics (its ``status:`` role tags, last read), and
     the factor achieved."""
 
     steps: int
@@ -160,6 +160,7 @@ def run(
         Shared with the manipulators and observers; made here if not given.
     """
     io = BenchIO(tags, vessel)
+    status = TagRoles.of(tags).status.values()
     io.operator.update(mode=1.0, north_m=setpoint[0], east_m=setpoint[1], heading_deg=setpoint[2])
     if bench is None:
         bench = Bench(vessel, io.operator)
@@ -220,5 +221,5 @@ def run(
         simulated_s=done * dt_s,
         overruns=pacer.overruns if pacer is not None else 0,
         rtt_s=link.health.round_trips(),
-        plc_status={k: v for k, v in outputs.items() if k.startswith("SYS.")},
+        plc_status={tag: outputs[tag] for tag in status if tag in outputs},
     )

@@ -32,6 +32,7 @@ from hil_bench.faults import Timeline
 from hil_bench.grading import PASSING, Grader, first_fault_s, wallclock_speed
 from hil_bench.live import LiveView
 from hil_bench.overrides import override
+from hil_bench.plc_cycle import status_tags
 from hil_bench.preroll import run_preroll
 from hil_bench.provenance import run_inputs
 from hil_bench.recorder import LogWriteError, Recorder, log_columns
@@ -254,7 +255,7 @@ def run_scenario(
     _write_json(folder / "run.json", meta)
     faults = [(e.at_s, e.kind, "") for e in scenario.timeline]
     grader = Grader(log_columns(vessel, tags), scenario.criteria, meta["vessel"], meta["alarms"],
-                    first_fault_s(faults), wallclock_speed(meta))  # fmt: skip
+                    first_fault_s(faults), wallclock_speed(meta), status_tags(meta))  # fmt: skip
     bench = Bench(vessel, {})
     every = max(1, round(scenario.log_interval_s / scenario.dt_s))
     start = time.perf_counter()
@@ -354,7 +355,8 @@ def finish(
     if grader is None:
         names, blocks = iter_log(folder)
         grader = Grader(names, criteria_of(meta), meta["vessel"], meta["alarms"],
-                        first_fault_s(events), wallclock_speed(meta))  # fmt: skip
+                        first_fault_s(events), wallclock_speed(meta),
+                        status_tags(meta))  # fmt: skip
         for block in blocks:
             grader.feed(block)
     verdict, rows = grader.result() if grader.rows else ("FAIL", [])

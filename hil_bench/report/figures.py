@@ -2,7 +2,8 @@
 
 Every function takes the runs with their styles (:mod:`hil_bench.report.style`) and
 returns a matplotlib figure on the Agg canvas; thruster and bus names come from each
-run's ``run.json``.
+run's ``run.json``. A set-point is dashed and its feedback solid; events are numbered
+above each time axis (:func:`hil_bench.report.axes.event_key`).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ def trajectory(runs: Styled) -> Figure:
                 color=style.color,
                 linestyle=style.linestyle,
                 linewidth=1.0,
-                label=style.label,
+                label=style.text("LF position"),
             )
             line.set_in_layout(False)
     circles = _setpoint_circles(runs)
@@ -107,7 +108,7 @@ def errors(runs: Styled) -> Figure:
 
 
 Series = list[tuple[str, str, bool]]
-"""Columns drawn on one axis for one run: (column, legend text, drawn lighter)."""
+"""Columns drawn on one axis for one run: (column, legend text, a set-point: drawn dashed)."""
 
 
 def setpoint_feedback(runs: Styled, kind: str) -> Figure:
@@ -179,8 +180,8 @@ def _stacked(
     axes = time_axes(fig, max(len(rows), 1))
     for ax, row in zip(axes, rows, strict=False):
         for run, style in runs:
-            for name, what, light in series(run, row):
-                plot_column(ax, run, style, name, what, light=light)
+            for name, what, setpoint in series(run, row):
+                plot_column(ax, run, style, name, what, setpoint=setpoint)
         if not ax.lines:
             note(ax, f"{row}: not logged")
     if not rows:

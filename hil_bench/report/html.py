@@ -15,6 +15,7 @@ body { font-family: sans-serif; margin: 1.5em auto; max-width: 78em; color: #222
 h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 1.6em; }
 table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.9em; }
 th, td { border: 1px solid #bbb; padding: 0.2em 0.6em; text-align: left; }
+td { overflow-wrap: anywhere; max-width: 40em; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .banner { font-size: 1.4em; font-weight: bold; padding: 0.4em 0.8em; margin: 0.5em 0; }
 .pass { background: #d6f5d6; color: #145214; } .fail { background: #f8d0d0; color: #7a1010; }
@@ -43,8 +44,15 @@ def figure_section(anchor: str, caption: str, fig: Figure, notes: Iterable[str] 
     )
 
 
+class Num(str):
+    """A number already written to its precision: a right-aligned cell, as it is."""
+
+
 def cell(value: object) -> str:
-    """A table cell; numbers right-aligned with four significant digits, None as a dash."""
+    """A table cell; numbers right-aligned with four significant digits (a :class:`Num` as
+    written), None as a dash."""
+    if isinstance(value, Num):
+        return f'<td class="num">{escape(value)}</td>'
     if value is None:
         return "<td>—</td>"
     if isinstance(value, bool):

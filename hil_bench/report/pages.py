@@ -1,7 +1,10 @@
 """The two pages: ``report.html`` for one run and ``compare.html`` with runs overlaid.
 
 Both draw the same figures with the same functions; only the styles differ (one run
-solid, an overlay dotted for SIL and solid for HIL).
+solid, an overlay dotted for SIL and solid for HIL, a set-point dashed under its
+feedback). A legend names a run by its number; the run table gives its full name, the
+description table its ``run.json`` key by key. Events are numbered on the figures and in
+the events table.
 """
 
 from __future__ import annotations
@@ -17,7 +20,10 @@ from matplotlib.figure import Figure
 from hil_bench.atomic import write_text_atomic
 from hil_bench.provenance import input_differences
 from hil_bench.report import figures
-from hil_bench.report.html import figure_section, page, table
+from hil_bench.report.axes import event_key, events
+from hil_bench.report.cycle import cycle_notes
+from hil_bench.report.description import description_table
+from hil_bench.report.html import Num, figure_section, page, table
 from hil_bench.report.metrics import metric_differences
 from hil_bench.report.style import Styled, overlay_styles, run_label, single_style
 from hil_bench.report.timing import rtt_notes, timing_panel
@@ -27,13 +33,14 @@ from hil_bench.runlog import RunData
 
 @dataclass(frozen=True)
 class FigureSpec:
-    """One figure of a page: its anchor, its caption, the function that draws it and the
-    one that writes notes under it."""
+    """One figure of a page: its anchor, its caption, the function that draws it, the
+    one that writes notes under it, and whether it has time axes (with events on them)."""
 
     anchor: str
     caption: str
     draw: Callable[[Styled], Figure]
     notes: Callable[[Styled], list[str]] = lambda runs: []
+    time_axes: bool = True
 
 
 FIGURES: tuple[FigureSpec, ...] = (
@@ -42,6 +49,7 @@ FIGURES: tuple[FigureSpec, ...] = (
         "Fig. 3 (paper): trajectory, east against north, with the Lpp/4 circle around the "
         "set-point.",
         figures.trajectory,
+        time_axes=False,
     ),
     FigureSpec(
         "fig4-errors",
@@ -51,37 +59,38 @@ FIGURES: tuple[FigureSpec, ...] = (
     ),
     FigureSpec(
         "fig5-azimuth-rpm",
-        "Fig. 5 (paper): azimuth RPM, set-point (light) and feedback.",
+        "Fig. 5 (paper): azimuth RPM, set-point (dashed) and feedback (solid).",
         partial(figures.setpoint_feedback, kind="azimuth"),
     ),
     FigureSpec(
         "fig6-bow-pitch",
-        "Fig. 6 (paper): bow thruster pitch, set-point (light) and feedback.",
+        "Fig. 6 (paper): bow thruster pitch, set-point (dashed) and feedback (solid).",
         partial(figures.setpoint_feedback, kind="tunnel"),
     ),
     FigureSpec(
         "fig7-azimuth-thrust",
-        "Fig. 7 (paper): azimuth thrust, the PLC's demand (light) and the thruster's "
-        "thrust, with the rated thrust (dash-dot).",
+        "Fig. 7 (paper): azimuth thrust, the PLC's demand (dashed) and the thruster's "
+        "thrust (solid), with the rated thrust (dash-dot).",
         partial(figures.thrust, kind="azimuth"),
     ),
     FigureSpec(
         "fig8-bow-thrust",
-        "Fig. 8 (paper): bow thruster thrust, the PLC's demand (light) and the "
-        "thruster's thrust, with the rated thrust (dash-dot).",
+        "Fig. 8 (paper): bow thruster thrust, the PLC's demand (dashed) and the "
+        "thruster's thrust (solid), with the rated thrust (dash-dot).",
         partial(figures.thrust, kind="tunnel"),
     ),
     FigureSpec(
         "power",
-        "Power per bus section: load, and available (light).",
+        "Power per bus section: load (solid), and available (dashed).",
         figures.power,
     ),
     FigureSpec(
         "timing",
         "Timing: step lateness histogram, how far behind schedule the bench was (with the "
-        "realtime_held bound), exchange round trip, PLC task cycle (mean light, max).",
+        "realtime_held bound), exchange round trip, PLC scan time (the mean of each log "
+        "interval, and the PLC's running maximum dashed).",
         timing_panel,
-        rtt_notes,
+        lambda runs: rtt_notes(runs) + cycle_notes(runs),
     ),
 )
 
@@ -108,7 +117,7 @@ def write_report(run: RunData, path: str | Path) -> Path:
         + verdict_table(run)
         + "<h2>Run</h2>"
         + _run_table([run])
-        + _events_table(run)
+        + _events_table(single_style(run))
         + _figures(single_style(run))
     )
     return _write(path, "report.html", page(f"DP-HIL bench: {run_label(run)}", body))
@@ -136,7 +145,8 @@ def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
     rows = metric_differences(runs)
     header = ["metric"] + [f"run {i + 1}" for i in range(len(runs))]
     header += [f"run {i + 1} − run 1" for i in range(1, len(runs))]
-    metrics = table(header, ([r.name, *r.values, *r.differences[1:]] for r in rows))
+    metrics = table(header, ([r.name, *map(Num, list(r)[1:])] for r in rows))
+    styled = overlay_styles(runs)
     body = (
         _differences_banner(runs)
         + _nav()
@@ -144,7 +154,8 @@ def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
         + _run_table(runs)
         + "<h2>Metrics against run 1</h2>"
         + metrics
-        + _figures(overlay_styles(runs))
+        + _events_table(styled)
+        + _figures(styled)
     )
     return _write(path, "compare.html", page("DP-HIL bench: comparison", body))
 
@@ -174,8 +185,14 @@ def _nav() -> str:
 
 
 def _figures(runs: Styled) -> str:
+    key = event_key(runs)
     sections = (
-        figure_section(spec.anchor, spec.caption, spec.draw(runs), spec.notes(runs))
+        figure_section(
+            spec.anchor,
+            spec.caption,
+            spec.draw(runs),
+            spec.notes(runs) + ([key] if spec.time_axes and key else []),
+        )
         for spec in FIGURES
     )
     return "<h2>Figures</h2>" + "".join(sections)
@@ -187,7 +204,7 @@ def _run_table(runs: Sequence[RunData]) -> str:
         meta = run.meta
         rows.append(
             (
-                i,
+                f"run {i}",
                 run.name,
                 meta.get("scenario"),
                 meta.get("mode"),
@@ -207,26 +224,20 @@ def _run_table(runs: Sequence[RunData]) -> str:
         "simulated",
         "verdict",
     ]
-    details = "".join(
-        f"<p>{escape(run_label(run))}: {escape(str(run.meta.get('description', '')))}; "
-        f"dt {run.meta.get('dt_s')} s, logged every {run.meta.get('log_interval_s')} s; "
-        f"{_start(run.meta)}; "
-        f"overrides {escape(str(run.meta.get('overrides', {})))}; "
-        f"versions {escape(str(run.meta.get('versions', {})))}.</p>"
-        for run in runs
-    )
-    return table(header, rows) + details
+    return table(header, rows) + "<h3>Description (run.json)</h3>" + description_table(runs)
 
 
-def _start(meta: dict) -> str:
-    """How the run started: at rest, or settled after a pre-roll (``run.json``'s initial)."""
-    initial = meta.get("initial", {"state": "rest"})
-    if initial["state"] != "settled":
-        return "started at rest"
-    return (f"started settled, after a {initial['duration_s']:g} s pre-roll (environment "
-            f"ramped in over {initial['ramp_s']:g} s)")  # fmt: skip
-
-
-def _events_table(run: RunData) -> str:
-    rows = [(t_s, kind, detail) for t_s, kind, detail in run.events]
-    return f"<h2>Events ({len(rows)})</h2>" + table(["t (s)", "event", "detail"], rows)
+def _events_table(runs: Styled) -> str:
+    """Every event, numbered as on the figures, with the runs it happened in (in an
+    overlay) and its detail."""
+    numbers = {mark: n for n, mark in enumerate(events(runs), start=1)}
+    rows = [
+        (numbers[t_s, kind], t_s, kind, style.label, detail)
+        for run, style in runs
+        for t_s, kind, detail in run.events
+    ]
+    rows.sort(key=lambda row: row[:2])
+    overlay = any(style.label for _, style in runs)
+    header = ["#", "t (s)", "event", *(["run"] if overlay else []), "detail"]
+    shown = (row if overlay else row[:3] + row[4:] for row in rows)
+    return f"<h2>Events ({len(rows)})</h2>" + table(header, shown)

@@ -8,6 +8,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from hil_bench.report.axes import column, finish_time_axes, new_figure, note, plot_column
+from hil_bench.report.cycle import plot_cycle
 from hil_bench.report.style import Styled
 from hil_bench.runlog import RunData
 
@@ -21,7 +22,8 @@ def _has_rtt(run: RunData) -> bool:
 
 def rtt_notes(runs: Styled) -> list[str]:
     """A line for each run without a single exchange round trip (its link is in process)."""
-    return [f"{style.label}: {NO_ROUND_TRIP}" for run, style in runs if not _has_rtt(run)]
+    return [f"{style.label}: {NO_ROUND_TRIP}" if style.label else NO_ROUND_TRIP
+            for run, style in runs if not _has_rtt(run)]  # fmt: skip
 
 
 def lag_bound_ms(run: RunData) -> float | None:
@@ -47,10 +49,9 @@ def timing_panel(runs: Styled) -> Figure:
         bound = lag_bound_ms(run)
         if bound is not None:
             lag_ax.axhline(bound, color=style.color, linestyle=":", linewidth=1.0,
-                           label=f"{style.label} realtime_held bound")  # fmt: skip
+                           label=style.text("realtime_held bound"))  # fmt: skip
         plot_column(rtt_ax, run, style, "timing.rtt_ms", "round trip")
-        plot_column(cycle_ax, run, style, "plc.SYS.rCycleAvgMs", "cycle mean", light=True)
-        plot_column(cycle_ax, run, style, "plc.SYS.rCycleMaxMs", "cycle max")
+        plot_cycle(cycle_ax, run, style)
     if rtt_notes(runs):
         note(rtt_ax, "\n".join(rtt_notes(runs)))
     if not cycle_ax.lines:
@@ -84,10 +85,11 @@ def _lateness_histogram(ax: Axes, runs: Styled) -> None:
                 drawstyle="steps-post",
                 color=style.color,
                 linestyle=style.linestyle,
-                label=style.label,
+                label=style.text(),
             )
         ax.set_yscale("log")
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_xlabel("worst step lateness per log interval (ms)")
     ax.set_ylabel("log intervals")
     ax.grid(True, alpha=0.3)

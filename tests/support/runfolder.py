@@ -41,6 +41,16 @@ EVENTS: list[tuple[float, str, str]] = [
     (COMMS_LOSS_S[0], "comms_loss", "duration_s=5"),
     (COMMS_LOSS_S[1], "comms_restored", ""),
 ]
+STATUS_TAGS = {
+    "scans": "SYS.udiScans", "overruns": "SYS.udiOverruns", "cycle_min_ms": "SYS.rCycleMinMs",
+    "cycle_mean_ms": "SYS.rCycleAvgMs", "cycle_max_ms": "SYS.rCycleMaxMs",
+    "stopped": "SYS.xStopped",
+}  # fmt: skip
+"""The runtime status tags by role, as the shipped tag file names them."""
+PLC_CYCLE_S = 0.05
+PRE_RUN_SCANS, PRE_RUN_MEAN_MS, PRE_RUN_OVERRUNS = 10_000, 2.0, 3
+RUN_SCAN_MS, PRE_RUN_MIN_MS, PRE_RUN_MAX_MS, RUN_MAX_MS = 0.5, 0.4, 3.0, 4.0
+OVERRUN_AT_S = 300.0
 CRITERIA = {
     "settle_s": 60, "position_max_m": LPP_M / 4, "position_p95_m": LPP_M / 4,
     "heading_max_deg": 15, "thrusters_within_limits": True, "no_watchdog_trip": True,
@@ -68,6 +78,7 @@ def signals(
     *,
     in_process: bool = True,
     extra_plc_tags: int = 0,
+    status_tags: dict[str, str] = STATUS_TAGS,
 ) -> dict[str, np.ndarray]:
     """Every column of ``log.csv`` at times ``t`` (s), in file order; NaN where a field is empty.
 
@@ -143,13 +154,36 @@ def signals(
         cols[f"plc.GVL_IO.rSpare{i}"] = _sine(t, 1.0 + i, 60.0 + i)
     link_up = np.where((t >= COMMS_LOSS_S[0]) & (t < COMMS_LOSS_S[1]), 0.0, 1.0)
     cols["plc.GVL_IO.xAlmPosRef1"] = np.where(t >= 300.0, 1.0, 0.0)
-    cols["plc.SYS.rCycleAvgMs"] = 0.2 + _sine(t, 0.02, 60.0)
-    cols["plc.SYS.rCycleMaxMs"] = 0.5 + _sine(t, 0.1, 60.0)
+    cols.update(plc_status(t, status_tags))
     cols["timing.lateness_ms"] = np.abs(_sine(t, 1.5, 13.0))
     cols["timing.compute_ms"] = 0.3 + _sine(t, 0.05, 17.0)
     cols["timing.rtt_ms"] = np.nan * one if in_process else 4.0 + _sine(t, 1.0, 21.0)
     cols["link.up"] = link_up
     return cols
+
+
+def plc_status(t: np.ndarray, status_tags: dict[str, str] = STATUS_TAGS) -> dict[str, np.ndarray]:
+    """The PLC's runtime status columns at times ``t`` (s), by ``status_tags`` (role name to tag).
+
+    The PLC ran :data:`PRE_RUN_SCANS` scans of :data:`PRE_RUN_MEAN_MS` on average before the
+    run (minimum :data:`PRE_RUN_MIN_MS`, maximum :data:`PRE_RUN_MAX_MS`, with
+    :data:`PRE_RUN_OVERRUNS` overruns); in the run it scans every :data:`PLC_CYCLE_S` for
+    :data:`RUN_SCAN_MS`, but for one scan of :data:`RUN_MAX_MS`, an overrun, at
+    :data:`OVERRUN_AT_S`. The columns are the PLC's statistics since it started.
+    """
+    scans = PRE_RUN_SCANS + np.round(t / PLC_CYCLE_S)
+    late = t >= OVERRUN_AT_S
+    total_ms = PRE_RUN_SCANS * PRE_RUN_MEAN_MS + (scans - PRE_RUN_SCANS) * RUN_SCAN_MS
+    total_ms += np.where(late, RUN_MAX_MS - RUN_SCAN_MS, 0.0)
+    values = {
+        "scans": scans,
+        "overruns": PRE_RUN_OVERRUNS + late.astype(float),
+        "cycle_min_ms": np.full_like(t, PRE_RUN_MIN_MS),
+        "cycle_mean_ms": total_ms / scans,
+        "cycle_max_ms": np.where(late, RUN_MAX_MS, PRE_RUN_MAX_MS),
+        "stopped": np.zeros_like(t),
+    }
+    return {f"plc.{tag}": values[name] for name, tag in status_tags.items()}
 
 
 def write_run(
@@ -164,6 +198,7 @@ def write_run(
     graded: bool = False,
     complete: bool = True,
     extra_plc_tags: int = 0,
+    status_tags: dict[str, str] = STATUS_TAGS,
 ) -> dict[str, np.ndarray]:
     """Write a run folder to ``run_dir``; returns the columns as computed (before rounding).
 
@@ -182,13 +217,14 @@ def write_run(
                    "generators": GENERATORS},
         "criteria": CRITERIA,
         "roles": {"demands": {thr["name"]: demand_tag(thr["name"]) for thr in thrusters},
-                  "alarms": {"posref1": "GVL_IO.xAlmPosRef1"}},
+                  "alarms": {"posref1": "GVL_IO.xAlmPosRef1"}, "status": status_tags},
     }  # fmt: skip
     (run_dir / "scenario.yaml").write_text(f"name: {scenario}\n", encoding="utf-8")
     (run_dir / "run.json").write_text(json.dumps(meta, indent=2), encoding="utf-8")
     n = round(duration_s / log_interval_s)
     t = log_interval_s * np.arange(1, n + 1)
-    cols = signals(t, thrusters, in_process=mode != "HIL", extra_plc_tags=extra_plc_tags)
+    cols = signals(t, thrusters, in_process=mode != "HIL", extra_plc_tags=extra_plc_tags,
+                   status_tags=status_tags)  # fmt: skip
     body = io.StringIO()
     np.savetxt(body, np.column_stack(list(cols.values())), fmt="%.6g", delimiter=",")
     # A value that does not exist is an empty field; savetxt wrote it as "nan".
