@@ -144,7 +144,7 @@ def mark_events(ax: Axes, marks: Sequence[tuple[float, str]]) -> None:
             textcoords="offset points",
             ha="center",
             va="bottom",
-            fontsize=7,
+            fontsize=8,
             color="0.25",
             gid=EVENT_GID,
             annotation_clip=False,

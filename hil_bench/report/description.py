@@ -1,5 +1,7 @@
 """The run description of a page: ``run.json`` as a table with a row per key and a column per
-run, nested sections flattened to dotted keys (``plc.cycle_ms``, ``versions.python``)."""
+run, nested sections flattened to dotted keys (``plc.cycle_ms``, ``versions.python``); an
+input file is one row, its path and its hash, hashes cut to :data:`HASH_DIGITS` (``run.json``
+has them whole)."""
 
 from __future__ import annotations
 
@@ -13,6 +15,12 @@ SHOWN_ELSEWHERE = frozenset(
 )
 """Keys of ``run.json`` a page shows elsewhere: the run table (scenario, mode, target,
 start), the figures (vessel), the verdict (criteria); the roles stay in ``run.json``."""
+HASH_DIGITS = 12
+"""Hex digits of a SHA-256 shown: enough to tell two files apart at a glance."""
+
+
+def _hash(sha256: str) -> str:
+    return f"{sha256[:HASH_DIGITS]}…" if len(sha256) > HASH_DIGITS else sha256
 
 
 def start_text(meta: Mapping) -> str:
@@ -41,8 +49,12 @@ def _flatten(section: Mapping, prefix: str = "") -> dict[str, str]:
     rows: dict[str, str] = {}
     for key, value in section.items():
         name = f"{prefix}{key}"
-        if isinstance(value, Mapping) and value:
+        if isinstance(value, Mapping) and set(value) == {"path", "sha256"}:
+            rows[name] = f"{value['path']} (sha256 {_hash(str(value['sha256']))})"
+        elif isinstance(value, Mapping) and value:
             rows.update(_flatten(value, f"{name}."))
+        elif key == "sha256":
+            rows[name] = _hash(str(value))
         else:
             rows[name] = "none" if isinstance(value, Mapping) else _text(value)
     return rows

@@ -67,7 +67,10 @@ class MetricRow:
         if x is None:
             return "—"
         plus = "+" if sign else ""
-        return f"{x:{plus}.4g}" if self.decimals is None else f"{x:{plus}.{self.decimals}f}"
+        if self.decimals is None:
+            return f"{x:{plus}.4g}"
+        shown = round(x, self.decimals) + 0.0  # a difference that rounds to 0 is +0, not -0
+        return f"{shown:{plus}.{self.decimals}f}"
 
     def __iter__(self) -> Iterator[str]:
         yield self.name

@@ -445,12 +445,13 @@ def test_description_is_a_table_of_its_keys(tmp_path):
     meta = json.loads(meta_path.read_text())
     meta["overrides"] = {"duration_s": 10.0, "settle_s": 5.0}
     meta["initial"] = {"state": "settled", "duration_s": 600.0, "ramp_s": 300.0}
+    meta["inputs"] = {"params": {"path": "plc/params.yaml", "sha256": "ab" * 32}}
     meta_path.write_text(json.dumps(meta))
     page = write_report(read_run(tmp_path / "run"), tmp_path).read_text()
     expected = {  # key: value as the table shows it, by hand from the meta above
         "description": "synthetic run",
         "source": "scenarios/paper_beam_sea.yaml",
-        "sha256": "0" * 64,
+        "sha256": "000000000000…",  # run.json has it whole
         "overrides.duration_s": "10",
         "overrides.settle_s": "5",
         "duration_s": "10",
@@ -459,6 +460,7 @@ def test_description_is_a_table_of_its_keys(tmp_path):
         "versions.dp-hil-bench": "0.1.0",
         "versions.python": "3.11.2",
         "initial": "settled, after a 600 s pre-roll (environment ramped in over 300 s)",
+        "inputs.params": "plc/params.yaml (sha256 abababababab…)",  # an input file: one row
     }
     section = page.split("<h3>Description (run.json)</h3>")[1].split("</table>")[0]
     rows = re.findall(r"<tr[^>]*><td>([^<]*)</td><td>([^<]*)</td></tr>", section)
@@ -482,7 +484,7 @@ def test_compare_one_precision_per_metric(tmp_path):
         _summary({"position_max_m": 1.41, "heading_max_deg": 0.123456, "valid_commands": 0,
                   "realtime_held late_fraction": 0.00125},
                  {"rtt_p99_ms": 12.3456789, "plc_scans": 11998, "speed": 5.0}),
-        _summary({"position_max_m": 12.7, "heading_max_deg": 2.0, "valid_commands": 3,
+        _summary({"position_max_m": 12.7, "heading_max_deg": 0.123455, "valid_commands": 3,
                   "realtime_held late_fraction": 0.5},
                  {"rtt_p99_ms": 0.0412, "plc_scans": 12000, "speed": 1.0}),
     ]  # fmt: skip
@@ -494,7 +496,7 @@ def test_compare_one_precision_per_metric(tmp_path):
     printed = {row.name: list(row)[1:] for row in metric_differences(runs)}
     assert printed == {  # by hand: m and deg to 0.01, ms to 0.001, counts whole
         "position_max_m": ["1.41", "12.70", "+11.29"],
-        "heading_max_deg": ["0.12", "2.00", "+1.88"],
+        "heading_max_deg": ["0.12", "0.12", "+0.00"],  # -1e-6 rounds to +0.00
         "valid_commands": ["0", "3", "+3"],
         "realtime_held late_fraction": ["0.0013", "0.5000", "+0.4988"],
         "timing.rtt_p99_ms": ["12.346", "0.041", "-12.304"],  # 0.0412 - 12.3456789
