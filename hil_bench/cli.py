@@ -37,12 +37,15 @@ PASSED, FAILED, BAD_INPUT, BROKEN, INTERRUPTED = 0, 1, 2, 3, 130
 
 
 def _overrides(args: argparse.Namespace, scenario: Scenario) -> Scenario:
-    """The scenario with ``--target``, ``--duration-s`` and ``--speed`` applied."""
+    """The scenario with ``--target``, ``--duration-s``, ``--speed``, ``--tags`` and
+    ``--word-order`` applied."""
     return override(
         scenario,
         target=getattr(args, "target", None),
         duration_s=getattr(args, "duration_s", None),
         speed=_speed(args),
+        tags=getattr(args, "tags", None),
+        word_order=getattr(args, "word_order", None),
     )
 
 
@@ -262,6 +265,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--out", type=Path, help=out)
         p.add_argument("--speed", type=float, help=speed_help)
         p.add_argument("--duration-s", type=float, help=duration_help)
+        p.add_argument("--tags", type=Path, help="the PLC's tag file, as link.tags (default: "
+                       "the scenario's link.tags, else plc/tags.yaml)")  # fmt: skip
+        p.add_argument("--word-order", choices=("big", "little"), help="Modbus: the order of "
+                       "a REAL's two registers, as link.word_order (default: the scenario's, "
+                       "else big)")  # fmt: skip
         p.add_argument("--junit", type=Path, help="write the verdicts as JUnit XML for CI "
                        "(default: not written)")  # fmt: skip
         return p

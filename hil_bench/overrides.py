@@ -3,12 +3,16 @@ would be, so that every default that depends on them follows, and recorded.
 
 ``--target`` and ``--duration-s`` set the keys of the same names; ``--speed`` sets
 ``link.speed`` for a PLC on the wall clock (for an in-process target it is only a pace,
-and no key). What they change in turn (the default ``criteria.settle_s`` is half of a
-run shorter than 600 s) is set explicitly too, so that the ``scenario.yaml`` as run
-reproduces the run. :attr:`Scenario.overrides` has all of them by dotted key.
+and no key); ``--tags`` and ``--word-order`` set ``link.tags`` (resolved against the
+working folder, as a command-line path is) and ``link.word_order``. What they change in
+turn (the default ``criteria.settle_s`` is half of a run shorter than 600 s) is set
+explicitly too, so that the ``scenario.yaml`` as run reproduces the run.
+:attr:`Scenario.overrides` has all of them by dotted key.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.scenario import Scenario, check_target, load_scenario
@@ -21,16 +25,27 @@ def override(
     target: str | None = None,
     duration_s: float | None = None,
     speed: float | None = None,
+    tags: Path | None = None,
+    word_order: str | None = None,
 ) -> Scenario:
-    """``scenario`` run against ``target``, for ``duration_s``, at ``speed``.
+    """``scenario`` run against ``target``, for ``duration_s``, at ``speed``, with the tag
+    file ``tags`` and the Modbus ``word_order`` (``big`` or ``little``).
 
     Raises
     ------
     ParameterError
         Naming the option, for a target that is none, a duration shorter than a step or
-        one that leaves an event outside the run.
+        one that leaves an event outside the run, or a tag file that is not there.
     """
     asked: dict[str, object] = {}
+    if tags is not None:
+        if not Path(tags).is_file():
+            raise ParameterError(f"--tags: no such tag file {tags}")
+        asked["link.tags"] = str(Path(tags).resolve())
+    if word_order is not None:
+        if word_order not in ("big", "little"):
+            raise ParameterError(f"--word-order: expected big or little, got {word_order!r}")
+        asked["link.word_order"] = word_order
     if target is not None:
         if (problem := check_target(target)) is not None:
             raise ParameterError(f"--target: {problem}")

@@ -47,11 +47,18 @@ def needed_roles(params: VesselParameters, criteria: dict) -> list[str]:
 
 def _plc_timing(s: Section) -> TaskConfig:
     """The ``plc`` section: task cycle, execution-time model and delays (and ``st``, read
-    by :func:`_st_path`)."""
+    by :func:`_st_path`, and ``speed``, by :func:`_embedded_speed`)."""
     config = read_task_config(s)
     s.raw("st", None)
+    _embedded_speed(s)
     s.done()
     return config
+
+
+def _embedded_speed(s: Section) -> float:
+    """The ``plc`` section's ``speed``: the wall-clock factor of the soft-PLC the bench starts
+    itself (``embedded``), and so the default ``link.speed`` of that target (default 1)."""
+    return s.number("speed", 1.0, positive=True, max_value=100.0)
 
 
 def _check_cycle(s: Section, task: TaskConfig, st_path: Path) -> None:
@@ -77,12 +84,16 @@ def _st_path(s: Section) -> Path:
     return path
 
 
-def _link_options(s: Section) -> dict:
-    """The ``link`` section; paths are resolved against the scenario's folder."""
-    base = Path(s.where).parent
-    out: dict = {"speed": s.number("speed", 1.0, positive=True, max_value=100.0)}
+def _link_options(s: Section, default_speed: float) -> dict:
+    """The ``link`` section; paths are resolved against the folder of the file that states
+    them. ``speed`` defaults to ``default_speed``."""
+
+    def path(key: str) -> Path:
+        return Path(s.where_of(key)).parent / s.text(key)
+
+    out: dict = {"speed": s.number("speed", default_speed, positive=True, max_value=100.0)}
     if s.has("tags"):
-        out["tags"] = base / s.text("tags")
+        out["tags"] = path("tags")
     if s.has("word_order"):
         out["word_order"] = s.text("word_order", choices=("big", "little"))
     if s.has("timeout_s"):
@@ -93,7 +104,7 @@ def _link_options(s: Section) -> dict:
         out["security"] = s.text("security")
     for key in ("certificate", "private_key", "server_certificate"):
         if s.has(key):  # read, never made: a scenario cannot make the bench write elsewhere
-            out[key] = base / s.text(key)
+            out[key] = path(key)
             if not out[key].is_file():
                 raise s.error(key, f"no such file {out[key]}; a scenario names certificates "
                               "and keys, it does not make them")  # fmt: skip
@@ -176,13 +187,15 @@ class Scenario:
 def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[Path, ...]]:
     """The mapping of ``path`` over the files it ``extends``, and the files read.
 
-    Each top-level key of a file replaces the same key of the file it extends; every
-    key keeps the file and line it came from, for messages.
+    Mappings merge key by key, at every depth (:func:`_merge`): a file states only what it
+    changes of the file it extends. Every other value (a number, a string, a list such as
+    ``timeline``) replaces the one it extends whole. Every key keeps the file and line it
+    came from, for messages and for the paths it gives.
     """
     data = load_yaml(path)
     if not isinstance(data, dict):
         raise ParameterError(f"{path}: expected a mapping of scenario keys")
-    data.origins = dict.fromkeys(data, str(path))
+    _set_origin(data, str(path))
     if "extends" not in data:
         return data, (*chain, path)
     root = Section(data, str(path))
@@ -192,15 +205,29 @@ def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[
     if not base.is_file():
         raise root.error("extends", f"no scenario file {base}")
     merged, files = _resolve(base, (*chain, path))
-    out = LineDict(merged)
-    out.lines = dict(merged.lines)
-    out.origins = dict(merged.origins)
-    for key, value in data.items():
-        if key != "extends":
-            out[key] = value
-            out.lines[key] = data.lines[key]
-            out.origins[key] = str(path)
-    return out, files
+    return _merge(merged, {k: v for k, v in data.items() if k != "extends"}, data), files
+
+
+def _set_origin(data: LineDict, origin: str) -> None:
+    """Mark every key of ``data``, and of the mappings in it, as from the file ``origin``."""
+    data.origins = dict.fromkeys(data, origin)
+    for value in data.values():
+        if isinstance(value, LineDict):
+            _set_origin(value, origin)
+
+
+def _merge(base: LineDict, top: dict, where: LineDict) -> LineDict:
+    """``base`` with each key of ``top`` (read from the mapping ``where``) set: a mapping
+    over a mapping is merged the same way, anything else replaces."""
+    out = LineDict(base)
+    out.lines, out.origins, out.line = dict(base.lines), dict(base.origins), base.line
+    for key, value in top.items():
+        if isinstance(value, LineDict) and isinstance(base.get(key), LineDict):
+            value = _merge(base[key], value, value)
+        out[key] = value
+        out.lines[key] = where.lines[key]
+        out.origins[key] = where.origins[key]
+    return out
 
 
 def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = None) -> Scenario:
@@ -254,7 +281,10 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
     if (problem := check_target(target)) is not None:
         raise root.error("target", problem)
     link_section = root.section("link", {})
-    link = _link_options(link_section)
+    # a network PLC runs at 1 (an AC500) unless the link says otherwise; the soft-PLC the
+    # bench starts itself runs at the plc section's speed
+    embedded = _embedded_speed(root.section("plc", {})) if target == "embedded" else 1.0
+    link = _link_options(link_section, embedded)
     criteria_section = root.section("criteria", {})
     try:  # the roles the bench, the grader and the report rely on
         roles = load_roles(link.get("tags", TAGS_FILE))
@@ -321,8 +351,11 @@ def _overridden(data: LineDict, overrides: Mapping[str, object]) -> LineDict:
     for dotted, value in overrides.items():
         head, _, key = dotted.partition(".")
         if key:
-            section = LineDict(out.get(head) or {})
-            section.lines = dict(getattr(out.get(head), "lines", {}))
+            was = out.get(head)
+            section = LineDict(was or {})
+            section.lines = dict(getattr(was, "lines", {}))
+            section.origins = dict(getattr(was, "origins", {}))
+            section.line = getattr(was, "line", None)
             section[key] = value
             value = section
         out[head] = value

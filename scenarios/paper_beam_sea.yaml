@@ -21,11 +21,12 @@ setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 # No target: the embedded soft-PLC, started as a child process and run over OPC UA
 # (HIL on loopback). `--target softplc` runs the same ST in process in fast time (SIL-ST),
 # `--target sil` the Python reference (SIL).
-link:
+# A PLC on the network (`--target modbus://...`) runs at link.speed, 1 unless stated: an
+# AC500 keeps real time. `plc.speed` is only the embedded soft-PLC's.
+plc:                             # the emulated AC500 task
   speed: 4                       # the embedded soft-PLC runs 4x faster than the wall clock: a
                                  # 12.5 ms step for an OPC UA exchange of ~5 ms (p50), measured
                                  # with one core busy; at 10x (5 ms) every step overran
-plc:                             # the emulated AC500 task
   cycle_ms: 50
   execution: modelled            # operations x PM591 instruction times
   input_delay_ms: 0

@@ -132,6 +132,14 @@ def test_duration_override_keeps_a_settle_that_fits(tmp_path, settle):
     assert s.data["duration_s"] == 900.0
 
 
+def test_duration_override_recomputes_the_default_settle_and_records_it():
+    """Issue 12, case 9: ``--duration-s 400`` on the paper's case (at rest, no settle_s
+    stated) grades from half the run, 200 s, not the 300 s of its 1200 s, and says so."""
+    s = override(load_scenario(PAPER), duration_s=400.0)
+    assert s.criteria.settle_s == 200.0
+    assert s.overrides == {"duration_s": 400.0, "criteria.settle_s": 200.0}
+
+
 def test_speed_is_a_link_key_for_a_plc_and_no_key_in_process(tmp_path):
     opcua = load_scenario(ROOT / "scenarios" / "paper_beam_sea_opcua.yaml")
     s = override(opcua, speed=5.0)
@@ -140,4 +148,7 @@ def test_speed_is_a_link_key_for_a_plc_and_no_key_in_process(tmp_path):
     assert s.overrides == {"link.speed": 5.0}
     in_process = override(load_scenario(PAPER), target="softplc", speed=5.0)
     assert in_process.overrides == {"target": "softplc"}
-    assert in_process.link["speed"] == load_scenario(PAPER).link["speed"]
+    # no key: the link speed is the one the softplc target has without --speed
+    assert (
+        in_process.link["speed"] == override(load_scenario(PAPER), target="softplc").link["speed"]
+    )

@@ -399,7 +399,8 @@ def test_every_shipped_scenario_loads(path):
 
 # ------------------------------------------------------------------ extends merge
 def test_extends_gives_the_childs_keys_and_the_bases_others(tmp_path):
-    """Each top-level key of the child replaces the base's whole key; the rest is the base's."""
+    """The child's keys over the base's, mapping by mapping at every depth; a list (the
+    timeline) or a scalar replaces the base's whole; the rest is the base's."""
     base_text = (
         "name: base\ndescription: the base\nvessel: psv\ntarget: sil\nduration_s: 400\n"
         "dt_s: 0.05\nlog_interval_s: 0.5\n"
@@ -407,6 +408,7 @@ def test_extends_gives_the_childs_keys_and_the_bases_others(tmp_path):
         "from_deg: 45}\n  seed: 7\n"
         "setpoint: {north_m: 3.0, east_m: -2.0, heading_deg: 10.0}\n"
         "timeline:\n  - {at_s: 100, event: thruster_trip, thruster: bt1}\n"
+        "  - {at_s: 150, event: thruster_trip, thruster: bt2}\n"
         "criteria:\n  settle_s: 50\n  position_max_m: 9.0\n"
     )
     base = _write(tmp_path, "base.yaml", base_text)
@@ -414,18 +416,24 @@ def test_extends_gives_the_childs_keys_and_the_bases_others(tmp_path):
     sub.mkdir()
     child_text = (
         "extends: ../base.yaml\nname: child\nduration_s: 300\n"
-        "environment:\n  wind: {speed_kn: 35, from_deg: 180}\n"
+        "environment:\n  wind: {speed_kn: 35}\n"
+        "setpoint: {east_m: 4.0}\n"
         "timeline:\n  - {at_s: 200, event: generator_trip, generator: DG2}\n"
+        "criteria: {position_max_m: 7.5}\n"
     )
     child = _write(sub, "child.yaml", child_text)
     s = load_scenario(child)
     # the child's keys
     assert s.name == "child"
     assert s.duration_s == 300.0
-    assert (s.environment.wind.speed_kn, s.environment.wind.from_deg) == (35, 180)
-    # environment was replaced as a whole: the base's current and seed are gone
-    assert s.environment.current is None
-    assert s.environment.seed != 7
+    # environment.wind merged: the child's speed, the base's direction; current and seed kept
+    assert (s.environment.wind.speed_kn, s.environment.wind.from_deg) == (35, 90)
+    assert (s.environment.current.speed_kn, s.environment.current.from_deg) == (1.5, 45)
+    assert s.environment.seed == 7
+    assert s.setpoint == (3.0, 4.0, 10.0)
+    assert s.criteria.get("position_max_m").limit == 7.5
+    assert s.criteria.settle_s == 50.0
+    # a list replaces the base's: one event, not three
     assert [(e.at_s, e.kind, e.args) for e in s.timeline] == [
         (200.0, "generator_trip", {"generator": "DG2"})
     ]
@@ -433,15 +441,62 @@ def test_extends_gives_the_childs_keys_and_the_bases_others(tmp_path):
     assert s.description == "the base"
     assert s.target == "sil"
     assert s.log_interval_s == 0.5
-    assert s.setpoint == (3.0, -2.0, 10.0)
-    assert s.criteria.settle_s == 50.0
-    assert s.criteria.get("position_max_m").limit == 9.0
     # where it came from
     assert s.source == str(child)
     assert [Path(p).resolve() for p in s.sources] == [child.resolve(), base.resolve()]
     assert s.data["name"] == "child"
     assert "extends" not in s.data
-    assert s.data["setpoint"] == {"north_m": 3.0, "east_m": -2.0, "heading_deg": 10.0}
+    assert s.data["setpoint"] == {"north_m": 3.0, "east_m": 4.0, "heading_deg": 10.0}
+
+
+def test_extends_keeps_the_bases_link_and_its_paths(tmp_path):
+    """A wrapper that states only ``link.timeout_s`` keeps the base's speed, word order and
+    tag file, the tag file still found beside the base (issue 12, case 8); a bad key of the
+    merged section is named at the file and line that state it."""
+    tags = (ROOT / "plc" / "tags.yaml").read_text()
+    (tmp_path / "maps").mkdir()
+    (tmp_path / "maps" / "moved.yaml").write_text(tags)
+    _write(tmp_path / "maps", "base.yaml",
+           "name: base\ntarget: modbus://127.0.0.1:5020\nduration_s: 100\n"
+           "link: {speed: 5, word_order: little, tags: moved.yaml}\n")  # fmt: skip
+    child = _write(tmp_path, "child.yaml", "extends: maps/base.yaml\nname: c\n"
+                   "link:\n  timeout_s: 0.02\n")  # fmt: skip
+    s = load_scenario(child)
+    assert s.link["speed"] == 5.0 and s.link["word_order"] == "little"
+    assert s.link["timeout_s"] == 0.02
+    assert Path(s.link["tags"]).resolve() == (tmp_path / "maps" / "moved.yaml").resolve()
+    text = "extends: maps/base.yaml\nname: c\nlink:\n\n  timeout_s: -1\n"
+    bad = _write(tmp_path, "bad.yaml", text)
+    with pytest.raises(ParameterError) as err:
+        load_scenario(bad)
+    assert str(err.value).startswith(f"{bad}:{_line_of(text, 'timeout_s')}: link.timeout_s: ")
+
+
+@pytest.mark.parametrize(
+    ("target", "plc", "link", "speed"),
+    [
+        ("modbus://127.0.0.1:5020", "plc: {speed: 4}\n", "", 1.0),  # an AC500: 1
+        ("opc.tcp://127.0.0.1:4840/dp", "", "link: {speed: 10}\n", 10.0),
+        ("embedded", "plc: {speed: 4}\n", "", 4.0),  # the soft-PLC the bench starts
+        ("embedded", "plc: {speed: 4}\n", "link: {speed: 2}\n", 2.0),
+        ("embedded", "", "", 1.0),
+    ],
+)
+def test_link_speed_defaults_by_target(tmp_path, target, plc, link, speed):
+    """A network PLC runs at 1 unless its link says otherwise; the embedded soft-PLC at the
+    plc section's speed (issue 12, item 2)."""
+    path = _write(tmp_path, "s.yaml", f"name: s\nduration_s: 100\ntarget: {target}\n{plc}{link}")
+    assert load_scenario(path).link["speed"] == speed
+
+
+def test_dp2_scenario_against_a_network_plc_runs_at_1():
+    """The README's FAT step 3: a DP-2 scenario with ``--target modbus://`` is on the wall
+    clock at 1, as an AC500 runs; the paper's case still runs its embedded soft-PLC at 4."""
+    from hil_bench.overrides import override
+
+    dp2 = load_scenario(ROOT / "scenarios" / "dp2" / "posref1_jump.yaml")
+    assert override(dp2, target="modbus://192.168.0.10:502").link["speed"] == 1.0
+    assert load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml").link["speed"] == 4.0
 
 
 def test_extends_hash_covers_the_base(tmp_path):
