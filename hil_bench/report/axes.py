@@ -108,7 +108,7 @@ def event_key(runs: Styled) -> str:
 
 EVENT_LANE_GAP = 0.025
 """Event numbers closer than this (a fraction of the axis width) go on separate lanes."""
-EVENT_LANE_PT = 8.0
+EVENT_LANE_PT = 10.0
 """Height of a lane of event numbers above the axes (points)."""
 
 
