@@ -23,6 +23,7 @@ import time
 import numpy as np
 from asyncua import Client, ua
 from pymodbus.client import ModbusTcpClient
+from pymodbus.exceptions import ModbusException
 
 from dpkit.ua_codec import VARIANT_TYPES, node_id, ua_value
 from hil_bench.links import open_link
@@ -31,7 +32,7 @@ from plc.tags import FROM_PLC, TO_PLC, TagRoles, load_tags
 
 PLC_CYCLE_S = 0.05
 """The soft-PLC's task cycle (s): the links' exchange period, for the heartbeat grace."""
-TIMEOUT_S = 0.25
+TIMEOUT_S = 1.0
 """Budget of one exchange (s): a loaded machine's slow answer is still a live one."""
 WARM_UP = 20
 """Exchanges of each client before timing (connections, caches, the server's first answers)."""
@@ -78,11 +79,15 @@ async def modbus(tags, port: int, n: int, period_s: float):
     async def raw_exchange(k: int) -> None:
         frame = _frame(tags, k)
         ok = True
-        for block in link.write_blocks:
-            ok &= not raw.write_registers(block.start, block.encode(frame), device_id=1).isError()
-        for block in link.read_blocks:
-            rr = raw.read_holding_registers(block.start, count=block.count, device_id=1)
-            ok &= not rr.isError()
+        try:
+            for block in link.write_blocks:
+                rr = raw.write_registers(block.start, block.encode(frame), device_id=1)
+                ok &= not rr.isError()
+            for block in link.read_blocks:
+                rr = raw.read_holding_registers(block.start, count=block.count, device_id=1)
+                ok &= not rr.isError()
+        except ModbusException:  # no answer in time: counted as unanswered
+            ok = False
         answered[0] += ok
 
     try:
@@ -111,7 +116,7 @@ async def opcua(tags, port: int, n: int, period_s: float):
         for t in tags
         if t.direction == FROM_PLC
     ]
-    client = Client(url, timeout=5)
+    client = Client(url, timeout=TIMEOUT_S)
     await client.connect()
     answered = [0]
 
@@ -123,8 +128,11 @@ async def opcua(tags, port: int, n: int, period_s: float):
         for t, item in zip(ins, write.NodesToWrite, strict=True):
             value = ua_value(t.iec_type)(frame[t.tag])
             item.Value = ua.DataValue(ua.Variant(value, VARIANT_TYPES[t.iec_type]))
-        written = await client.uaclient.write(write)
-        values = await client.uaclient.read(read)
+        try:
+            written = await client.uaclient.write(write)
+            values = await client.uaclient.read(read)
+        except (TimeoutError, ua.UaError):  # no answer in time: counted as unanswered
+            return
         answered[0] += all(s.is_good() for s in written) and len(values) == len(read.NodesToRead)
 
     try:
