@@ -20,6 +20,7 @@ from dpkit.yamlfile import ParameterError, Section, load_yaml
 from plc.softplc.dialect_check import check_project
 from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS
 from plc.softplc.errors import StError
+from plc.softplc.plcopen_files import export_file, import_file
 from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE
@@ -69,6 +70,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     check.add_argument("dir", nargs="?", type=Path, default=ST_DIR,
                        help="ST folder, .st file or PLCopen XML file")  # fmt: skip
+    export = commands.add_parser(
+        "export", help="write the ST as a PLCopen XML project (Automation Builder, CODESYS)"
+    )
+    export.add_argument("--plcopen", type=Path, required=True, metavar="FILE.xml",
+                        help="the PLCopen XML file to write")  # fmt: skip
+    export.add_argument("--st", type=Path, default=ST_DIR, help="ST folder or file")
+    imports = commands.add_parser(
+        "import", help="write a PLCopen XML project back as ST files, one per POU"
+    )
+    imports.add_argument("xml", type=Path, metavar="FILE.xml", help="the PLCopen XML file")
+    imports.add_argument("--st", type=Path, required=True, metavar="DIR",
+                         help="the folder to write the .st files into")  # fmt: skip
 
 
 def _host_port(text: str) -> tuple[str, int]:
@@ -187,10 +200,35 @@ def run_check(args: argparse.Namespace) -> int:
     return 1 if found else 0
 
 
+def run_export(args: argparse.Namespace) -> int:
+    """``export --plcopen FILE.xml [--st DIR]``: 0 when written, 2 on bad input."""
+    try:
+        count = export_file(args.st, args.plcopen, args.program)
+    except StError as exc:
+        Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
+        return 2
+    print(f"wrote {args.plcopen}: {count} POUs of {args.st}, task {args.program}")
+    return 0
+
+
+def run_import(args: argparse.Namespace) -> int:
+    """``import FILE.xml --st DIR``: 0 when written, 2 on bad input."""
+    try:
+        done = import_file(args.xml, args.st)
+    except StError as exc:
+        Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
+        return 2
+    print(f"wrote {len(done.written)} ST files from {args.xml} into {args.st}")
+    for path in done.others:
+        print(f"warning: {path} is not in {args.xml}: left as it was (delete it if it is gone)")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Start and serve (or run the COMMAND given); 0 on a clean stop, 2 on bad input."""
-    if getattr(args, "command", None) == "check":
-        return run_check(args)
+    command = getattr(args, "command", None)
+    if command is not None:
+        return {"check": run_check, "export": run_export, "import": run_import}[command](args)
     console = terminal.console()
     err = terminal.console(stderr=True)
     _log_warnings(err)

@@ -22,7 +22,8 @@ class Source:
 
 
 def load_sources(spec: str | Path) -> list[Source]:
-    """Sources of a folder (all ``*.st``, sorted), a file, or ST source text.
+    """Sources of a folder (all ``*.st``, sorted), a file (``.st``, or ``.xml``: a PLCopen XML
+    project, one source per object), or ST source text.
 
     A ``str`` without any whitespace is taken as a path, anything else as ST text.
     """
@@ -36,6 +37,10 @@ def load_sources(spec: str | Path) -> list[Source]:
         return [_read(f) for f in files]
     if not path.is_file():
         raise StSyntaxError(f"no such ST file or folder '{path}'")
+    if path.suffix.lower() == ".xml":
+        from .plcopen_import import read_sources  # the importer builds Sources itself
+
+        return read_sources(path)
     return [_read(path)]
 
 

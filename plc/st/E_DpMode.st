@@ -1,6 +1,5 @@
-(* The regulator's mode; GVL_IO carries it as an INT (iModeCmd, iModeActive). *)
-TYPE E_DpMode : (
-    STANDBY := 0,   (* no thrust; the reference follows the vessel *)
-    AUTO := 1,      (* station keeping *)
-    SAFE := 2       (* the bench heartbeat stopped: set-points held, then no thrust *)
-) INT; END_TYPE
+(* The regulator's mode; GVL_IO carries it as an INT (iModeCmd, iModeActive).
+     STANDBY  no thrust; the reference follows the vessel
+     AUTO     station keeping
+     SAFE     the bench heartbeat stopped: set-points held, then no thrust *)
+TYPE E_DpMode : (STANDBY := 0, AUTO := 1, SAFE := 2) INT; END_TYPE
