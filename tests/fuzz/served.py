@@ -90,7 +90,8 @@ class Checks:
             out = self.link.exchange(self.t, SENTINEL)
             if self.link.health.alive and out["SYS.udiScans"] > self.last_scans:
                 break
-            assert time.monotonic() < deadline, f"the good client failed: {self.link.health.last_error}"
+            health = self.link.health
+            assert time.monotonic() < deadline, f"the good client failed: {health.last_error}"
             time.sleep(0.02)
         assert getattr(self.link, "refused_writes", 0) == refused
         assert self.inputs() == SENTINEL
