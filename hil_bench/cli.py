@@ -282,7 +282,9 @@ def build_parser() -> argparse.ArgumentParser:
                  "folder of the run folders (default: runs/suite)")  # fmt: skip
     suite.add_argument("--workers", type=int,
                        help="processes for fast-time runs (default: one per core)")  # fmt: skip
-    suite.add_argument("scenarios", help="folder of scenario files, or a glob ('dp2/*.yaml')")
+    suite.add_argument(
+        "scenarios", help="folder of scenario files (subfolders too), or a glob ('dp2/*.yaml')"
+    )
     suite.set_defaults(func=_suite)
 
     validate = command("validate", "check scenario files without running them")
