@@ -11,6 +11,7 @@ import re
 
 import numpy as np
 import pytest
+from clirun import hil_bench
 from matplotlib.patches import Circle
 from runfolder import (
     EVENTS,
@@ -507,6 +508,14 @@ def test_compare_one_precision_per_metric(tmp_path):
     for name, texts in printed.items():
         cells = "".join(f'<td class="num">{t}</td>' for t in texts)
         assert f"<td>{name}</td>{cells}" in page, name
+    # the terminal table of `hil-bench compare`: the same texts, a row per metric
+    done = hil_bench("compare", str(tmp_path / "r0"), str(tmp_path / "r1"),
+                     "--out", str(tmp_path / "c.html"))  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    lines = {line.split("│")[1].strip(): line for line in done.stdout.splitlines()
+             if line.count("│") == 5}  # fmt: skip
+    for name, texts in printed.items():
+        assert [cell.strip() for cell in lines[name].split("│")[2:5]] == texts, name
 
 
 def _hand_cycle(cols: dict, t_end_s: float) -> dict:
