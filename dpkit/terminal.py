@@ -31,11 +31,13 @@ class DefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter):
 
     An option whose help already says its default (or whose default is computed later and
     so is ``None``: the help must then say what it is) is left as written; a flag shows
-    ``(default: off)``.
+    ``(default: off)``, a required option ``(required)``.
     """
 
     def _get_help_string(self, action: argparse.Action) -> str | None:
         text = action.help or ""
+        if action.required and action.option_strings:
+            return f"{text} (required)"
         if not action.option_strings or "default" in text or action.default is None:
             return text
         if action.default is argparse.SUPPRESS:
@@ -43,3 +45,14 @@ class DefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter):
         if isinstance(action.default, bool):
             return f"{text} (default: {'on' if action.default else 'off'})"
         return f"{text} (default: %(default)s)"
+
+
+def show_defaults(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Give ``parser`` and every sub-command under it, however deep, the
+    :class:`DefaultsHelpFormatter`; returns ``parser``."""
+    parser.formatter_class = DefaultsHelpFormatter
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                show_defaults(sub)
+    return parser

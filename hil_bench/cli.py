@@ -239,9 +239,7 @@ def _probe(args: argparse.Namespace, console: Console) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``hil-bench``."""
-    parser = argparse.ArgumentParser(
-        prog="hil-bench", description=__doc__, formatter_class=terminal.DefaultsHelpFormatter
-    )
+    parser = argparse.ArgumentParser(prog="hil-bench", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     target_help = (
         "run against this instead of the scenario's target: embedded, sil, softplc, "
@@ -255,8 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
     duration_help = "override the duration (s) (default: the scenario's duration_s)"
 
     def command(name: str, what: str) -> argparse.ArgumentParser:
-        return sub.add_parser(name, help=what, description=what,
-                              formatter_class=terminal.DefaultsHelpFormatter)  # fmt: skip
+        return sub.add_parser(name, help=what, description=what)
 
     def runs(name: str, what: str, out: str) -> argparse.ArgumentParser:
         """A command that runs scenarios: the options ``run`` and ``suite`` share."""
@@ -316,7 +313,7 @@ def build_parser() -> argparse.ArgumentParser:
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)
     plc.set_defaults(func=lambda args, console: softplc_cli.run(args))
-    return parser
+    return terminal.show_defaults(parser)
 
 
 def main(argv: list[str] | None = None) -> int:

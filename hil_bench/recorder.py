@@ -23,7 +23,7 @@ import numpy as np
 from hil_bench.csv_writer import COUNT, WRITE_FAILED
 from hil_bench.grading import Grader
 from hil_bench.runner import Bench
-from plc.tags import FROM_PLC, Tag
+from plc.tags import FROM_PLC, Tag, TagRoles
 from vessel_model import Vessel
 
 VESSEL_FIELDS = ("north_m", "east_m", "heading_deg", "total_north_m", "total_east_m",
@@ -116,6 +116,8 @@ class Recorder:
         self._invalid_seen = 0
         self._invalid_last_step = False
         self._alive = True
+        self._stopped_tag = TagRoles.of(tags).status.get("stopped")
+        self._plc_stopped = False
         log = self.folder / "log.csv"
         log.write_text(",".join(self.columns) + "\n", encoding="utf-8")
         self._writer = subprocess.Popen(
@@ -149,6 +151,11 @@ class Recorder:
             self._invalid_last_step = True
         else:
             self._invalid_last_step = False
+        stopped = self._stopped_tag is not None and outputs.get(self._stopped_tag, 0.0) > 0.5
+        if stopped != self._plc_stopped:  # the PLC's task stopped (E2), or runs again
+            self._plc_stopped = stopped
+            if stopped:
+                self.event(t_s, "plc_stopped", self._stop_detail())
         if bench.peer_alive != self._alive:  # a network PLC stopped answering, or came back
             self._alive = not self._alive
             if self._alive:
@@ -165,6 +172,13 @@ class Recorder:
         self._rows += 1
         if time.perf_counter() - self._last_write >= self.flush_s:
             self._write()
+
+    def _stop_detail(self) -> str:
+        """Why the PLC stopped, as far as its link knows: the in-process soft-PLC names the
+        POU and file:line (or the overruns); a network PLC only sets its stopped tag."""
+        reason = getattr(self.bench.link, "stop_reason", None)
+        return (f"{reason or f'{self._stopped_tag} set: its task stopped (E2)'}; "
+                "outputs at their safe values")  # fmt: skip
 
     def _fill(self, row: np.ndarray, t_s: float, outputs: dict) -> None:
         v, bench = self.vessel, self.bench

@@ -67,9 +67,16 @@ class SoftPlcLink:
         task.advance(t_s)
         frame = task.read_outputs(t_s)
         if frame is not self._frame:  # a newly published frame: stamp it once
-            frame.update(task.status())
+            frame.update(task.status(t_s))
             self._frame = frame
         return frame
+
+    @property
+    def stop_reason(self) -> str | None:
+        """Why the PLC's task stopped (E2: the POU and file:line, or the overruns), or None
+        while it runs. A network PLC only says that it stopped (``status:stopped``)."""
+        stats = self.task.stats
+        return stats.fault if stats.stopped else None
 
     def close(self) -> None:
         """Nothing to release."""

@@ -258,13 +258,9 @@ def quiet_protocol_libraries() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m plc.softplc``."""
     quiet_protocol_libraries()
-    parser = argparse.ArgumentParser(
-        prog="python -m plc.softplc",
-        description=__doc__,
-        formatter_class=terminal.DefaultsHelpFormatter,
-    )
+    parser = argparse.ArgumentParser(prog="python -m plc.softplc", description=__doc__)
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return run(terminal.show_defaults(parser).parse_args(argv))
 
 
 if __name__ == "__main__":

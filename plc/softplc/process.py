@@ -83,7 +83,7 @@ class SoftPlc:
         for came_in, frame in self.image.take_inputs():
             task.write_inputs(self.plc_time(came_in), frame)
         task.advance(now_plc_s)
-        self.image.publish({**task.read_outputs(now_plc_s), **task.status()})
+        self.image.publish({**task.read_outputs(now_plc_s), **task.status(now_plc_s)})
         if self.on_publish is not None:
             self.on_publish()
 
@@ -94,8 +94,9 @@ class SoftPlc:
             due = self.task.next_event_s()
             wait_until(self.wall_time(due), spin_s=0.0)  # the servers share the GIL
             self.step(due)
-        # after an E2 stop the safe outputs stay published; keep serving them
+        # after an E2 stop the safe outputs stay published, from the watchdog's firing on
         if self.task.stats.stopped:
+            wait_until(self.wall_time(self.task.stats.stopped_at_s), spin_s=0.0)
             self.image.publish({**self.task.read_outputs(float("inf")), **self.task.status()})
 
     def stop(self) -> None:

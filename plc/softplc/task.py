@@ -128,7 +128,8 @@ class TaskStats:
     exec_sum_ms: float = 0.0
     overruns: int = 0
     stopped: bool = False
-    fault: str = ""  # why a scan was stopped by the watchdog (POU, file:line), if one was
+    fault: str = ""  # why the task stopped (E2): the POU and file:line, or the overruns
+    stopped_at_s: float = math.inf  # PLC time the watchdog fired: safe outputs from then
 
     @property
     def exec_avg_ms(self) -> float:
@@ -214,8 +215,7 @@ class PlcTask:
                 exec_s = modelled_us(instance.last_scan_counts, self._cost_us) * 1e-6
         except StWatchdogError as exc:  # E2 while the scan runs, at the same limit
             st.overruns += 1
-            st.fault = str(exc)
-            self._stop(start_s + self.config.watchdog_sensitivity * self._watchdog_s)
+            self._stop(start_s + self.config.watchdog_sensitivity * self._watchdog_s, f"E2: {exc}")
             return
         exec_s *= self.config.execution_scale
         st.scans += 1
@@ -235,19 +235,24 @@ class PlcTask:
             # E2: sensitivity overruns in a row, or one scan longer than sensitivity x watchdog;
             # the watchdog fires while the scan runs, and the outputs go to their safe values
             if exec_s > sensitivity * wd:
-                self._stop(start_s + sensitivity * wd)
+                self._stop(start_s + sensitivity * wd, f"E2: a scan of {exec_ms:.3g} ms, over "
+                           f"{sensitivity} x the {1e3 * wd:g} ms watchdog")  # fmt: skip
                 return
             if self._overruns_in_row >= sensitivity:
-                self._stop(start_s + wd)
+                self._stop(start_s + wd, f"E2: {sensitivity} scans in a row over the "
+                           f"{1e3 * wd:g} ms watchdog, the last of {exec_ms:.3g} ms")  # fmt: skip
                 return
         else:
             self._overruns_in_row = 0
         publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
         self._published.append((publish, prog.read()))
 
-    def _stop(self, at_s: float) -> None:
-        """The CPU stops at ``at_s`` (AC500 error E2): from then on, safe outputs only."""
+    def _stop(self, at_s: float, fault: str) -> None:
+        """The CPU stops at ``at_s`` (AC500 error E2) for ``fault``: from then on, safe
+        outputs only."""
         self.stats.stopped = True
+        self.stats.fault = fault
+        self.stats.stopped_at_s = at_s
         self._published = deque((when, values) for when, values in self._published if when < at_s)
         self._published.append((at_s, dict(self._safe)))
 
@@ -258,8 +263,10 @@ class PlcTask:
             due = min(due, self._published[0][0])
         return due
 
-    def status(self) -> dict[str, float]:
-        """The runtime's status tags (``SYS.*``) with their current values."""
+    def status(self, t_s: float = math.inf) -> dict[str, float]:
+        """The runtime's status tags (``SYS.*``) as of PLC time ``t_s`` (the latest by
+        default): a task stopped by its watchdog shows stopped from the watchdog's firing on,
+        not from the start of the scan it stopped."""
         st = self.stats
         return {
             "SYS.udiScans": st.scans % 4294967296,
@@ -267,7 +274,7 @@ class PlcTask:
             "SYS.rCycleAvgMs": st.exec_avg_ms,
             "SYS.rCycleMaxMs": st.exec_max_ms,
             "SYS.udiOverruns": st.overruns % 4294967296,
-            "SYS.xStopped": st.stopped,
+            "SYS.xStopped": st.stopped and t_s >= st.stopped_at_s - 1e-9,
         }
 
     def read_outputs(self, t_s: float) -> dict[str, float]:

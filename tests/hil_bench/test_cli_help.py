@@ -76,7 +76,8 @@ def test_every_option_of_every_command_shows_its_default(name):
             continue
         first = action.option_strings[0]
         assert first in entries, f"{name}: {first} missing from --help"
-        assert "(default: " in entries[first], f"{name} {first}: {entries[first]}"
+        said = entries[first]
+        assert "(default: " in said or "(required)" in said, f"{name} {first}: {said}"
 
 
 def test_probe_word_order_says_what_it_is_and_its_default():
@@ -118,9 +119,13 @@ def test_readme_command_lines_use_only_options_that_exist():
     """Every ``hil-bench COMMAND ...`` the README shows names options of that command."""
     text = README.read_text(encoding="utf-8")
     seen = 0
-    for m in re.finditer(r"hil-bench ([a-z]+)([^`#\n]*)", text):
-        name, rest = m.group(1), m.group(2)
-        if name not in COMMANDS:
+    for m in re.finditer(r"hil-bench ([a-z]+)( [a-z]+)?([^`#\n]*)", text):
+        name, sub, rest = m.group(1), m.group(2) or "", m.group(3)
+        if name + sub in COMMANDS:  # a sub-command: "plc check"
+            name += sub
+        elif name in COMMANDS:
+            rest = sub + rest
+        else:
             continue
         seen += 1
         unknown = set(OPTION.findall(rest)) - _options(COMMANDS[name]) - {"--help"}

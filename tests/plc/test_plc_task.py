@@ -514,6 +514,9 @@ def test_sensitivity_overruns_in_a_row_stop_with_safe_outputs(loop_project, wd_e
     task.advance(1.0)  # 350: third in a row -> E2
     assert (st.scans, st.overruns, st.stopped) == (5, 3, True)
     assert scan_starts(task) == [50, 100, 150, 250, 350]
+    assert st.fault.startswith("E2: 3 scans in a row over the 50 ms watchdog, the last of ")
+    # the third overrun is known when the 350 ms scan passes its 50 ms watchdog: 400 ms
+    assert [task.status(t)["SYS.xStopped"] for t in (0.399, 0.4)] == [False, True]
     safe = {"GVL.y": -1.0, "GVL.cnt": 0}
     assert task.read_outputs(1.0) == safe
     task.write_inputs(1.0, {"GVL.n": N_SHORT})
@@ -565,6 +568,10 @@ def test_single_scan_longer_than_sensitivity_times_watchdog_stops(loop_project, 
     task.write_inputs(0.0, {"GVL.n": N_VLONG})
     task.advance(0.05)
     assert task.stats.stopped
+    assert task.stats.fault.startswith("E2: a scan of ")
+    assert task.stats.fault.endswith(" ms, over 3 x the 20 ms watchdog")
+    # the 50 ms scan is stopped where it passes 3 x 20 ms: at 110 ms
+    assert [task.status(t)["SYS.xStopped"] for t in (0.109, 0.11)] == [False, True]
 
 
 # ---------------------------------------------------------------------------------------
