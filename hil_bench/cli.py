@@ -331,9 +331,8 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenRunError as exc:
         errors.print(f"[red]run broken:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BROKEN
-    except ConnectionError as exc:  # probe: no PLC there, the same cause as a broken run
-        errors.print(f"[red]PLC unreachable:[/] {escape(str(exc))}", highlight=False,
-                     soft_wrap=True)  # fmt: skip
+    except ConnectionError as exc:  # probe: no PLC there, or one that refuses the tag file
+        errors.print(f"[red]broken:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return BROKEN
     except OSError as exc:  # a file the command could not read or write
         errors.print(f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
