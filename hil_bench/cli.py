@@ -60,6 +60,8 @@ def _speed(args: argparse.Namespace) -> float | None:
 def _show(result: RunResult, console: Console) -> None:
     console.print(verdict_table(result.summary))
     console.print(f"verdict: {verdict_text(result.verdict)}")
+    for warning in result.summary.get("warnings", []):
+        console.print(f"[yellow]warning:[/] {escape(warning)}", highlight=False)
     console.print(f"run folder: {escape(str(result.folder))}", highlight=False)
     if result.report_error is not None:
         console.print(f"[yellow]report:[/] {escape(result.report_error)}", highlight=False)

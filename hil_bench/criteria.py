@@ -216,9 +216,20 @@ class _WorstValue(Criterion):
         self._k = log.columns[self.column]
         self._worst = -math.inf
         self._at_s: float | None = None
+        self._settle_s = log.settle_s
+        self._settled = 0
 
     def _values(self, rows: Rows) -> np.ndarray:
+        self._settled += int(rows.settled.sum())
         return np.abs(rows.data[rows.settled, self._k])
+
+    def _unsettled(self) -> dict | None:
+        """The row of a log that never reached ``settle_s`` (a run stopped before): not
+        graded, neither passed nor failed; None if it did."""
+        if self._settled:
+            return None
+        return row(self.key, self.limit, None, None, None,
+                   f"not graded: the log ends before settle_s = {self._settle_s:g} s")  # fmt: skip
 
     def feed(self, rows: Rows) -> None:
         x = self._values(rows)
@@ -228,7 +239,9 @@ class _WorstValue(Criterion):
                 self._worst, self._at_s = float(x[k]), float(rows.t[rows.settled][k])
 
     def rows(self) -> list[dict]:
-        ok = math.isfinite(self._worst) and self._worst <= self.limit  # none after settling fails
+        if (out := self._unsettled()) is not None:
+            return [out]
+        ok = math.isfinite(self._worst) and self._worst <= self.limit  # no number fails
         return [row(self.key, self.limit, self._worst, self._at_s, ok)]
 
 
@@ -252,13 +265,15 @@ class PositionP95(PositionMax):
     key: ClassVar[str] = "position_p95_m"
 
     def start(self, log: Log) -> None:
-        self._k = log.columns[self.column]
+        super().start(log)
         self._sketch = QuantileSketch()
 
     def feed(self, rows: Rows) -> None:
         self._sketch.add(self._values(rows))
 
     def rows(self) -> list[dict]:
+        if (out := self._unsettled()) is not None:
+            return [out]
         p95 = self._sketch.percentile(95.0)
         return [row(self.key, self.limit, p95, None, math.isfinite(p95) and p95 <= self.limit)]
 
@@ -538,7 +553,9 @@ class RealtimeHeld(Criterion):
 @dataclass
 class ExpectedAlarms(Criterion):
     """``expected_alarms``: alarms (their ``alarm:NAME`` roles) the faults must raise after
-    the first fault; one row each, 1 when raised."""
+    the first fault; one row each, 1 when raised. Only a rise counts, a row high after a
+    row low (at or after the fault): an alarm standing before it, or already high in the
+    log's first row, was raised by something else and says nothing of the fault."""
 
     names: tuple[str, ...] = ()
     key: ClassVar[str] = "expected_alarms"
@@ -565,12 +582,18 @@ class ExpectedAlarms(Criterion):
         self._from_s = log.faults_from_s
         self._columns = {a: log.columns.get(f"plc.{log.alarms.get(a, '')}") for a in self.names}
         self._raised = {a: _Count() for a in self.names}
+        self._high: dict[str, bool | None] = dict.fromkeys(self.names)  # the last row's
 
     def feed(self, rows: Rows) -> None:
         since = rows.t >= self._from_s - 1e-9
         for name, k in self._columns.items():
-            if k is not None:
-                self._raised[name].add(rows.t, since & (np.nan_to_num(rows.data[:, k]) > 0.5))
+            if k is not None and len(rows.t):
+                high = np.nan_to_num(rows.data[:, k]) > 0.5
+                before = np.empty_like(high)
+                before[0] = high[0] if self._high[name] is None else self._high[name]
+                before[1:] = high[:-1]
+                self._high[name] = bool(high[-1])
+                self._raised[name].add(rows.t, since & high & ~before)
 
     def rows(self) -> list[dict]:
         out = []

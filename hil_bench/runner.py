@@ -144,8 +144,9 @@ def run(
     clock: FastClock | None = None,
     manipulators: Sequence[Manipulator] = (),
     bench: Bench | None = None,
+    until: Callable[[dict[str, float]], bool] | None = None,
 ) -> RunStats:
-    """Run the closed loop for ``duration_s`` simulated seconds.
+    """Run the closed loop for ``duration_s`` simulated seconds, or until ``until``.
 
     Parameters
     ----------
@@ -158,6 +159,8 @@ def run(
         Applied in order before each step.
     bench : Bench, optional
         Shared with the manipulators and observers; made here if not given.
+    until : callable, optional
+        Asked after each step with the PLC's outputs; the run ends when it says True.
     """
     io = BenchIO(tags, vessel)
     status = TagRoles.of(tags).status.values()
@@ -174,9 +177,13 @@ def run(
     ring = len(lateness)
     health = link.health
     # what exists now lives through the run: keep it out of the collector, so that a full
-    # collection (100 ms and more over a loaded process) cannot stall a paced step
-    gc.collect()
-    gc.freeze()
+    # collection (100 ms and more over a loaded process) cannot stall a paced step; a run in
+    # phases (a PLC's wait, a pre-roll, the run) is frozen once by its caller, so that no
+    # collection stalls the hand-over either (a PLC's watchdog would see the bench stop)
+    own_freeze = gc.get_freeze_count() == 0
+    if own_freeze:
+        gc.collect()
+        gc.freeze()
     start = time.perf_counter()
     clock.start(dt_s)
     done = 0
@@ -209,9 +216,12 @@ def run(
             compute[k % ring] = bench.compute_s = time.perf_counter() - t_work
             done = k + 1
             lateness[k % ring] = bench.lateness_s = clock.wait()
+            if until is not None and until(outputs):
+                break
     finally:
         wall = time.perf_counter() - start
-        gc.unfreeze()
+        if own_freeze:
+            gc.unfreeze()
     pacer = clock.pacer
     return RunStats(
         steps=done,

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gc
 import json
 import math
 import platform
@@ -33,8 +34,10 @@ from hil_bench.grading import PASSING, Grader, first_fault_s, wallclock_speed
 from hil_bench.live import LiveView
 from hil_bench.overrides import override
 from hil_bench.plc_cycle import status_tags
+from hil_bench.plc_state import PlcStateEvents
 from hil_bench.preroll import run_preroll
 from hil_bench.provenance import run_inputs
+from hil_bench.readiness import wait_ready
 from hil_bench.recorder import LogWriteError, Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, run
@@ -273,7 +276,13 @@ def run_scenario(
                 live.event(t_s, kind, detail)
 
         log(0.0, "run_start", f"target {scenario.target}")
+        observers.append(PlcStateEvents(tags, log))
+        gc.collect()  # the phases below run as one: see hil_bench.runner.run
+        gc.freeze()
         try:
+            if mode_of(scenario.target) == "HIL":  # a PLC that was running before the bench
+                log(0.0, "plc_ready", wait_ready(scenario, link, tags, clock))
+                start = time.perf_counter()
             if scenario.preroll is not None:  # the same loop, seen by the live view only
                 paced = clock if mode_of(scenario.target) == "HIL" else None  # a PLC's own
                 run_preroll(scenario.preroll, bench, link, tags, scenario.dt_s,
@@ -301,6 +310,7 @@ def run_scenario(
         except LogWriteError as exc:
             stopped = str(exc)
         finally:
+            gc.unfreeze()
             try:
                 recorder.end_log()
             except LogWriteError as exc:
@@ -362,6 +372,12 @@ def finish(
     verdict, rows = grader.result() if grader.rows else ("FAIL", [])
     complete = any(kind == "run_end" for _, kind, _ in events)
     stopped = next((detail for _, kind, detail in events if kind == "run_stopped"), None)
+    warnings = [
+        f"alarm {detail} was already high at the first step (t = {t:g} s): its rise came "
+        "before the run, and counts for no expected alarm"
+        for t, kind, detail in events
+        if kind == "alarm_standing"
+    ]
     simulated = grader.last_t_s if grader.rows else 0.0
     summary = {
         "scenario": meta["scenario"],
@@ -379,6 +395,7 @@ def finish(
         "criteria": rows,
         "timing": grader.timing(),
         "link": grader.link(),
+        "warnings": warnings,
         "events": [{"t_s": t, "event": kind, "detail": detail} for t, kind, detail in events],
         "damaged_rows": damaged,
     }

@@ -13,7 +13,8 @@
 # names works unchanged: plc_heartbeat, bench_heartbeat, alarm:NAME (the alarm name that
 # criteria.expected_alarms uses; alarm:watchdog feeds no_watchdog_trip), demand:THRUSTER
 # (the thrust demand of a thruster of the vessel file, drawn in the report), status:NAME
-# (a runtime status: scans, cycle_min_ms, cycle_mean_ms, cycle_max_ms, overruns, stopped).
+# (a runtime status: scans, cycle_min_ms, cycle_mean_ms, cycle_max_ms, overruns, stopped;
+# and mode, the regulator's mode 0 standby, 1 auto, 2 safe, which the bench waits on).
 opcua_prefix: "ns=4;s=|var|AC500.Application."
 tags:
   - {tag: GVL_IO.rPosRef1North, type: REAL, dir: to_plc, unit: "m", modbus: 0, bench: pos1_north_m}
@@ -69,7 +70,7 @@ tags:
   - {tag: GVL_IO.rBt1ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 216, tolerance: 0.5, role: demand:bt1}
   - {tag: GVL_IO.rBt2ThrustSp, type: REAL, dir: from_plc, unit: "kN", modbus: 218, tolerance: 0.5, role: demand:bt2}
   - {tag: GVL_IO.udiPlcHeartbeat, type: UDINT, dir: from_plc, unit: "count", modbus: 220, role: plc_heartbeat}
-  - {tag: GVL_IO.iModeActive, type: INT, dir: from_plc, unit: "", modbus: 266}
+  - {tag: GVL_IO.iModeActive, type: INT, dir: from_plc, unit: "", modbus: 266, role: status:mode}
   - {tag: GVL_IO.iFalConfig, type: INT, dir: from_plc, unit: "", modbus: 267}
   - {tag: GVL_IO.xAlmPosition, type: BOOL, dir: from_plc, unit: "", modbus: 268, role: alarm:position}
   - {tag: GVL_IO.xAlmHeading, type: BOOL, dir: from_plc, unit: "", modbus: 269, role: alarm:heading}

@@ -1,0 +1,64 @@
+"""The PLC's own state as the bench sees it in its tags: the regulator's mode (role
+``status:mode``) and its alarms (``alarm:`` roles), as events of the run.
+
+``plc_mode`` (the mode's name) is logged at the first step and whenever the mode changes;
+``alarm_standing`` (the alarm's name) for each alarm already high at the first step: it
+was raised before this run, by nothing the run did, and counts for no expected alarm
+(:class:`hil_bench.criteria.ExpectedAlarms` counts rises only).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from plc.tags import Tag, TagRoles
+from vessel_model import Vessel
+
+STANDBY, AUTO, SAFE = 0, 1, 2
+"""The regulator's modes as its ``GVL_IO.iModeCmd`` and ``iModeActive`` carry them
+(``E_DpMode`` of the ST)."""
+MODE_NAMES = {STANDBY: "standby", AUTO: "auto", SAFE: "safe"}
+
+
+def mode_name(value: float) -> str:
+    """The name of the mode ``value`` (``standby``, ``auto``, ``safe``), or ``mode N`` for
+    a value the regulator does not define."""
+    if math.isfinite(value) and value == round(value) and int(value) in MODE_NAMES:
+        return MODE_NAMES[int(value)]
+    return f"mode {value:g}"
+
+
+class PlcStateEvents:
+    """Observer: logs ``plc_mode`` and ``alarm_standing`` through ``log(t_s, kind, detail)``.
+
+    Parameters
+    ----------
+    tags : list of Tag
+        The tag file; without a ``status:mode`` role no mode is logged.
+    log : callable
+        Records an event (the run's event log and live view).
+    """
+
+    def __init__(self, tags: list[Tag], log: Callable[[float, str, str], None]) -> None:
+        roles = TagRoles.of(tags)
+        self._mode_tag = roles.status.get("mode")
+        self._alarms = sorted(roles.alarms.items())
+        self._log = log
+        self._mode = math.nan
+        self._first = True
+
+    def __call__(
+        self, t_s: float, vessel: Vessel, inputs: dict[str, float], outputs: dict[str, float]
+    ) -> None:
+        """See the outputs of the step that ended at ``t_s``."""
+        if self._first:
+            self._first = False
+            for name, tag in self._alarms:
+                if outputs.get(tag, 0.0) > 0.5:
+                    self._log(t_s, "alarm_standing", name)
+        if self._mode_tag is not None:
+            mode = outputs.get(self._mode_tag, math.nan)
+            if mode == mode and mode != self._mode:  # not NaN, and changed
+                self._mode = mode
+                self._log(t_s, "plc_mode", mode_name(mode))
