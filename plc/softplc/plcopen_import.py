@@ -23,6 +23,9 @@ _POU_KEYWORDS = {tag: keyword for keyword, tag in POU_TYPES.items()}
 _QUALIFIERS = ("constant", "retain", "nonretain", "persistent")
 _UNSUPPORTED_ADDDATA = ("method", "property", "action", "transition")
 _INDENT = "    "
+_PARSER = etree.XMLParser(
+    remove_comments=True, resolve_entities=False, load_dtd=False, no_network=True
+)  # a file from elsewhere: no entity expansion, no DTD or network fetched
 
 
 @dataclass(frozen=True)
@@ -49,7 +52,7 @@ def read_objects(path: str | Path, padded: bool = False) -> list[StObject]:
     """
     path = Path(path)
     try:
-        root = etree.parse(str(path), etree.XMLParser(remove_comments=True)).getroot()
+        root = etree.parse(str(path), _PARSER).getroot()
     except OSError:
         raise StSyntaxError(f"no such PLCopen XML file '{path}'") from None
     except etree.XMLSyntaxError as exc:
