@@ -15,9 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from clirun import hil_bench
+from rich.console import Console
 
 from dpkit.yamlfile import ParameterError, Section, load_yaml
+from hil_bench.cli import build_parser
 from plc.softplc import compile_st
+from plc.softplc.cli import config_from_args
 from plc.softplc.errors import StError, StNameError
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import read_task_config
@@ -208,3 +211,9 @@ def test_the_dialect_is_a_plc_setting(tmp_path):
     path.write_text("cycle_ms: 50\ndialect: matiec\n")
     with pytest.raises(ParameterError, match="dialect"):
         read_task_config(Section(load_yaml(path), str(path)))
+
+
+def test_hil_bench_plc_dialect_sets_the_task_dialect():
+    for argv, want in ((["plc"], "codesys"), (["plc", "--dialect", "iec"], "iec")):
+        args = build_parser().parse_args([*argv, "--modbus", "off", "--opcua", "off"])
+        assert config_from_args(args, Console(quiet=True)).task.dialect == want
