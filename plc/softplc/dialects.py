@@ -11,6 +11,11 @@
 
 A typed literal (``REAL#0.5``) or a named REAL constant is REAL in both, which is why the
 shipped ST uses only those (``hil-bench plc check`` finds the others).
+
+The setting covers the arithmetic operators and comparisons. A literal argument of a
+standard function (``SQRT(2.0)``, ``MAX(0.0, r)``) takes the other arguments' type in both
+(for MIN, MAX, LIMIT and SEL the result is the same either way); and some targets compile
+LREAL itself as REAL, which neither dialect models.
 """
 
 from __future__ import annotations
