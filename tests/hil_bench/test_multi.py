@@ -27,7 +27,10 @@ def test_readers_alongside_the_bench_leave_its_run_alone(tmp_path):
     with softplc("--speed", str(SPEED), modbus=False) as plc:
         url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
         out = tmp_path / "run"
-        thread, box = run_in_thread(scenario_file(tmp_path, url, duration_s=40.0), out)
+        # a loopback PLC on loaded cores answers late now and then: lateness, not a loss
+        thread, box = run_in_thread(
+            scenario_file(tmp_path, url, duration_s=40.0, link=", timeout_s: 0.1"), out
+        )
         wait_for_rows(out, 50)
         seen = []
         while thread.is_alive() and len(seen) < 8:

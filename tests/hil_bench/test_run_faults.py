@@ -22,6 +22,11 @@ from hil_bench.local_plc import softplc
 from hil_bench.probe import probe
 from plc.tags import load_tags
 
+LATE_OK = ", timeout_s: 0.1"
+"""The link's budget in these runs (wall s): a loopback soft-PLC sharing two loaded cores
+answers later than a 10 ms step now and then, which is lateness, not the fault under test
+(as the embedded target's ``EMBEDDED_TIMEOUT_S``)."""
+
 pytestmark = [pytest.mark.network, pytest.mark.wallclock]
 
 
@@ -34,7 +39,9 @@ def test_plc_killed_and_restarted_is_a_lost_plc_in_the_report(tmp_path):
         ports = {"opcua": plc["opcua"], "modbus": None}
         url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
         out = tmp_path / "run"
-        thread, box = run_in_thread(scenario_file(tmp_path, url), out)
+        # 90 s: the restarted soft-PLC compiles its ST before it listens, on loaded cores
+        run = scenario_file(tmp_path, url, duration_s=90.0, link=LATE_OK)
+        thread, box = run_in_thread(run, out)
         wait_for_rows(out, 100)  # 10 s simulated
         plc["process"].kill()
         killed_wall = time.monotonic()
@@ -77,7 +84,7 @@ def proxied_plc():
 def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(tmp_path, proxied_plc):
     proxy, url = proxied_plc
     out = tmp_path / "run"
-    thread, box = run_in_thread(scenario_file(tmp_path, url), out)
+    thread, box = run_in_thread(scenario_file(tmp_path, url, link=LATE_OK), out)
     wait_for_rows(out, 100)
     proxy.stall()
     time.sleep(1.5)  # 7.5 s simulated: far beyond three 10 ms exchanges
@@ -149,7 +156,7 @@ def test_bench_killed_then_started_again_against_the_same_plc(tmp_path):
     tags = load_tags()
     with softplc("--speed", str(SPEED), modbus=False) as plc:
         url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
-        path = scenario_file(tmp_path, url)
+        path = scenario_file(tmp_path, url, link=LATE_OK)
         first = tmp_path / "first"
         bench = subprocess.Popen(
             [sys.executable, "-m", "hil_bench.cli", "run", str(path), "--out", str(first)],
