@@ -9,6 +9,7 @@ the XML file and line.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +24,7 @@ _POU_KEYWORDS = {tag: keyword for keyword, tag in POU_TYPES.items()}
 _QUALIFIERS = ("constant", "retain", "nonretain", "persistent")
 _UNSUPPORTED_ADDDATA = ("method", "property", "action", "transition")
 _INDENT = "    "
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _PARSER = etree.XMLParser(
     remove_comments=True, resolve_entities=False, load_dtd=False, no_network=True
 )  # a file from elsewhere: no entity expansion, no DTD or network fetched
@@ -149,7 +151,7 @@ class _Reader:
         return StObject(name, name, out.text())
 
     def gvl(self, el: etree._Element) -> StObject:
-        name = el.get("name") or "GVL"
+        name = self._name(el) if el.get("name") else "GVL"
         out = _Lines(self.padded)
         self._documentation(out, el)
         self._attributes(out, el)
@@ -158,9 +160,12 @@ class _Reader:
 
     # ---- parts ----------------------------------------------------------------------
     def _name(self, el: etree._Element) -> str:
+        """The ``name`` of ``el``, an IEC identifier (it also names a file of the import)."""
         name = el.get("name")
         if not name:
             raise self.error(el, f"<{_local(el)}> without a name")
+        if not _IDENTIFIER.fullmatch(name):
+            raise self.error(el, f"<{_local(el)}> name {name!r} is not an IEC identifier")
         return name
 
     def _refuse_extras(self, el: etree._Element, name: str) -> None:

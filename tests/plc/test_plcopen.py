@@ -241,6 +241,10 @@ def test_a_standard_name_declared_in_xml_is_refused_at_its_line(tmp_path):
         (("</project>", ""), "not well-formed XML"),
         (("<ST>\n            <xhtml", "<FBD>\n            <xhtml"), "a FBD body; only ST"),
         (('pouType="function"', 'pouType="method"'), "POU 'FC_Scale': unknown pouType 'method'"),
+        (
+            ('<pou name="FC_Scale"', '<pou name="../FC_Scale"'),
+            "'../FC_Scale' is not an IEC identifier",
+        ),
     ],
 )
 def test_what_cannot_be_imported_is_one_error_line(tmp_path, edit, message):
