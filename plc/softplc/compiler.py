@@ -36,6 +36,16 @@ def _stdlib() -> tuple[n.Item, ...]:
     return tuple(parse_source(Source(str(path), "STDLIB", path.read_text(encoding="utf-8"))))
 
 
+def attach_evaluator(model: Model, faults: Faults) -> None:
+    """Give ``model`` its evaluator of constant expressions (array bounds, CONSTANTs)."""
+
+    def evaluate(expr: n.Expr, pou: PouInfo | None) -> object:
+        scope = Scope(model, pou, None)
+        return ExprCompiler(scope, faults, label(pou), const_only=True).constant(expr).const
+
+    model.evaluate = evaluate
+
+
 def compile_sources(sources: list[Source], dialect: str = DEFAULT_DIALECT) -> CompiledCode:
     """Parse, check and compile ``sources`` (plus the standard function blocks), typing
     untyped real literals as ``dialect`` does (see :mod:`.dialects`)."""
@@ -46,12 +56,7 @@ def compile_sources(sources: list[Source], dialect: str = DEFAULT_DIALECT) -> Co
     model = Model([*_stdlib(), *user])
     model.dialect = check_dialect(dialect)
     faults = Faults()
-
-    def evaluate(expr: n.Expr, pou: PouInfo | None) -> object:
-        scope = Scope(model, pou, None)
-        return ExprCompiler(scope, faults, label(pou), const_only=True).constant(expr).const
-
-    model.evaluate = evaluate
+    attach_evaluator(model, faults)
     generator = Generator(model, faults)
     source = generator.generate()
     for number, origin in enumerate(generator.out.origins, start=1):

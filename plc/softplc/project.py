@@ -8,25 +8,28 @@ from pathlib import Path
 
 import numpy as np
 
+from . import compile_cache
 from . import iectypes as t
 from .compiler import CompiledCode, compile_sources
 from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError, StNameError, StTypeError
 from .paths import Location, resolve, scalar_paths
 from .runtime import f32, helpers
-from .source import load_sources
+from .source import is_source_text, load_sources
 from .symbols import PouInfo, key
 from .values import unpack_ops
 from .watchdog import Costs, ScanBudget, cpu_costs
 
 _TIME_MASK = 0xFFFFFFFF
+BACKEND = "python"  # the code generator of this engine (part of the compile-cache key)
 
 
 def compile_st(spec: str | Path, dialect: str = DEFAULT_DIALECT) -> Project:
     """Compile ST: a folder (all ``*.st`` inside, sorted), an ``.st`` file, or ST source text.
 
     ``dialect`` (``codesys`` or ``iec``) says how untyped real literals are typed in
-    calculations (see :mod:`plc.softplc.dialects`).
+    calculations (see :mod:`plc.softplc.dialects`). Sources read from files are compiled
+    once and then loaded from the compile cache (:mod:`plc.softplc.compile_cache`).
 
     Raises
     ------
@@ -38,13 +41,25 @@ def compile_st(spec: str | Path, dialect: str = DEFAULT_DIALECT) -> Project:
     except ValueError as exc:
         raise StError(str(exc)) from None
     try:
-        return Project(compile_sources(load_sources(spec), dialect))
+        return Project(_compile(spec, dialect))
     except StError:
         raise
     except (OSError, UnicodeDecodeError) as exc:
         raise StError(f"cannot read ST sources: {exc}") from exc
     except Exception as exc:  # a compiler bug must still surface as an StError
         raise StError(f"internal compiler error: {type(exc).__name__}: {exc}") from exc
+
+
+def _compile(spec: str | Path, dialect: str) -> CompiledCode:
+    sources = load_sources(spec)
+    if is_source_text(spec):
+        return compile_sources(sources, dialect)
+    entry = compile_cache.cache_key(sources, dialect, BACKEND)
+    compiled = compile_cache.load(entry)
+    if compiled is None:
+        compiled = compile_sources(sources, dialect)
+        compile_cache.store(entry, compiled)
+    return compiled
 
 
 class Project:

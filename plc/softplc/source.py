@@ -27,8 +27,8 @@ def load_sources(spec: str | Path) -> list[Source]:
 
     A ``str`` without any whitespace is taken as a path, anything else as ST text.
     """
-    if isinstance(spec, str) and (not spec or any(c.isspace() for c in spec)):
-        return [Source("<string>", "GVL", spec)]
+    if is_source_text(spec):
+        return [Source("<string>", "GVL", str(spec))]
     path = Path(spec)
     if path.is_dir():
         files = sorted(path.glob("*.st"))
@@ -42,6 +42,11 @@ def load_sources(spec: str | Path) -> list[Source]:
 
         return read_sources(path)
     return [_read(path)]
+
+
+def is_source_text(spec: str | Path) -> bool:
+    """Whether ``load_sources`` takes ``spec`` as ST text rather than a path."""
+    return isinstance(spec, str) and (not spec or any(c.isspace() for c in spec))
 
 
 def _read(path: Path) -> Source:

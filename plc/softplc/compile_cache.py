@@ -1,0 +1,95 @@
+"""Cache of compiled projects under the user's cache folder, so a second run of the same ST
+pays neither the parse nor the code generation.
+
+An entry is keyed by the SHA-256 of the engine (the soft-PLC's own source files, so any
+change to the compiler invalidates every entry), the Python version (the code object is
+stored with ``marshal``), the backend, the dialect and every source's name, GVL and text.
+A missing, stale or unreadable entry is compiled afresh and rewritten atomically; a
+failure to write one only costs the next run its compile.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import marshal
+import os
+import pickle
+import sys
+from functools import cache
+from pathlib import Path
+
+from .compiler import CompiledCode, attach_evaluator
+from .source import Source
+
+ENV_DIR = "DPHIL_CACHE_DIR"
+"""Environment variable naming the cache folder (default: the user's cache folder)."""
+
+_FORMAT = b"softplc-cache-1"
+
+
+def cache_dir() -> Path:
+    """The folder of compiled-project entries: ``$DPHIL_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/dp-hil/softplc`` (``~/.cache`` when unset; ``%LOCALAPPDATA%`` on
+    Windows)."""
+    explicit = os.environ.get(ENV_DIR)
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or (
+        os.environ.get("LOCALAPPDATA") if sys.platform == "win32" else None
+    )
+    root = Path(base) if base else Path.home() / ".cache"
+    return root / "dp-hil" / "softplc"
+
+
+@cache
+def engine_version() -> str:
+    """SHA-256 over the soft-PLC's compiler files (``*.py``, ``*.lark``, ``*.st``)."""
+    digest = hashlib.sha256()
+    here = Path(__file__).parent
+    for path in sorted([*here.glob("*.py"), *here.glob("*.lark"), *here.glob("*.st")]):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def cache_key(sources: list[Source], dialect: str, backend: str) -> str:
+    """The entry name of ``sources`` compiled with ``dialect`` by ``backend``."""
+    digest = hashlib.sha256(_FORMAT)
+    for part in (engine_version(), sys.version, backend, dialect):
+        digest.update(part.encode() + b"\0")
+    for src in sources:
+        for part in (src.name, src.gvl, src.text):
+            digest.update(part.encode() + b"\0")
+    return digest.hexdigest()
+
+
+def load(key: str) -> CompiledCode | None:
+    """The cached compile under ``key``, or ``None`` if absent or unreadable."""
+    path = cache_dir() / f"{key}.pickle"
+    try:
+        with path.open("rb") as f:
+            model, faults, source, code = pickle.load(f)
+        compiled = CompiledCode(model, faults, source, marshal.loads(code))
+    except Exception:  # absent, truncated by a crash, or written by another format
+        return None
+    attach_evaluator(compiled.model, compiled.faults)
+    return compiled
+
+
+def store(key: str, compiled: CompiledCode) -> None:
+    """Write ``compiled`` under ``key`` (atomically; silently skipped if it cannot be)."""
+    folder = cache_dir()
+    path = folder / f"{key}.pickle"
+    tmp = folder / f"{key}.{os.getpid()}.tmp"
+    model = compiled.model
+    evaluate, model.evaluate = model.evaluate, None  # a closure: re-attached on load
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        payload = (model, compiled.faults, compiled.source, marshal.dumps(compiled.code))
+        with tmp.open("wb") as f:
+            pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except (OSError, pickle.PicklingError, RecursionError):
+        tmp.unlink(missing_ok=True)
+    finally:
+        model.evaluate = evaluate

@@ -1,0 +1,115 @@
+"""The compile cache: a second compile of the same files neither parses nor generates, and
+the cached project behaves as a fresh compile (outputs, state, error places, op counts)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from plc.softplc import StRuntimeError, compile_st
+from plc.softplc import compiler as compiler_module
+from plc.softplc.compile_cache import ENV_DIR
+
+SRC = """PROGRAM Main
+VAR
+  x : REAL;
+  n : INT;
+  acc : ARRAY[1..4] OF REAL;
+  tmr : TON;
+  d : INT := 1;
+END_VAR
+x := x * REAL#1.0001 + REAL#0.1;
+n := n + 7;
+acc[(n MOD 4) + 1] := acc[(n MOD 4) + 1] + x;
+tmr(IN := TRUE, PT := T#120MS);
+n := n / d;
+END_PROGRAM
+"""
+
+
+@pytest.fixture
+def st_file(tmp_path, monkeypatch) -> Path:
+    monkeypatch.setenv(ENV_DIR, str(tmp_path / "cache"))
+    path = tmp_path / "Main.st"
+    path.write_text(SRC)
+    return path
+
+
+def _parses(monkeypatch) -> list[str]:
+    """Records every user source the compiler parses (the standard library is parsed once
+    per process, whichever compile comes first)."""
+    seen: list[str] = []
+    real = compiler_module.parse_source
+
+    def spy(src):
+        if src.gvl != "STDLIB":
+            seen.append(src.name)
+        return real(src)
+
+    monkeypatch.setattr(compiler_module, "parse_source", spy)
+    return seen
+
+
+def _trace(project, scans: int) -> list[tuple]:
+    prog = project.instance("Main", cycle_ms=10)
+    rows = []
+    for _ in range(scans):
+        prog.scan()
+        rows.append((prog["x"], prog["n"], *(prog[f"acc[{i}]"] for i in range(1, 5)),
+                     prog["tmr.Q"], prog["tmr.ET"], tuple(prog.last_scan_ops.items())))  # fmt: skip
+    return rows
+
+
+def test_second_compile_is_loaded_not_parsed(st_file, monkeypatch):
+    seen = _parses(monkeypatch)
+    fresh = compile_st(st_file)
+    assert seen == [str(st_file)]
+    cached = compile_st(st_file)
+    assert seen == [str(st_file)]  # nothing parsed the second time
+    assert cached.python_source == fresh.python_source
+    assert cached.variables("Main") == fresh.variables("Main")
+    trace = _trace(cached, 40)
+    assert trace == _trace(fresh, 40)
+    assert [row[1] for row in trace] == [7 * k for k in range(1, 41)]
+
+
+def test_changed_source_is_compiled_again(st_file, monkeypatch):
+    seen = _parses(monkeypatch)
+    compile_st(st_file)
+    st_file.write_text(SRC.replace("n + 7", "n + 5"))
+    project = compile_st(st_file)
+    assert seen == [str(st_file), str(st_file)]
+    prog = project.instance("Main")
+    prog.scan()
+    assert prog["n"] == 5
+
+
+def test_corrupt_entry_is_compiled_again(st_file, monkeypatch):
+    compile_st(st_file)
+    (entry,) = (st_file.parent / "cache").glob("*.pickle")
+    entry.write_bytes(b"\x80\x05truncated")
+    seen = _parses(monkeypatch)
+    project = compile_st(st_file)
+    assert seen == [str(st_file)]
+    assert project.instance("Main") is not None
+    seen.clear()
+    compile_st(st_file)  # rewritten by the recompile
+    assert seen == []
+
+
+def test_source_text_is_not_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv(ENV_DIR, str(tmp_path / "cache"))
+    compile_st(SRC)
+    assert not (tmp_path / "cache").exists()
+
+
+def test_cached_runtime_error_names_the_place(st_file):
+    compile_st(st_file)
+    prog = compile_st(st_file).instance("Main")
+    prog["d"] = 0
+    with pytest.raises(StRuntimeError) as info:
+        prog.scan()
+    err = info.value
+    assert (err.file, err.line) == (str(st_file), 13)
+    assert "division by zero in PROGRAM Main" in err.message
