@@ -6,13 +6,18 @@ allocation switching, saturation, the moving average filling. Each input
 frame is then fed to a fresh ST instance and a fresh reference, and each
 scan (write, scan, read) or step is timed; then to a SIL-ST link, one frame
 per 50 ms cycle, timing the whole exchange (task, I/O image, one scan) as the
-runner sees it. The last line printed is JSON.
+runner sees it. The compile is timed cold (an empty compile cache) and cached
+(the second compile of the same sources). The soft-PLC has one backend, the
+Python one, so ``st_scan_us_p50`` (the default backend) and
+``st_scan_python_us_p50`` are the same figure. The last line printed is JSON.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -23,6 +28,8 @@ from hil_bench.runner import run
 from hil_bench.scenario import load_scenario
 from plc.reference import Regulator
 from plc.softplc import compile_st
+from plc.softplc.compile_cache import ENV_DIR
+from plc.softplc.project import BACKEND
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import TaskConfig
 from plc.tags import load_tags
@@ -51,9 +58,17 @@ def main() -> None:
     args = parser.parse_args()
     frames = record_inputs(args.sim_s)
     tags = load_tags()
-    t0 = time.perf_counter()
-    project = compile_st("plc/st")
-    compile_s = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ[ENV_DIR] = cache  # an empty compile cache: the first compile is cold
+        t0 = time.perf_counter()
+        compile_st("plc/st")
+        t1 = time.perf_counter()
+        project = compile_st("plc/st")
+        t2 = time.perf_counter()
+        del os.environ[ENV_DIR]
+        if not any(Path(cache).glob("*.pickle")):
+            raise SystemExit("the compile cache was not written: compile_cached_s timed nothing")
+    compile_s, compile_cached_s = t1 - t0, t2 - t1
     st = TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags)
     ref = Regulator()
     st_us = np.empty(len(frames))
@@ -79,12 +94,15 @@ def main() -> None:
     print(
         json.dumps(
             {
+                "backend": BACKEND,
                 "st_scan_us_p50": round(p50_st, 1),
                 "st_scan_us_p99": round(float(np.percentile(st_us, 99)), 1),
+                "st_scan_python_us_p50": round(p50_st, 1),
                 "reference_step_us_p50": round(p50_ref, 1),
                 "reference_step_us_p99": round(float(np.percentile(ref_us, 99)), 1),
                 "st_exchange_us_p50": round(float(np.percentile(link_us, 50)), 1),
                 "compile_s": round(compile_s, 3),
+                "compile_cached_s": round(compile_cached_s, 3),
                 "scans": len(frames),
             }
         )
