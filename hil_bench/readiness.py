@@ -12,8 +12,9 @@ depends on its past:
   thrust of the last run, which its auto mode would have gone on with.
 
 So before the clock starts the bench feeds the PLC the sensors of a vessel held at the
-scenario's initial state (a spare vessel, re-placed every step: the run's own vessel and
-its sensor noise are untouched, however long the wait) and:
+scenario's initial state at t = 0 (a spare vessel, placed anew every step and sampled
+with fresh noise: the run's own vessel and its sensor noise are untouched, and the
+weather the PLC's filters see is the run's at t = 0, however long the wait) and:
 
 1. commands standby (``operator.mode`` 0). The regulator's standby clears its moving
    average, its reference filter and its allocation;
@@ -73,6 +74,10 @@ class _Wait:
     standing: list[str] = field(default_factory=list)
 
     def __call__(self, t_s: float, bench: Bench) -> None:
+        # every step the sensors read the run's first instant anew (its wave motion, its
+        # gust), with fresh noise: what the PLC's filters hold at the end does not depend
+        # on how long the wait took
+        self.hold.t = 0.0
         self.hold.set_state(list(self.eta))
         bench.operator["mode"] = float(AUTO if self.phase == "auto" else STANDBY)
 
