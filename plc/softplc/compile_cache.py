@@ -10,6 +10,7 @@ failure to write one only costs the next run its compile.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import marshal
 import os
@@ -25,6 +26,9 @@ ENV_DIR = "DPHIL_CACHE_DIR"
 """Environment variable naming the cache folder (default: the user's cache folder)."""
 
 _FORMAT = b"softplc-cache-1"
+MAX_ENTRIES = 32
+"""Entries kept; on a store beyond it the least recently used ones are removed (a fuzzer
+compiling hundreds of mutated projects must not fill the disk)."""
 
 
 def cache_dir() -> Path:
@@ -73,6 +77,8 @@ def load(key: str) -> CompiledCode | None:
     except Exception:  # absent, truncated by a crash, or written by another format
         return None
     attach_evaluator(compiled.model, compiled.faults)
+    with contextlib.suppress(OSError):
+        os.utime(path)  # recently used: kept by the pruning
     return compiled
 
 
@@ -89,7 +95,19 @@ def store(key: str, compiled: CompiledCode) -> None:
         with tmp.open("wb") as f:
             pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
+        _prune(folder)
     except (OSError, pickle.PicklingError, RecursionError):
         tmp.unlink(missing_ok=True)
     finally:
         model.evaluate = evaluate
+
+
+def _prune(folder: Path) -> None:
+    """Remove the least recently used entries beyond ``MAX_ENTRIES``."""
+    entries = []
+    for path in folder.glob("*.pickle"):
+        with contextlib.suppress(OSError):  # removed meanwhile by another process
+            entries.append((path.stat().st_mtime, path))
+    entries.sort(reverse=True)
+    for _, path in entries[MAX_ENTRIES:]:
+        path.unlink(missing_ok=True)

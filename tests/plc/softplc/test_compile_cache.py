@@ -3,11 +3,12 @@ the cached project behaves as a fresh compile (outputs, state, error places, op 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
-from plc.softplc import StRuntimeError, compile_st
+from plc.softplc import StRuntimeError, compile_cache, compile_st
 from plc.softplc import compiler as compiler_module
 from plc.softplc.compile_cache import ENV_DIR
 
@@ -113,3 +114,25 @@ def test_cached_runtime_error_names_the_place(st_file):
     err = info.value
     assert (err.file, err.line) == (str(st_file), 13)
     assert "division by zero in PROGRAM Main" in err.message
+
+
+def test_cache_keeps_the_most_recently_used_entries(tmp_path, monkeypatch):
+    monkeypatch.setenv(ENV_DIR, str(tmp_path / "cache"))
+    monkeypatch.setattr(compile_cache, "MAX_ENTRIES", 3)
+    paths = []
+    for k in range(5):
+        path = tmp_path / f"P{k}.st"
+        path.write_text(SRC.replace("n + 7", f"n + {k}"))
+        paths.append(path)
+    for path in paths[:3]:
+        compile_st(path)
+    entries = sorted((tmp_path / "cache").glob("*.pickle"), key=lambda p: p.stat().st_mtime)
+    for age, entry in enumerate(entries):  # distinct ages without waiting for the clock
+        os.utime(entry, (1000.0 + age, 1000.0 + age))
+    compile_st(paths[0])  # used again: now the newest
+    compile_st(paths[3])  # a fourth entry: the least recently used one (P1) goes
+    seen = _parses(monkeypatch)
+    for path in (paths[0], paths[2], paths[3], paths[1]):
+        compile_st(path)
+    assert seen == [str(paths[1])]
+    assert len(list((tmp_path / "cache").glob("*.pickle"))) == 3
