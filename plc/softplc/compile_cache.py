@@ -96,8 +96,9 @@ def store(key: str, compiled: CompiledCode) -> None:
             pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
         _prune(folder)
-    except (OSError, pickle.PicklingError, RecursionError):
-        tmp.unlink(missing_ok=True)
+    except Exception:  # a full disk, a read-only folder, a model too deep to pickle
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
     finally:
         model.evaluate = evaluate
 

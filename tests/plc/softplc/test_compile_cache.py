@@ -136,3 +136,17 @@ def test_cache_keeps_the_most_recently_used_entries(tmp_path, monkeypatch):
         compile_st(path)
     assert seen == [str(paths[1])]
     assert len(list((tmp_path / "cache").glob("*.pickle"))) == 3
+
+
+def test_unwritable_cache_still_compiles(tmp_path, monkeypatch):
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    monkeypatch.setenv(ENV_DIR, str(blocker / "cache"))
+    path = tmp_path / "Main.st"
+    path.write_text(SRC)
+    seen = _parses(monkeypatch)
+    for _ in range(2):
+        prog = compile_st(path).instance("Main")
+        prog.scan()
+        assert prog["n"] == 7
+    assert seen == [str(path), str(path)]  # nothing cached: compiled each time
