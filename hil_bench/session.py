@@ -42,6 +42,7 @@ from hil_bench.recorder import LogWriteError, Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, run
 from hil_bench.scenario import Scenario
+from hil_bench.start_check import check_start
 from hil_bench.targets import BrokenRunError, mode_of, open_target
 from plc.tags import TAGS_FILE, load_roles, load_tags
 from vessel_model import Vessel, load_vessel
@@ -281,6 +282,7 @@ def run_scenario(
         gc.freeze()
         try:
             if mode_of(scenario.target) == "HIL":  # a PLC that was running before the bench
+                log(0.0, "plc_clock", check_start(scenario, link, tags, clock))
                 log(0.0, "plc_ready", wait_ready(scenario, link, tags, clock))
                 start = time.perf_counter()
             if scenario.preroll is not None:  # the same loop, seen by the live view only

@@ -100,7 +100,9 @@ def open_target(
             url, timeout_s = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp", EMBEDDED_TIMEOUT_S
         try:
             link = _network_link(url, scenario, tags, timeout_s)
-        except (ConnectionError, OSError, LinkError) as exc:
+        except (ConnectionError, OSError) as exc:
             raise BrokenRunError(f"no PLC at {url}: {exc}") from None
+        except LinkError as exc:  # it answers, but not as the tag file says
+            raise BrokenRunError(f"the PLC at {url} disagrees with the tag file: {exc}") from None
         stack.callback(link.close)
         yield link, WallClock(scenario.link["speed"])

@@ -160,9 +160,11 @@ class ModbusLink:
         """Connect and read the outputs once, retrying for ``wait_s``: the PLC's first
         answer may be slower than an exchange's budget (a cold server)."""
         give_up = time.perf_counter() + wait_s
+        accepted = False  # a connection was accepted: something listens there
         while True:
             budget = max(self.timeout_s, give_up - time.perf_counter())
             if self._connect(time.perf_counter() + budget):
+                accepted = True
                 try:
                     outputs = self._read(time.perf_counter() + budget)
                 except (ModbusException, OSError, _DeadlineError, ValueError) as exc:
@@ -178,8 +180,10 @@ class ModbusLink:
                     return
             if time.perf_counter() >= give_up:
                 self._client.close()
+                hint = (" (it takes connections but gives no Modbus answer: another "
+                        "protocol's port, OPC UA's?)" if accepted else "")  # fmt: skip
                 raise ConnectionError(
-                    f"no Modbus TCP server answering at {self.host}:{self.port}: "
+                    f"no Modbus TCP server answering at {self.host}:{self.port}{hint}: "
                     f"{self.health.last_error}"
                 )
             time.sleep(0.05)
@@ -217,10 +221,14 @@ class ModbusLink:
             A name that is not an input tag.
         ValueError
             A value that does not fit its tag's type.
-        ModbusLinkError
-            The PLC refused a request of the plan (ILLEGAL FUNCTION/ADDRESS/VALUE).
         RuntimeError
             After :meth:`close`.
+
+        A request of the plan the PLC refuses (ILLEGAL FUNCTION/ADDRESS/VALUE: its map is
+        not the tag file's) is a miss like any other, its message the health's
+        ``last_error``: a run that meets it goes on with the PLC lost and says why, and
+        :mod:`hil_bench.start_check` ends a run whose first exchanges meet it. (Opening the
+        link raises :class:`ModbusLinkError` for it.)
 
         The returned dict is the link's own: do not modify it.
         """
@@ -243,9 +251,10 @@ class ModbusLink:
         try:
             self._write(payload, deadline)
             outputs = self._read(deadline)
-        except (ModbusException, OSError, _DeadlineError, ValueError) as exc:
+        except (ModbusException, OSError, _DeadlineError, ValueError, ModbusLinkError) as exc:
             self._client.close()  # a late answer must not be taken for the next request's
-            health.miss(f"{type(exc).__name__}: {exc}")
+            health.miss(str(exc) if isinstance(exc, ModbusLinkError) else
+                        f"{type(exc).__name__}: {exc}")  # fmt: skip
             if not health.alive:  # lost: connect again only as the backoff allows
                 health.connect_failed(time.perf_counter(), health.last_error or "")
             return self._outputs
