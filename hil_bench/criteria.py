@@ -13,6 +13,7 @@ rows) and its key in the README's criteria table.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -22,6 +23,7 @@ import numpy as np
 
 from dpkit.yamlfile import Section
 from hil_bench.quantiles import QuantileSketch
+from plc.reference.params import load_parameters
 from plc.softplc.task import TaskConfig
 from plc.tags import Tag, TagRoles
 
@@ -41,6 +43,13 @@ def alarm_tags(tags: list[Tag]) -> dict[str, str]:
 
 
 # ----------------------------------------------------------------- what criteria see
+@functools.cache
+def bench_watchdog_s() -> float:
+    """The regulator's watchdog of the bench heartbeat, in PLC time (s), from
+    ``plc/params.yaml``: a bench that stands still longer is one the PLC declares lost."""
+    return load_parameters().watchdog_s
+
+
 @dataclass(frozen=True)
 class Defaults:
     """What a criterion's default may depend on, when a scenario is read.
@@ -461,10 +470,11 @@ class RealtimeHeld(Criterion):
     time, then reads a vessel ``lateness × speed`` of its time in the past. Two bounds, in
     the PLC's time:
 
-    - ``lag_max_ms`` (default ``watchdog_sensitivity × watchdog_ms``, the watchdog time
-      being the task cycle unless set: 150 ms for a 50 ms task): no step may lag more. An
-      AC500 whose cycle runs later than that is stopped by its watchdog (E2), so it never
-      acts on older inputs;
+    - ``lag_max_ms`` (default the regulator's watchdog of the bench heartbeat,
+      ``supervision.bench_watchdog_s`` of ``plc/params.yaml``: 2000 ms): no step may lag
+      more. A bench that far behind is one the PLC would declare dead (its heartbeat stood
+      for the whole watchdog time), so whatever the PLC did then was not a test of the
+      regulator against a live plant;
     - ``late_ms`` (default one task cycle): a log interval whose worst step lagged more
       than that fed the PLC at least one scan of stale inputs; at most ``late_fraction``
       (default 0.01) of the intervals may.
@@ -481,8 +491,7 @@ class RealtimeHeld(Criterion):
 
     @classmethod
     def read(cls, s: Section, d: Defaults) -> Criterion | None:
-        watchdog_ms = d.plc.cycle_ms if d.plc.watchdog_ms is None else d.plc.watchdog_ms
-        lag_ms = d.plc.watchdog_sensitivity * watchdog_ms
+        lag_ms = 1e3 * bench_watchdog_s()
         value = s.raw(cls.key, True)
         if isinstance(value, bool):
             return cls(lag_ms, float(d.plc.cycle_ms)) if value else None

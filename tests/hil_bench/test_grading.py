@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from clirun import hil_bench
 from rich.console import Console
 
@@ -35,6 +36,8 @@ from hil_bench.suite import scenario_files
 from plc.softplc.task import TaskConfig
 from plc.tags import load_tags
 from vessel_model import load_vessel
+
+PARAMS = Path(__file__).resolve().parents[2] / "plc" / "params.yaml"
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 COLUMNS = ["t_s", "error.position_m", "error.heading_deg", "timing.lateness_ms"]
@@ -174,10 +177,13 @@ def test_realtime_defaults_come_from_the_plc_task_and_its_watchdog():
         d = Defaults(600.0, 80.0, {"watchdog": "GVL_IO.xAlmWatchdog"}, plc)
         return read_criteria(Section(section, "test.yaml", "criteria"), d).get("realtime_held")
 
-    assert read({}, TaskConfig(cycle_ms=50)) == RealtimeHeld(150.0, 50.0, 0.01)
+    # the lag bound is the PLC's bench-heartbeat watchdog (params.yaml: 2 s), the late-step
+    # bound one task cycle, both in PLC time
+    watchdog_s = yaml.safe_load(PARAMS.read_text())["supervision"]["bench_watchdog_s"]
+    assert read({}, TaskConfig(cycle_ms=50)) == RealtimeHeld(1e3 * watchdog_s, 50.0, 0.01)
     held = read({}, TaskConfig(cycle_ms=20, watchdog_ms=30.0, watchdog_sensitivity=2))
-    assert held == RealtimeHeld(60.0, 20.0, 0.01)
-    assert held.lag_max_s(speed=4.0) == pytest.approx(0.015)
+    assert held == RealtimeHeld(1e3 * watchdog_s, 20.0, 0.01)
+    assert held.lag_max_s(speed=4.0) == pytest.approx(watchdog_s / 4.0)
     assert read({"realtime_held": {"late_fraction": 0.05}}, TaskConfig()).late_fraction == 0.05
     assert read({"realtime_held": False}, TaskConfig()) is None
 
