@@ -57,6 +57,11 @@ class Param:
     min_value, max_value : float or None
     positive, increasing : bool
     fits : Fits or None
+    choices : tuple of str
+        An INT given by name in the parameter file: its value is the name's index.
+    vessel : str or None
+        Not in the parameter file: taken from the vessel file it names (``vessel:`` at
+        its top level) by :data:`plc.vessel_lf.QUANTITIES` (``lf_mass``, ``lf_damping``).
     """
 
     key: str
@@ -72,6 +77,8 @@ class Param:
     positive: bool = False
     increasing: bool = False
     fits: Fits | None = None
+    choices: tuple[str, ...] = ()
+    vessel: str | None = None
 
     @property
     def section(self) -> str:
@@ -125,6 +132,9 @@ class Schema:
         values: dict[str, Any] = {}
         lengths: dict[str, tuple[int, str]] = {}
         for p in self.params:
+            if p.vessel is not None:
+                values[p.field] = _from_vessel(root, p)
+                continue
             if p.section not in sections:
                 sections[p.section] = root.section(p.section)
             s = sections[p.section]
@@ -148,6 +158,8 @@ class Schema:
 def _value(s: Section, p: Param, table_len: int, lengths: dict[str, tuple[int, str]]) -> Any:
     """Parameter ``p`` from section ``s``, checked against its shape and bounds."""
     bounds = {"min_value": p.min_value, "max_value": p.max_value}
+    if p.choices:
+        return p.choices.index(s.text(p.name, choices=p.choices))
     if p.iec_type == "INT":
         low = int(p.min_value) if p.min_value is not None else 0
         high = int(p.max_value) if p.max_value is not None else None
@@ -165,6 +177,18 @@ def _value(s: Section, p: Param, table_len: int, lengths: dict[str, tuple[int, s
             raise s.error(p.name, f"expected {n} points, as {first} has, got {len(values)}")
     _check_numbers(s, p, values)
     return tuple(values)
+
+
+def _from_vessel(root: Section, p: Param) -> tuple[float, ...]:
+    """Parameter ``p`` computed from the vessel file the parameter file names."""
+    from plc.vessel_lf import QUANTITIES, vessel_diagonal
+
+    if p.vessel not in QUANTITIES:
+        raise ParameterError(f"{SCHEMA_FILE}: {p.key}: vessel: one of {', '.join(QUANTITIES)}")
+    try:
+        return vessel_diagonal(root.text("vessel"), p.vessel)
+    except ParameterError as exc:
+        raise root.error("vessel", str(exc)) from None
 
 
 def _rows(s: Section, p: Param) -> tuple[tuple[float, ...], ...]:
@@ -241,6 +265,8 @@ def load_schema(path: str | Path = SCHEMA_FILE) -> Schema:
             positive=s.flag("positive", False),
             increasing=s.flag("increasing", False),
             fits=fits,
+            choices=tuple(str(c) for c in s.raw("choices", ())),
+            vessel=s.text("vessel") if s.has("vessel") else None,
         )
         s.done()
         if p.table is not None and p.length is not None:

@@ -6,12 +6,32 @@
 # current). Units: SI with kN, kN·m, degrees, rpm and % where the names say so.
 # plc/params_schema.yaml gives each value its unit, bounds, shape and GVL_PAR name.
 cycle_s: 0.05                  # the PLC task interval the regulator integrates over
+vessel: psv                    # the vessel file the observer's mass and damping come from
+
+# What the controller acts on: `lowpass`, the paper's two-stage filter with the moving
+# average of the commanded forces as feed-forward, or `observer`, the passive
+# wave-filtering observer (Fossen & Strand 1999) with its bias estimate as feed-forward.
+estimator: lowpass
 
 filter:
   # Two cascaded first-order low-pass stages on north, east and heading: they take
   # the wave-frequency motion out (10 s waves are cut about 12 dB), and velocity
   # comes from the stages' difference, without numerical differentiation.
   time_constant_s: 4.0
+
+observer:
+  # The nonlinear passive observer: a notch at the wave peak, a low-pass cut-off above
+  # it, a bias and the vessel's low-frequency kinetics (M and D from the vessel file).
+  wave_period_s: 10.4            # Tp of the sea it is tuned for
+  notch_damping: 1.0             # zeta_n
+  wave_damping: 0.05             # lambda: notch depth about lambda / zeta_n (-26 dB)
+  cutoff_ratio: 1.2              # omega_c / omega_0
+  bias_time_constant_s: 1000.0   # T
+  # K3 = k3 M, K4 = k4 M: the low-frequency error poles near 0.1 rad/s, critically
+  # damped, with 1/T << K3/K4 (about 0.05 rad/s) < omega_0 < omega_c.
+  k3_per_mass: [0.0073, 0.0073, 0.0073]
+  k4_per_mass: [0.161, 0.161, 0.161]
+  resume_s: 20.0                 # a returning position reference ramps in over this
 
 position_references:
   antenna_m: [[10.0, -2.0], [10.0, 2.0]]   # body x, y of each DGNSS antenna

@@ -20,8 +20,33 @@ parameters:
   - {key: cycle_s, field: cycle_s, gvl: rCycleS, unit: s, min: 0.001, max: 1.0,
      doc: task interval the regulator integrates over}
 
+  - {key: estimator, field: estimator, gvl: iEstimator, type: INT, unit: "-",
+     choices: [lowpass, observer], doc: "the controller's estimate: 0 low-pass, 1 observer"}
+
   - {key: filter.time_constant_s, field: filter_t_s, gvl: rFilterTs, unit: s, positive: true,
      doc: low-pass stage time constant}
+
+  - {key: observer.wave_period_s, field: observer_wave_period_s, gvl: rObsWavePeriodS,
+     unit: s, positive: true, doc: "wave peak period, the notch at 2 pi / it"}
+  - {key: observer.notch_damping, field: observer_notch_damping, gvl: rObsNotchDamping,
+     unit: "-", positive: true, doc: notch damping zeta_n}
+  - {key: observer.wave_damping, field: observer_wave_damping, gvl: rObsWaveDamping,
+     unit: "-", positive: true, max: 1.0, doc: wave model damping lambda}
+  - {key: observer.cutoff_ratio, field: observer_cutoff_ratio, gvl: rObsCutoffRatio,
+     unit: "-", positive: true, doc: "cut-off omega_c over the wave peak frequency"}
+  - {key: observer.bias_time_constant_s, field: observer_bias_t_s, gvl: rObsBiasTs, unit: s,
+     positive: true, doc: bias time constant T}
+  - {key: observer.k3_per_mass, field: observer_k3, gvl: arObsK3, length: 3, unit: 1/s3,
+     min: 0.0, doc: bias gain K3 over the mass}
+  - {key: observer.k4_per_mass, field: observer_k4, gvl: arObsK4, length: 3, unit: 1/s2,
+     min: 0.0, doc: velocity gain K4 over the mass}
+  - {key: observer.resume_s, field: observer_resume_s, gvl: rObsResumeS, unit: s,
+     positive: true, doc: a returning position reference ramps in over}
+  - {key: observer.lf_mass, field: observer_mass, gvl: arObsMass, length: 3,
+     unit: "t, t, t.m2", vessel: lf_mass, doc: "low-frequency mass M_RB + M_A(0), diagonal"}
+  - {key: observer.lf_damping, field: observer_damping, gvl: arObsDamp, length: 3,
+     unit: "kN.s/m, kN.s/m, kN.m.s/rad", vessel: lf_damping,
+     doc: "low-frequency linear damping D_L(0), diagonal"}
 
   - {key: position_references.antenna_m, field: antenna_m, length: 2, unit: m,
      columns: {arAntX: DGNSS antenna x, arAntY: DGNSS antenna y}}

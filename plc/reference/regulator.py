@@ -26,11 +26,14 @@ from plc.reference.measurement import (
     scans,
     wrap_pi,
 )
+from plc.reference.observer import PassiveObserver
 from plc.reference.params import RegulatorParameters, load_parameters
 
 AUTO = 1
 STANDBY = 0
 SAFE = 2
+OBSERVER = 1
+"""``estimator`` of the parameters: the passive observer (0 is the low-pass filter)."""
 THRUSTERS = ("AzPs", "AzSb", "Bt1", "Bt2")
 
 INPUTS = (
@@ -92,6 +95,14 @@ class Regulator:
         self.posrefs = PositionReferences()
         self.wind = WindSensor()
         self.lp = (LowPass2(), LowPass2(), LowPass2())
+        self.obs = PassiveObserver()
+        self.obs_on = False
+        self.est_pos = [0.0, 0.0, 0.0]
+        """The estimate the controller acts on: north, east (m), heading (rad)."""
+        self.est_vel = [0.0, 0.0, 0.0]
+        """Its earth-frame rates (m/s, m/s, rad/s)."""
+        self.tau_obs = (0.0, 0.0, 0.0)
+        """Last scan's commanded forces less τ_W: the observer's τ."""
         self.ref = ReferenceFilter()
         self.avg = MovingAverage()
         self.fal = ForceAllocation()
@@ -147,8 +158,7 @@ class Regulator:
         self._measure(i)
         was_auto = o["iModeActive"] == AUTO
         o["iModeActive"] = AUTO if (i["iModeCmd"] == AUTO and self.have_est) else STANDBY
-        x = self.lp
-        start = (x[0].x2, x[1].x2, wrap_pi(x[2].x2))  # the vessel: where the reference starts
+        start = tuple(self.est_pos)  # the vessel: where the reference starts
         if o["iModeActive"] == AUTO:
             if not was_auto:  # entering auto: the reference starts at the vessel
                 self.ref.reset(*start)
@@ -161,14 +171,14 @@ class Regulator:
     def _measure(self, i: dict[str, float]) -> None:
         p = self.p
         o = self.out
-        est_psi = wrap_pi(self.lp[2].x2)
+        est_psi = self.est_pos[2]
         gyro = (
             (i["rGyro1Heading"], bool(i["xGyro1Valid"])),
             (i["rGyro2Heading"], bool(i["xGyro2Valid"])),
         )
         self.gyros.update(
             gyro,
-            est_psi, (self.lp[2].x1 - self.lp[2].x2) / p.filter_t_s, p,
+            est_psi, self.est_vel[2], p,
         )  # fmt: skip
         psi = self.gyros.heading if self.gyros.valid else est_psi
         self.posrefs.update(
@@ -176,8 +186,7 @@ class Regulator:
                 (i["rPosRef1North"], i["rPosRef1East"], i["iPosRef1Quality"]),
                 (i["rPosRef2North"], i["rPosRef2East"], i["iPosRef2Quality"]),
             ),
-            psi, self.lp[0].x2, self.lp[1].x2, (self.lp[0].x1 - self.lp[0].x2) / p.filter_t_s,
-            (self.lp[1].x1 - self.lp[1].x2) / p.filter_t_s, p,
+            psi, self.est_pos[0], self.est_pos[1], self.est_vel[0], self.est_vel[1], p,
         )  # fmt: skip
         self.wind.update(i["rWindSpeed"], i["rWindDirRel"], bool(i["xWindValid"]), p)
         self.num_fault |= self.wind.fault
@@ -196,6 +205,7 @@ class Regulator:
                 for k in range(3):
                     self.lp[k].reset(self.u_hold[k])
                 self.have_est = True
+            self._estimate()
             return
         if self.posrefs.valid:
             self.u_hold[0] = self.posrefs.north
@@ -207,12 +217,32 @@ class Regulator:
         self.lp[1].update(self.u_hold[1], a)
         self.u_hold[2] -= self.lp[2].update(self.u_hold[2], a, wrap=True)
         self.num_fault |= any(lp.fault for lp in self.lp)
+        self._estimate()
+
+    def _estimate(self) -> None:
+        """The estimate the controller acts on: the observer's, or the low-pass filter's."""
+        p = self.p
+        if p.estimator == OBSERVER and self.have_est:
+            y = (self.posrefs.north, self.posrefs.east, self.gyros.heading)
+            if self.obs_on:
+                self.obs.update(y, self.posrefs.valid, self.gyros.valid, self.tau_obs, p)
+            else:
+                self.obs.reset(*y)
+                self.obs_on = True
+            self.num_fault |= self.obs.fault
+            self.est_pos = list(self.obs.pos)
+            self.est_vel = list(self.obs.vel)
+            return
+        x = self.lp
+        tf = p.filter_t_s
+        self.est_pos = [x[0].x2, x[1].x2, wrap_pi(x[2].x2)]
+        self.est_vel = [(lp.x1 - lp.x2) / tf for lp in x]
 
     def _standby(self) -> None:
         o = self.out
-        x = self.lp
-        self.ref.reset(x[0].x2, x[1].x2, wrap_pi(x[2].x2))
+        self.ref.reset(*self.est_pos)
         self.avg.reset()
+        self.tau_obs = (0.0, 0.0, 0.0)
         self.fal.config = 3
         self.fal.dwell_n = 0
         for k in (*SAFE_ZERO, "rTauX", "rTauY", "rTauN", "rTauWindX", "rTauWindY", "rTauWindN"):
@@ -224,7 +254,6 @@ class Regulator:
     def _control(self, i: dict[str, float], start: tuple[float, float, float]) -> None:
         p = self.p
         o = self.out
-        x = self.lp
         sp = (i["rSpNorth"], i["rSpEast"], i["rSpHeading"])
         if all(real_finite(v) for v in sp):
             self.sp = (sp[0], sp[1], math.radians(sp[2]))
@@ -232,21 +261,18 @@ class Regulator:
             self.num_fault = True
         self.ref.update(*self.sp, p, start=start)
         self.num_fault |= self.ref.fault
-        psi = wrap_pi(x[2].x2)
-        tf = p.filter_t_s
-        e = (x[0].x2 - self.ref.pos[0], x[1].x2 - self.ref.pos[1], wrap_pi(psi - self.ref.pos[2]))
-        de = (
-            (x[0].x1 - x[0].x2) / tf - self.ref.vel[0],
-            (x[1].x1 - x[1].x2) / tf - self.ref.vel[1],
-            (x[2].x1 - x[2].x2) / tf - self.ref.vel[2],
-        )
+        est = self.est_pos
+        psi = est[2]
+        e = (est[0] - self.ref.pos[0], est[1] - self.ref.pos[1], wrap_pi(psi - self.ref.pos[2]))
+        de = [self.est_vel[k] - self.ref.vel[k] for k in range(3)]
         pd = [-(p.kp[k] * e[k] + p.kd[k] * de[k]) for k in range(3)]
         c = math.cos(psi)
         s = math.sin(psi)
         pd_body = (c * pd[0] + s * pd[1], -s * pd[0] + c * pd[1], pd[2])
         tw, tw_fault = wind_feedforward_checked(self.wind.u, self.wind.v, p)
         self.num_fault |= tw_fault
-        avg = self.avg.out
+        # the environmental feed-forward: the moving average, or the observer's bias
+        avg = self.obs.feedforward(psi, p) if p.estimator == OBSERVER else self.avg.out
         tau = (
             pd_body[0] + avg[0] + tw[0],
             pd_body[1] + avg[1] + tw[1],
@@ -259,7 +285,8 @@ class Regulator:
         angle_fb = (math.radians(i["rAzPsAngle"]), math.radians(i["rAzSbAngle"]))
         self.fal.update(tau, ready, angle_fb, p)
         ach = self.fal.achieved  # what the thrusters were set to give: no wind-up
-        self.avg.update((ach[0] - tw[0], ach[1] - tw[1], ach[2] - tw[2]), p)
+        self.tau_obs = (ach[0] - tw[0], ach[1] - tw[1], ach[2] - tw[2])
+        self.avg.update(self.tau_obs, p)
         self.num_fault |= self.fal.fault or self.avg.fault
         sp = thrust_to_setpoints(self.fal, p)
         for k, name in enumerate(
@@ -284,16 +311,16 @@ class Regulator:
     def _diagnostics(self) -> None:
         p = self.p
         o = self.out
-        x = self.lp
+        est = self.est_pos
         o["rTauAvgX"], o["rTauAvgY"], o["rTauAvgN"] = self.avg.out
-        o["rEstNorth"] = x[0].x2
-        o["rEstEast"] = x[1].x2
-        o["rEstHeading"] = _compass_deg(wrap_pi(x[2].x2))
+        o["rEstNorth"] = est[0]
+        o["rEstEast"] = est[1]
+        o["rEstHeading"] = _compass_deg(est[2])
         o["rRefNorth"] = self.ref.pos[0]
         o["rRefEast"] = self.ref.pos[1]
         o["rRefHeading"] = _compass_deg(self.ref.pos[2])
-        o["rPosError"] = math.hypot(x[0].x2 - self.ref.pos[0], x[1].x2 - self.ref.pos[1])
-        o["rHeadingError"] = math.degrees(wrap_pi(x[2].x2 - self.ref.pos[2]))
+        o["rPosError"] = math.hypot(est[0] - self.ref.pos[0], est[1] - self.ref.pos[1])
+        o["rHeadingError"] = math.degrees(wrap_pi(est[2] - self.ref.pos[2]))
         o["xAlmPosition"] = o["rPosError"] > p.position_alarm_m
         o["xAlmHeading"] = abs(o["rHeadingError"]) > p.heading_alarm_deg
         o["xAlmNumeric"] = self.num_fault

@@ -1,7 +1,8 @@
 PROGRAM DP_MAIN
 (* The DP regulator of "Rapid prototyping for enhanced dynamic positioning
    systems", one scan per task cycle:
-     measurement handling (reference voting, rejection, low-pass filter),
+     measurement handling (reference voting, rejection, low-pass filter, or the
+     passive wave-filtering observer FB_PassiveObserver by GVL_PAR.iEstimator),
      controller Eq. (2): tau_R = R(psi)^T [-(Kp e + Kd e')] + tau_PD + tau_W,
      force allocation Eqs. (3)-(6) with degraded modes, thrust allocation by
      combinator curves, and supervision (modes, alarms, heartbeat, watchdog).
@@ -18,6 +19,11 @@ VAR
     fbLpN : FB_LowPass2;                   (* north *)
     fbLpE : FB_LowPass2;                   (* east *)
     fbLpPsi : FB_LowPass2;                 (* heading *)
+    fbObs : FB_PassiveObserver;            (* GVL_PAR.iEstimator = OBSERVER *)
+    xObsOn : BOOL;                         (* the observer has started *)
+    arEstPos : T_Real3;                    (* the estimate the controller acts on (m, m, rad) *)
+    arEstVel : T_Real3;                    (* and its earth-frame rates (m/s, m/s, rad/s) *)
+    arTauObs : T_Real3;                    (* last scan's commanded forces less tau_W *)
     fbRef : FB_RefFilter;
     fbAvg : FB_MovingAverage;
     fbWindFF : FB_WindFF;
@@ -42,7 +48,6 @@ VAR_TEMP
     aiRefQ : T_Int2;
     rPsi : REAL;
     rGain : REAL;
-    rTf : REAL;
     arE : T_Real3;
     arDe : T_Real3;
     arPd : T_Real3;
@@ -51,6 +56,8 @@ VAR_TEMP
     axReady : T_Bool4;
     arAngleFb : T_Real2;
     arStart : T_Real3;
+    arObsY : T_Real3;
+    arFf : T_Real3;                        (* the environmental feed-forward (body) *)
     xNumFault : BOOL;                      (* a state or demand was no number this scan *)
     rCos : REAL;
     rSin : REAL;
@@ -59,6 +66,7 @@ END_VAR
 VAR CONSTANT
     DEG : REAL := 0.0174532925199433;      (* rad per degree *)
     TURN_DEG : REAL := 360.0;
+    OBSERVER : INT := 1;                   (* GVL_PAR.iEstimator: the passive observer *)
 END_VAR
     (* ---- supervision: heartbeat and the bench watchdog ---- *)
     GVL_IO.udiPlcHeartbeat := GVL_IO.udiPlcHeartbeat + 1;
@@ -92,12 +100,12 @@ END_VAR
 
     (* ---- measurement handling ---- *)
     xNumFault := FALSE;
-    rEstPsi := FC_WrapPi(fbLpPsi.rX2);
+    rEstPsi := arEstPos[3];
     arGyroDeg[1] := GVL_IO.rGyro1Heading;
     arGyroDeg[2] := GVL_IO.rGyro2Heading;
     axGyroGood[1] := GVL_IO.xGyro1Valid;
     axGyroGood[2] := GVL_IO.xGyro2Valid;
-    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := (fbLpPsi.rX1 - fbLpPsi.rX2) / GVL_PAR.rFilterTs);
+    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := arEstVel[3]);
     IF fbGyros.xValid THEN
         rPsi := fbGyros.rHeading;
     ELSE
@@ -110,9 +118,7 @@ END_VAR
     aiRefQ[1] := GVL_IO.iPosRef1Quality;
     aiRefQ[2] := GVL_IO.iPosRef2Quality;
     fbPosRefs(arNorth := arRefN, arEast := arRefE, aiQuality := aiRefQ, rPsi := rPsi,
-        rPredN := fbLpN.rX2, rPredE := fbLpE.rX2,
-        rVelN := (fbLpN.rX1 - fbLpN.rX2) / GVL_PAR.rFilterTs,
-        rVelE := (fbLpE.rX1 - fbLpE.rX2) / GVL_PAR.rFilterTs);
+        rPredN := arEstPos[1], rPredE := arEstPos[2], rVelN := arEstVel[1], rVelE := arEstVel[2]);
     fbWind(rSpeed := GVL_IO.rWindSpeed, rFromRelDeg := GVL_IO.rWindDirRel,
         xGood := GVL_IO.xWindValid);
     GVL_IO.xAlmPosRef1 := NOT fbPosRefs.axUsable[1];
@@ -150,6 +156,25 @@ END_VAR
         xNumFault := fbLpN.xFault OR fbLpE.xFault OR fbLpPsi.xFault;
     END_IF;
     xNumFault := xNumFault OR fbWind.xFault;
+    (* ---- the estimate the controller acts on: the observer's or the low-pass's ---- *)
+    IF GVL_PAR.iEstimator = OBSERVER AND xHaveEst THEN
+        arObsY[1] := fbPosRefs.rNorth;
+        arObsY[2] := fbPosRefs.rEast;
+        arObsY[3] := fbGyros.rHeading;
+        fbObs(arY := arObsY, xPosValid := fbPosRefs.xValid, xPsiValid := fbGyros.xValid,
+            arTau := arTauObs, xReset := NOT xObsOn);
+        xObsOn := TRUE;
+        xNumFault := xNumFault OR fbObs.xFault;
+        arEstPos := fbObs.arPos;
+        arEstVel := fbObs.arVel;
+    ELSE
+        arEstPos[1] := fbLpN.rX2;
+        arEstPos[2] := fbLpE.rX2;
+        arEstPos[3] := FC_WrapPi(fbLpPsi.rX2);
+        arEstVel[1] := (fbLpN.rX1 - fbLpN.rX2) / GVL_PAR.rFilterTs;
+        arEstVel[2] := (fbLpE.rX1 - fbLpE.rX2) / GVL_PAR.rFilterTs;
+        arEstVel[3] := (fbLpPsi.rX1 - fbLpPsi.rX2) / GVL_PAR.rFilterTs;
+    END_IF;
 
     (* ---- mode ---- *)
     xWasAuto := eMode = E_DpMode.AUTO;
@@ -160,9 +185,7 @@ END_VAR
     END_IF;
     GVL_IO.iModeActive := eMode;
 
-    arStart[1] := fbLpN.rX2;               (* the vessel: where the reference starts *)
-    arStart[2] := fbLpE.rX2;
-    arStart[3] := FC_WrapPi(fbLpPsi.rX2);
+    arStart := arEstPos;                   (* the vessel: where the reference starts *)
     IF eMode = E_DpMode.AUTO THEN
         IF NOT xWasAuto THEN
             (* entering auto: the reference starts at the vessel *)
@@ -180,23 +203,32 @@ END_VAR
         END_IF;
         fbRef(arSetpoint := arSp, arStart := arStart, xReset := FALSE);
         xNumFault := xNumFault OR fbRef.xFault;
-        rPsi := FC_WrapPi(fbLpPsi.rX2);
-        rTf := GVL_PAR.rFilterTs;
-        arE[1] := fbLpN.rX2 - fbRef.arPos[1];
-        arE[2] := fbLpE.rX2 - fbRef.arPos[2];
+        rPsi := arEstPos[3];
+        arE[1] := arEstPos[1] - fbRef.arPos[1];
+        arE[2] := arEstPos[2] - fbRef.arPos[2];
         arE[3] := FC_WrapPi(rPsi - fbRef.arPos[3]);
-        arDe[1] := (fbLpN.rX1 - fbLpN.rX2) / rTf - fbRef.arVel[1];
-        arDe[2] := (fbLpE.rX1 - fbLpE.rX2) / rTf - fbRef.arVel[2];
-        arDe[3] := (fbLpPsi.rX1 - fbLpPsi.rX2) / rTf - fbRef.arVel[3];
         FOR k := 1 TO 3 DO
+            arDe[k] := arEstVel[k] - fbRef.arVel[k];
             arPd[k] := -(GVL_PAR.arKp[k] * arE[k] + GVL_PAR.arKd[k] * arDe[k]);
         END_FOR;
         rCos := COS(rPsi);
         rSin := SIN(rPsi);
+        (* the environmental feed-forward: the moving average of the commanded forces, or
+           the observer's bias in the body frame, -R(psi)^T b, within the same limits *)
+        IF GVL_PAR.iEstimator = OBSERVER THEN
+            arFf[1] := -(rCos * fbObs.arBias[1] + rSin * fbObs.arBias[2]);
+            arFf[2] := -(-rSin * fbObs.arBias[1] + rCos * fbObs.arBias[2]);
+            arFf[3] := -fbObs.arBias[3];
+            FOR k := 1 TO 3 DO
+                arFf[k] := LIMIT(-GVL_PAR.arAvgLimit[k], arFf[k], GVL_PAR.arAvgLimit[k]);
+            END_FOR;
+        ELSE
+            arFf := fbAvg.arOut;
+        END_IF;
         fbWindFF(rU := fbWind.rU, rV := fbWind.rV);
-        arTau[1] := (rCos * arPd[1] + rSin * arPd[2]) + fbAvg.arOut[1] + fbWindFF.arTau[1];
-        arTau[2] := (-rSin * arPd[1] + rCos * arPd[2]) + fbAvg.arOut[2] + fbWindFF.arTau[2];
-        arTau[3] := arPd[3] + fbAvg.arOut[3] + fbWindFF.arTau[3];
+        arTau[1] := (rCos * arPd[1] + rSin * arPd[2]) + arFf[1] + fbWindFF.arTau[1];
+        arTau[2] := (-rSin * arPd[1] + rCos * arPd[2]) + arFf[2] + fbWindFF.arTau[2];
+        arTau[3] := arPd[3] + arFf[3] + fbWindFF.arTau[3];
         xNumFault := xNumFault OR fbWindFF.xFault;
         IF NOT (FC_IsFinite(arTau[1]) AND FC_IsFinite(arTau[2]) AND FC_IsFinite(arTau[3])) THEN
             xNumFault := TRUE;  (* a demand beyond the REAL range: none this scan *)
@@ -221,6 +253,7 @@ END_VAR
             arSample[k] := fbFal.arAchieved[k] - fbWindFF.arTau[k];
         END_FOR;
         fbAvg(arSample := arSample, xReset := FALSE);
+        arTauObs := arSample;              (* thrust plus the wind load tau_W stands for *)
         xNumFault := xNumFault OR fbFal.xFault OR fbAvg.xFault;
         GVL_IO.rAzPsRpmSp := FC_Interp(fbFal.arAzThrust[1], GVL_PAR.iAzCurveN,
             GVL_PAR.arAzCurveKn, GVL_PAR.arAzCurveRpm);
@@ -252,6 +285,9 @@ END_VAR
         fbRef(xReset := TRUE, arStart := arStart);
         fbAvg(xReset := TRUE);
         fbFal(xReset := TRUE);
+        FOR k := 1 TO 3 DO
+            arTauObs[k] := REAL#0.0;
+        END_FOR;
         GVL_IO.rAzPsRpmSp := 0.0;
         GVL_IO.rAzSbRpmSp := 0.0;
         GVL_IO.rBt1PitchSp := 0.0;
@@ -275,9 +311,9 @@ END_VAR
     GVL_IO.rTauAvgX := fbAvg.arOut[1];
     GVL_IO.rTauAvgY := fbAvg.arOut[2];
     GVL_IO.rTauAvgN := fbAvg.arOut[3];
-    GVL_IO.rEstNorth := fbLpN.rX2;
-    GVL_IO.rEstEast := fbLpE.rX2;
-    GVL_IO.rEstHeading := FC_WrapPi(fbLpPsi.rX2) / DEG;
+    GVL_IO.rEstNorth := arEstPos[1];
+    GVL_IO.rEstEast := arEstPos[2];
+    GVL_IO.rEstHeading := arEstPos[3] / DEG;
     IF GVL_IO.rEstHeading < REAL#0.0 THEN
         GVL_IO.rEstHeading := GVL_IO.rEstHeading + TURN_DEG;
     END_IF;
@@ -287,9 +323,9 @@ END_VAR
     IF GVL_IO.rRefHeading < REAL#0.0 THEN
         GVL_IO.rRefHeading := GVL_IO.rRefHeading + TURN_DEG;
     END_IF;
-    GVL_IO.rPosError := SQRT((fbLpN.rX2 - fbRef.arPos[1]) * (fbLpN.rX2 - fbRef.arPos[1])
-        + (fbLpE.rX2 - fbRef.arPos[2]) * (fbLpE.rX2 - fbRef.arPos[2]));
-    GVL_IO.rHeadingError := FC_WrapPi(fbLpPsi.rX2 - fbRef.arPos[3]) / DEG;
+    GVL_IO.rPosError := SQRT((arEstPos[1] - fbRef.arPos[1]) * (arEstPos[1] - fbRef.arPos[1])
+        + (arEstPos[2] - fbRef.arPos[2]) * (arEstPos[2] - fbRef.arPos[2]));
+    GVL_IO.rHeadingError := FC_WrapPi(arEstPos[3] - fbRef.arPos[3]) / DEG;
     GVL_IO.xAlmPosition := GVL_IO.rPosError > GVL_PAR.rPosAlarmM;
     GVL_IO.xAlmHeading := ABS(GVL_IO.rHeadingError) > GVL_PAR.rHeadAlarmDeg;
     GVL_IO.xAlmNumeric := xNumFault;

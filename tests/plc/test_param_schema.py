@@ -33,9 +33,32 @@ def _leaves(d: dict, prefix: str = "") -> list[str]:
 
 
 def test_schema_names_every_parameter_of_the_file_once() -> None:
-    keys = [p.key for p in SCHEMA.params]
-    assert sorted(keys) == sorted(_leaves(yaml.safe_load(TEXT)))
+    """Every leaf of the file but ``vessel`` (the file the vessel entries come from)."""
+    keys = [p.key for p in SCHEMA.params if p.vessel is None]
+    leaves = _leaves(yaml.safe_load(TEXT))
+    assert sorted(keys) == sorted(k for k in leaves if k != "vessel")
     assert len(set(keys)) == len(keys)
+
+
+def test_observer_mass_and_damping_are_the_vessel_files_diagonals_in_t_and_kn() -> None:
+    """Independent answer: the vessel model's own M = M_RB + M_A(0) and D_L(0), in SI."""
+    from vessel_model.params import read_vessel_file
+
+    hull = read_vessel_file(yaml.safe_load(TEXT)["vessel"]).hull
+    p = load_parameters()
+    assert p.observer_mass == pytest.approx(np.diag(hull.mass_matrix) / 1000.0, rel=1e-12)
+    assert p.observer_damping == pytest.approx(np.diag(hull.linear_damping) / 1000.0, rel=1e-12)
+    assert "lf_mass" not in yaml.safe_load(TEXT)["observer"]  # never copied by hand
+
+
+def test_estimator_is_given_by_name_and_becomes_its_index(tmp_path: Path) -> None:
+    assert load_parameters().estimator == ("lowpass", "observer").index(
+        yaml.safe_load(TEXT)["estimator"]
+    )
+    bad = tmp_path / "params.yaml"
+    bad.write_text(TEXT.replace("estimator: lowpass", "estimator: kalman"), encoding="utf-8")
+    with pytest.raises(ParameterError, match=r"params.yaml:\d+: estimator: must be one of"):
+        load_parameters(bad)
 
 
 def test_dataclass_has_one_field_per_schema_entry_with_the_files_values() -> None:
