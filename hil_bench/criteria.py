@@ -592,9 +592,11 @@ class ExpectedAlarms(Criterion):
         self._columns = {a: log.columns.get(f"plc.{log.alarms.get(a, '')}") for a in self.names}
         self._raised = {a: _Count() for a in self.names}
         self._high: dict[str, bool | None] = dict.fromkeys(self.names)  # the last row's
+        self._reached = False  # a row at or after the fault
 
     def feed(self, rows: Rows) -> None:
         since = rows.t >= self._from_s - 1e-9
+        self._reached |= bool(since.any())
         for name, k in self._columns.items():
             if k is not None and len(rows.t):
                 high = np.nan_to_num(rows.data[:, k]) > 0.5
@@ -609,6 +611,10 @@ class ExpectedAlarms(Criterion):
         for name, raised in self._raised.items():
             if self._columns[name] is None:
                 out.append(missing(f"alarm {name}", f"plc.<alarm:{name} tag>"))
+            elif not self._reached:  # stopped before the fault: it never happened
+                out.append(row(f"alarm {name}", None, None, None, None,
+                               f"not graded: the log ends before the first fault at "
+                               f"{self._from_s:g} s"))  # fmt: skip
             else:
                 out.append(row(f"alarm {name}", None, int(raised.n > 0), raised.at_s, raised.n > 0))
         return out

@@ -61,8 +61,9 @@ def test_run_takes_the_tag_file_and_word_order_on_its_command_line(tmp_path):
     assert "link.word_order little" in as_run.splitlines()[1]
 
 
-def test_a_tag_file_that_is_not_there_is_one_line_naming_the_option(tmp_path):
-    done = hil_bench("run", "scenarios/calm_box.yaml", "--target", "sil", "--tags",
+@pytest.mark.parametrize("command", ["run", "suite"])
+def test_a_tag_file_that_is_not_there_is_one_line_naming_the_option(tmp_path, command):
+    done = hil_bench(command, "scenarios/calm_box.yaml", "--target", "sil", "--tags",
                      str(tmp_path / "none.yaml"))  # fmt: skip
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [

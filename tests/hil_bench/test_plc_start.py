@@ -57,6 +57,16 @@ def test_an_expected_alarm_counts_only_when_it_rises_after_the_fault(alarm, rais
     ]  # fmt: skip
 
 
+def test_a_log_that_ends_before_the_fault_grades_its_alarms_not_at_all():
+    """Interrupted before the fault at 3 s, with the alarm standing from an earlier run: the
+    alarm is neither raised by the fault nor missed by it (issue 12, case 4)."""
+    columns = ["t_s", "plc.GVL_IO.xAlmPosRef1"]
+    out = _grade(Criteria(0.0, "pass", (ExpectedAlarms(("posref1",)),)), columns,
+                 [[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]], faults_from_s=3.0)  # fmt: skip
+    assert [(r["value"], r["passed"]) for r in out] == [(None, None)]
+    assert out[0]["note"] == "not graded: the log ends before the first fault at 3 s"
+
+
 def test_a_log_that_ends_before_the_settle_grades_position_and_heading_not_at_all():
     """Issue 12, case 9: stopped at 40 s of a run graded from 100 s, position and heading
     are not graded (neither pass nor FAIL), with the reason; a log that reaches the settle
