@@ -18,6 +18,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from dpkit import terminal
 from dpkit.yamlfile import ParameterError
+from hil_bench.capability import cli as capability_cli
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
@@ -311,6 +312,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("scenario", help="scenario YAML file")
     sim.add_argument("--duration-s", type=float, help=duration_help)
     sim.set_defaults(func=_simulate)
+
+    capability = command(
+        "capability",
+        "DP capability plots, DNV-ST-0111 style: the highest weather held from every "
+        "direction, intact and after the worst failure",
+    )
+    capability_cli.add_arguments(capability)
+    capability.set_defaults(func=capability_cli.run)
 
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)

@@ -20,6 +20,16 @@ DATA_DIR = Path(__file__).parent / "data"
 
 
 @dataclass(frozen=True)
+class RedundancyGroup:
+    """What one single failure takes out: thrusters, generators and bus sections (names)."""
+
+    name: str
+    thrusters: tuple[str, ...]
+    generators: tuple[str, ...]
+    buses: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class VesselParameters:
     """Everything that describes one vessel."""
 
@@ -32,6 +42,7 @@ class VesselParameters:
     thrusters: list[ThrusterParameters]
     power_plant: PowerPlantParameters
     sensors: list[SensorParameters]
+    redundancy_groups: tuple[RedundancyGroup, ...] = ()
 
 
 def resolve_vessel_path(name_or_path: str | Path) -> Path:
@@ -70,6 +81,12 @@ def read_vessel_file(name_or_path: str | Path) -> VesselParameters:
     sensors = [_sensor(s) for s in root.sections("sensors")]
     sensors += _thruster_feedback(root.section("thruster_feedback"), thrusters)
     _unique(root, "sensors", [s.name for s in sensors])
+    groups = (
+        tuple(_group(g, thrusters, plant) for g in root.sections("redundancy_groups"))
+        if root.has("redundancy_groups")
+        else ()
+    )
+    _unique(root, "redundancy_groups", [g.name for g in groups])
     params = VesselParameters(
         name=root.text("name"),
         description=root.text("description", ""),
@@ -80,6 +97,7 @@ def read_vessel_file(name_or_path: str | Path) -> VesselParameters:
         thrusters=thrusters,
         power_plant=plant,
         sensors=sensors,
+        redundancy_groups=groups,
     )
     root.done()
     return params
@@ -91,6 +109,28 @@ def _unique(root: Section, key: str, names: list[str]) -> None:
         if n in seen:
             raise root.error(key, f"duplicate name {n!r}")
         seen.add(n)
+
+
+def _group(
+    s: Section, thrusters: list[ThrusterParameters], plant: PowerPlantParameters
+) -> RedundancyGroup:
+    known = {
+        "thrusters": [t.name for t in thrusters],
+        "generators": [g.name for g in plant.generators],
+        "buses": list(plant.buses),
+    }
+    names = {}
+    for key, choices in known.items():
+        value = s.raw(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise s.error(key, "expected a list of names")
+        for v in value:
+            if v not in choices:
+                raise s.error(key, f"unknown {key[:-1]} {v!r}; known: {', '.join(choices)}")
+        names[key] = tuple(value)
+    g = RedundancyGroup(s.text("name"), names["thrusters"], names["generators"], names["buses"])
+    s.done()
+    return g
 
 
 def _hull(s: Section, tables: HydroTables) -> HullParameters:

@@ -139,6 +139,13 @@ power_plant:
     - {name: hotel_A, bus: A, load_kw: 300.0}
     - {name: hotel_B, bus: B, load_kw: 300.0}
 
+# Redundancy groups (DP class 2 worst-case single failure): what one failure takes out.
+# Each bus section is a group: its thrusters, its generators and the section itself (a
+# switchboard fault with the tie open). The capability study removes each in turn.
+redundancy_groups:
+  - {name: bus_A, thrusters: [az_ps, bt1], generators: [DG1, DG2], buses: [A]}
+  - {name: bus_B, thrusters: [az_sb, bt2], generators: [DG3, DG4], buses: [B]}
+
 sensors:
   # DGNSS: 1 Hz, white noise 0.3 m and a slowly wandering bias of 0.5 m.
   - name: pos1

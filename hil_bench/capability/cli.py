@@ -1,0 +1,160 @@
+"""``hil-bench capability``: DP station-keeping capability plots, DNV-ST-0111 style."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from rich.console import Console
+
+from dpkit.yamlfile import ParameterError, load_yaml
+from hil_bench.capability.capacity import capacity
+from hil_bench.capability.optimal import allocate_optimal
+from hil_bench.capability.output import write_outputs
+from hil_bench.capability.regulator import make_regulator_allocator, vessel_slots
+from hil_bench.capability.study import (
+    DIRECTION_CONVENTION,
+    QuasiStatic,
+    headings,
+    notation,
+    worst_of,
+)
+from hil_bench.capability.table import DEFAULT_TABLE, read_table
+from hil_bench.provenance import sha256_file
+from plc.reference.params import load_parameters
+from vessel_model.params import resolve_vessel_path
+from vessel_model.vessel import Vessel, load_vessel
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``hil-bench capability``."""
+    p.add_argument(
+        "vessel",
+        nargs="?",
+        default="psv",
+        help="bundled vessel name, vessel file, or a scenario file (its vessel)",
+    )
+    p.add_argument(
+        "--method",
+        choices=("quasi-static",),
+        default="quasi-static",
+        help="quasi-static: DNV-ST-0111 Level 2 style, the vessel's mean loads",
+    )
+    p.add_argument(
+        "--allocation",
+        choices=("optimal", "regulator"),
+        default="optimal",
+        help="optimal: an LP over the thrusters (what the hardware can do); regulator: "
+        "the reference regulator's own allocation and saturation (what it can do)",
+    )
+    p.add_argument(
+        "--cases",
+        default="intact,worst",
+        help="comma-separated: intact, worst, or redundancy group names",
+    )
+    p.add_argument(
+        "--headings-step",
+        type=float,
+        default=10.0,
+        help="heading step (deg); headings are where the weather comes FROM, relative "
+        "to the bow: 0 head-on, 90 from starboard",
+    )
+    p.add_argument(
+        "--table",
+        type=Path,
+        default=DEFAULT_TABLE,
+        help="environment table YAML (name; steps of number, wind_m_s, hs_m, tp_s, current_m_s)",
+    )
+    p.add_argument(
+        "--dynamic-allowance", type=float, default=1.25, help="factor on the summed mean loads"
+    )
+    p.add_argument(
+        "--power-reserve",
+        type=float,
+        default=0.10,
+        help="fraction of each island's generator rating held in reserve",
+    )
+    p.add_argument("--out", type=Path, default=Path("runs/capability"), help="output folder")
+
+
+def _vessel_of(arg: str) -> Path:
+    """The vessel file named by a vessel name or file, or by a scenario's ``vessel``."""
+    path = resolve_vessel_path(arg)
+    data = load_yaml(path)
+    if isinstance(data, dict) and "thrusters" in data:
+        return path
+    from hil_bench.scenario import load_scenario
+
+    return resolve_vessel_path(load_scenario(path).vessel)
+
+
+def run(args: argparse.Namespace, console: Console) -> int:
+    """Run the study and write its outputs; 0 on success."""
+    if args.dynamic_allowance < 1.0:
+        raise ParameterError(f"--dynamic-allowance {args.dynamic_allowance}: must be >= 1")
+    if not 0.0 <= args.power_reserve < 1.0:
+        raise ParameterError(f"--power-reserve {args.power_reserve}: must be in [0, 1)")
+    try:
+        heading_list = headings(args.headings_step)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    vessel_path = _vessel_of(args.vessel)
+    vessel = load_vessel(vessel_path)
+    table = read_table(args.table)
+    groups = {g.name: g for g in vessel.params.redundancy_groups}
+    wanted = [c.strip() for c in args.cases.split(",") if c.strip()]
+    for c in wanted:
+        if c not in ("intact", "worst", *groups):
+            known = ", ".join(("intact", "worst", *groups))
+            raise ParameterError(f"--cases: unknown case {c!r}; known: {known}")
+    if not groups and "worst" in wanted:
+        raise ParameterError(f"{vessel_path}: redundancy_groups: none declared, no worst case")
+    allocate = _allocator(args.allocation, vessel)
+    study = QuasiStatic(vessel, table, allocate, args.dynamic_allowance)
+    names = [t.name for t in vessel.params.thrusters]
+    results = {}
+    with console.status("quasi-static capability ...") as status:
+        for case, group in (("intact", None), *groups.items()):
+            status.update(f"quasi-static capability: {case}")
+            cap = capacity(vessel.params, group, args.power_reserve)
+            results[case] = study.case(cap, heading_list, names)
+    worst = worst_of({g: results[g] for g in groups}) if groups else results["intact"]
+    results["worst"] = worst
+    marks = notation(results["intact"], worst, heading_list)
+    text = "DP Capability-L2({A}, {B}, {C}, {D})".format(**marks)
+    doc = {
+        "method": "quasi-static",
+        "level": "L2",
+        "allocation": args.allocation,
+        "vessel": vessel.params.name,
+        "vessel_file": str(vessel_path),
+        "dynamic_allowance": args.dynamic_allowance,
+        "power_reserve": args.power_reserve,
+        "direction_convention": DIRECTION_CONVENTION,
+        "headings_deg": heading_list,
+        "notation": {**marks, "text": text},
+        "table": table.to_dict(),
+        "provenance": {
+            "vessel_sha256": sha256_file(vessel_path),
+            "table_sha256": sha256_file(Path(args.table)),
+        },
+        "runs": [],
+    }
+    json_path, csv_path = write_outputs(args.out, doc, {c: results[c] for c in wanted})
+    console.print(f"{text}  ({args.allocation} allocation, x{args.dynamic_allowance} loads)")
+    console.print(f"{DIRECTION_CONVENTION}")
+    console.print(f"wrote {json_path} and {csv_path}")
+    return 0
+
+
+def _allocator(name: str, vessel: Vessel):
+    if name == "optimal":
+        return allocate_optimal
+    kinds: dict[str, list[str]] = {}
+    for t in vessel.params.thrusters:
+        kinds.setdefault(t.kind, []).append(t.name)
+    try:
+        slots = vessel_slots(kinds)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    return make_regulator_allocator(load_parameters(), slots)
