@@ -13,7 +13,7 @@ services:
               "--modbus", "0.0.0.0:5020"]
     expose: ["4840", "5020"]
     healthcheck:
-      test: ["CMD", "hil-bench", "probe", "opc.tcp://127.0.0.1:4840/dp"]
+      test: ["CMD", "hil-bench", "probe", "opc.tcp://127.0.0.1:4840/dp", "--speed", "10"]
       interval: 5s
       timeout: 10s
       retries: 12

@@ -8,6 +8,7 @@ criteria, 2 a usage or configuration error, 3 the run broke or the PLC cannot be
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 from pathlib import Path
@@ -18,13 +19,12 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from dpkit import terminal
 from dpkit.yamlfile import ParameterError
-from hil_bench.capability import cli as capability_cli
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.overrides import override
-from hil_bench.probe import probe
+from hil_bench.probe import inspect
 from hil_bench.scenario import Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
@@ -235,8 +235,15 @@ def _probe(args: argparse.Namespace, console: Console) -> int:
     tags = load_tags(args.tags)
     if scheme_of(args.url) is None:
         raise ParameterError(f"probe: expected {URL_FORMS}, got {args.url}")
-    values, rtt = probe(args.url, tags, word_order=args.word_order)
-    console.print(probe_table(args.url, tags, values, rtt))
+    for name, value in (("--cycle-ms", args.cycle_ms), ("--speed", args.speed)):
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"probe: {name} must be a positive number, not {value:g}")
+    found = inspect(args.url, tags, cycle_ms=args.cycle_ms, speed=args.speed,
+                    word_order=args.word_order)  # fmt: skip
+    console.print(probe_table(args.url, tags, found.values, found.rtt_s, found.where,
+                              found.word_order))  # fmt: skip
+    for warning in found.warnings:
+        console.print(f"[yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
     return PASSED
 
 
@@ -300,26 +307,25 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", type=Path, help="HTML file (default: RUN_A/compare.html)")
     compare.set_defaults(func=_compare)
 
-    probe = command("probe", "read every tag of a PLC once (reads only)")
+    probe = command("probe", "read every tag of a PLC twice, 1 s apart, and warn about what "
+                    "looks wrong: heartbeat count, REALs, ranges (reads only)")  # fmt: skip
     probe.add_argument("url", help="modbus://HOST:PORT or opc.tcp://HOST:PORT/PATH")
     probe.add_argument("--tags", type=Path, default=TAGS_FILE, help="tag file")
     probe.add_argument("--word-order", choices=("big", "little"), default="big",
                        help="Modbus: the order of a REAL's two registers (big: high word "
                             "first), as the PLC was configured")  # fmt: skip
+    probe.add_argument("--cycle-ms", type=float, default=50.0,
+                       help="the PLC's task cycle (ms), which predicts its heartbeat's "
+                            "count")  # fmt: skip
+    probe.add_argument("--speed", type=float, default=1.0,
+                       help="the PLC's wall-clock factor (a soft-PLC's --speed; 1 for a "
+                            "real PLC), which predicts its heartbeat's count")  # fmt: skip
     probe.set_defaults(func=_probe)
 
     sim = command("simulate", "run the vessel alone in a scenario, in fast time")
     sim.add_argument("scenario", help="scenario YAML file")
     sim.add_argument("--duration-s", type=float, help=duration_help)
     sim.set_defaults(func=_simulate)
-
-    capability = command(
-        "capability",
-        "DP capability plots, DNV-ST-0111 style: the highest weather held from every "
-        "direction, intact and after the worst failure",
-    )
-    capability_cli.add_arguments(capability)
-    capability.set_defaults(func=capability_cli.run)
 
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)

@@ -102,7 +102,7 @@ def open_target(
             link = _network_link(url, scenario, tags, timeout_s)
         except (ConnectionError, OSError) as exc:
             raise BrokenRunError(f"no PLC at {url}: {exc}") from None
-        except LinkError as exc:  # it answers, but not as the tag file says
-            raise BrokenRunError(f"the PLC at {url} disagrees with the tag file: {exc}") from None
+        except LinkError as exc:  # an answer that is not the tag file's, or no answer
+            raise BrokenRunError(f"the PLC at {url}: {exc}") from None
         stack.callback(link.close)
         yield link, WallClock(scenario.link["speed"])

@@ -97,11 +97,23 @@ def suite_table(rows: Sequence[tuple[str, str, str, float | None, str]]) -> Tabl
     return table
 
 
-def probe_table(url: str, tags: Sequence[Tag], values: dict, rtt_s: float) -> Table:
-    """Every tag's value as read once from a PLC."""
+def probe_table(
+    url: str,
+    tags: Sequence[Tag],
+    values: dict,
+    rtt_s: float,
+    where: dict[str, str] | None = None,
+    word_order: str | None = None,
+) -> Table:
+    """Every tag's value as read from a PLC; with ``where``, each tag's registers (Modbus,
+    read in ``word_order``) or node id (OPC UA)."""
     shown_url = urlparse(url)._replace(netloc=urlparse(url).netloc.rpartition("@")[2]).geturl()
-    table = Table(title=escape(f"{shown_url}: {len(values)} tags read in {rtt_s * 1e3:.2f} ms"))
-    for column in ("tag", "type", "dir", "value", "unit"):
+    title = f"{shown_url}: {len(values)} tags read in {rtt_s * 1e3:.2f} ms"
+    if word_order is not None:
+        title += f", word order {word_order}"
+    table = Table(title=escape(title))
+    address = [] if where is None else ["registers" if word_order is not None else "node id"]
+    for column in ("tag", *address, "type", "dir", "value", "unit"):
         table.add_column(column, justify="right" if column == "value" else "left")
     for t in tags:
         v = values[t.tag]
@@ -109,7 +121,8 @@ def probe_table(url: str, tags: Sequence[Tag], values: dict, rtt_s: float) -> Ta
             shown = "[red]unreadable[/]"
         else:
             shown = f"{v:.4g}" if t.iec_type == "REAL" else f"{int(v)}"
-        table.add_row(t.tag, t.iec_type, t.direction, shown, t.unit)
+        at = [] if where is None else [escape(where[t.tag])]
+        table.add_row(t.tag, *at, t.iec_type, t.direction, shown, t.unit)
     return table
 
 

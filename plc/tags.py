@@ -42,6 +42,10 @@ class Tag:
         A status value of the PLC runtime (scan count, cycle times), not of the program.
     role : str or None
         What the bench uses it for (:data:`ROLE_KINDS`), e.g. ``alarm:posref1``.
+    plausible : (float, float) or None
+        The tag file's ``range: [lo, hi]``: the values (in ``unit``) the signal can
+        plausibly take; ``hil-bench probe`` warns about a value outside it (a wrong
+        register or word order reads as an absurd number).
     """
 
     tag: str
@@ -54,6 +58,7 @@ class Tag:
     tolerance: float | None
     runtime: bool = False
     role: str | None = None
+    plausible: tuple[float, float] | None = None
 
     @property
     def registers(self) -> int:
@@ -102,6 +107,7 @@ def _read(path: str | Path) -> tuple[list[Tag], str]:
             tolerance=s.number("tolerance", positive=True) if s.has("tolerance") else None,
             runtime=s.flag("runtime", False),
             role=s.text("role") if s.has("role") else None,
+            plausible=_plausible(s) if s.has("range") else None,
         )
         s.done()
         if t.role is not None:
@@ -121,6 +127,14 @@ def _read(path: str | Path) -> tuple[list[Tag], str]:
         tags.append(t)
     root.done()
     return tags, root.location("tags")
+
+
+def _plausible(s: Section) -> tuple[float, float]:
+    """A tag's ``range: [lo, hi]``, lo below hi."""
+    lo, hi = s.vector("range", length=2)
+    if not lo < hi:
+        raise s.error("range", f"expected [lo, hi] with lo < hi, got [{lo:g}, {hi:g}]")
+    return lo, hi
 
 
 PLC_HEARTBEAT, BENCH_HEARTBEAT = "plc_heartbeat", "bench_heartbeat"

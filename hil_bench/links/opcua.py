@@ -485,6 +485,9 @@ class OpcUaLink:
             return f"OPC UA {self.url}: refused with {name}" + (f": {hint}" if hint else "")
         if isinstance(exc, ConnectionRefusedError):
             return f"OPC UA {self.url}: nothing listening there"
+        if isinstance(exc, ConnectionError):  # it took the connection, then dropped it
+            return (f"OPC UA {self.url}: the connection closed with no OPC UA answer (another "
+                    f"protocol's port, Modbus's?): {exc!r}")  # fmt: skip
         if isinstance(exc, TimeoutError | asyncio.TimeoutError):
             return f"OPC UA {self.url}: no answer in time"
         if isinstance(exc, ua.UaError) and "No matching endpoints" in str(exc):
