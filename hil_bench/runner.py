@@ -183,7 +183,7 @@ def run(
     own_freeze = gc.get_freeze_count() == 0
     if own_freeze:
         gc.collect()
-        gc.freeze()
+    gc.freeze()  # (without a collection, cheap: what the earlier phases made joins the frozen)
     start = time.perf_counter()
     clock.start(dt_s)
     done = 0
