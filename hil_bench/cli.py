@@ -19,12 +19,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from dpkit import terminal
 from dpkit.yamlfile import ParameterError
+from hil_bench.capability import cli as capability_cli
 from hil_bench.grading import PASSING
 from hil_bench.junit import CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.overrides import override
 from hil_bench.probe import inspect
+from hil_bench.readiness import FRESH_S
 from hil_bench.scenario import Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
@@ -87,9 +89,13 @@ def _describe(scenario: Scenario) -> str:
 
 
 def _start(scenario: Scenario) -> str:
-    """How the run starts, when it does not start at rest."""
+    """How the run starts: after the wait for a PLC to be ready, and settled or at rest."""
+    wait = ""
+    if mode_of(scenario.target) == "HIL":
+        wait = (f"; first waits for the PLC: standby with its references and gyros admitted "
+                f"for {FRESH_S:g} s of its time, then auto")  # fmt: skip
     p = scenario.preroll
-    return "" if p is None else f"; starts settled, after a {p.duration_s:g} s pre-roll"
+    return wait + ("" if p is None else f"; starts settled, after a {p.duration_s:g} s pre-roll")
 
 
 def _run(args: argparse.Namespace, console: Console) -> int:
@@ -326,6 +332,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("scenario", help="scenario YAML file")
     sim.add_argument("--duration-s", type=float, help=duration_help)
     sim.set_defaults(func=_simulate)
+
+    capability = command(
+        "capability",
+        "DP capability plots, DNV-ST-0111 style: the highest weather held from every "
+        "direction, intact and after the worst failure",
+    )
+    capability_cli.add_arguments(capability)
+    capability.set_defaults(func=capability_cli.run)
 
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)
