@@ -1,7 +1,7 @@
 """The first seconds of a HIL run: the PLC answers, and its clock runs at the bench's speed.
 
 Before the PLC is brought to ready (:mod:`hil_bench.readiness`) the bench exchanges with
-it for :data:`CHECK_S` seconds of its own schedule, the sensors reading a spare vessel
+it for :data:`CHECK_WALL_S` of the wall clock at the least, the sensors reading a spare vessel
 held at the scenario's initial state (the run's vessel is untouched), and checks two
 things the rest of the run takes for granted:
 
@@ -33,9 +33,10 @@ from hil_bench.targets import BrokenRunError
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel, load_vessel
 
-CHECK_S = 2.0
-"""How long the check exchanges at the least (s of the bench's schedule): 40 scans of a
-50 ms task at the bench's speed."""
+CHECK_WALL_S = 1.0
+"""How long the check exchanges at the least (wall s): 20 scans of a 50 ms task at ×1, 200
+at ×10 (the rate is read from change to change of the heartbeat, each seen up to one
+exchange late: over a second that is a few per cent)."""
 MIN_BEATS = 20
 """Heartbeat counts the rate is measured over, at the least: a PLC slower than the bench
 is measured for longer, up to :data:`MAX_CHECK_S`."""
@@ -119,7 +120,8 @@ def speed_mismatch(beats: float, wall_s: float, cycle_ms: float, bench_speed: fl
 def check_start(
     scenario: Scenario, link: PlcLink, tags: list[Tag], clock: FastClock | None = None
 ) -> str:
-    """Exchange with the PLC for :data:`CHECK_S`; the detail of the ``plc_clock`` event.
+    """Exchange with the PLC for :data:`CHECK_WALL_S` at the least; the detail of the
+    ``plc_clock`` event.
 
     Raises
     ------
@@ -136,7 +138,7 @@ def check_start(
     cycle_ms = float(scenario.plc.cycle_ms)
     hold = load_vessel(scenario.vessel, seed=scenario.environment.seed)
     hold.set_environment(scenario.environment)
-    watch = _Watch(hold, scenario.initial_eta, heartbeat, link, CHECK_S / speed)
+    watch = _Watch(hold, scenario.initial_eta, heartbeat, link, CHECK_WALL_S)
     run(hold, link, tags, MAX_CHECK_S, scenario.dt_s, scenario.setpoint, [watch.observe],
         clock=clock, manipulators=[watch], until=watch.until)  # fmt: skip
     if watch.first is None or watch.last is None:
