@@ -1,7 +1,12 @@
-"""`hil-bench probe`: every tag read once over each protocol, nothing written."""
+"""`hil-bench probe`: every tag read over each protocol, nothing written; what looks wrong
+(a heartbeat that does not count as predicted, a REAL not finite, a value out of range)
+is a warning (issue 12, case 7)."""
 
 from __future__ import annotations
 
+import math
+import os
+import re
 import shutil
 import subprocess
 import sys
@@ -13,9 +18,9 @@ from pymodbus.client import ModbusTcpClient
 
 from hil_bench.certs import ensure_client_certificate
 from hil_bench.local_plc import softplc
-from hil_bench.probe import probe
+from hil_bench.probe import inspect, probe, value_warnings
 from plc.modbus_codec import to_registers
-from plc.tags import load_tags
+from plc.tags import Tag, load_tags
 
 pytestmark = [pytest.mark.network]
 
@@ -74,3 +79,70 @@ def test_probe_of_a_secure_plc_takes_the_links_url_options(tmp_path):
             probe(f"opc.tcp://{base}", tags)
         with pytest.raises(ConnectionError, match=r"BadUserAccessDenied|BadIdentityToken"):
             probe(f"opc.tcp://fat:wrong@{base}{query}", tags)
+
+
+def _counted(warning: str) -> int:
+    return int(re.search(r"counted (\d+) in", warning).group(1))
+
+
+def test_a_wrong_word_order_on_an_idle_plc_is_a_warning_not_silence():
+    """A soft-PLC serving little word order, probed big: every REAL of the idle PLC reads 0
+    either way, but its heartbeat counts in its low register, read as the high one, in
+    steps of 65536. Probed little, nothing is wrong."""
+    tags = load_tags()
+    hb = next(t for t in tags if t.role == "plc_heartbeat")
+    with softplc("--word-order", "little") as plc:
+        url = f"modbus://127.0.0.1:{plc['modbus']}"
+        wrong = inspect(url, tags, word_order="big")
+        right = inspect(url, tags, word_order="little")
+        shown = subprocess.run([sys.executable, "-m", "hil_bench.cli", "probe", url],
+                               cwd=ROOT, capture_output=True, text=True, timeout=60,
+                               env={**os.environ, "COLUMNS": "1000"})  # fmt: skip
+    assert (wrong.word_order, right.word_order) == ("big", "little")
+    beat = [w for w in wrong.warnings if w.startswith(hb.tag)]
+    assert len(beat) == 1 and "the word order is wrong" in beat[0], wrong.warnings
+    assert "try --word-order little" in beat[0]
+    counted = _counted(beat[0])
+    assert counted > 0 and counted % 65536 == 0  # 20 scans a second, each 65536 read big
+    assert right.warnings == [], right.warnings
+    # a PLC that has scanned for a second, read right, has a heartbeat of at least 20
+    assert right.values[hb.tag] >= 20 and right.where[hb.tag] == f"{hb.modbus}..{hb.modbus + 1}"
+    # the command line shows the registers and the word order used, and warns
+    assert shown.returncode == 0, shown.stderr
+    assert "word order big" in shown.stdout and f"{hb.modbus}..{hb.modbus + 1}" in shown.stdout
+    assert "warning: GVL_IO.udiPlcHeartbeat (the PLC heartbeat) counted" in shown.stdout
+    assert "Traceback" not in shown.stdout + shown.stderr
+
+
+def test_a_plc_at_another_speed_is_warned_about_and_opcua_shows_node_ids():
+    """A soft-PLC at x5 counts 100 a second: probed as a x1 PLC it is warned about, probed
+    as x5 not. Over OPC UA the table's address is the node id."""
+    tags = load_tags()
+    hb = next(t for t in tags if t.role == "plc_heartbeat")
+    with softplc("--speed", "5") as plc:
+        url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
+        as_1 = inspect(url, tags)
+        as_5 = inspect(url, tags, speed=5.0)
+    beat = [w for w in as_1.warnings if w.startswith(hb.tag)]
+    assert len(beat) == 1 and "another speed (--speed)" in beat[0], as_1.warnings
+    assert _counted(beat[0]) == pytest.approx(100 * as_1.interval_s, rel=0.25)
+    assert as_5.warnings == [], as_5.warnings
+    assert as_5.word_order is None and as_5.where[hb.tag] == hb.opcua
+
+
+def test_value_warnings_by_hand():
+    """A REAL that is NaN, a value outside its range, one inside and one without a range."""
+    base = {"direction": "from_plc", "modbus": 0, "opcua": "", "bench": None, "tolerance": None}
+    tags = [
+        Tag("a", "REAL", unit="ms", plausible=(0.0, 100.0), **base),
+        Tag("b", "REAL", unit="ms", plausible=(0.0, 100.0), **base),
+        Tag("c", "INT", unit="", plausible=(0.0, 2.0), **base),
+        Tag("d", "REAL", unit="m", **base),
+    ]
+    values = {"a": math.nan, "b": -0.044, "c": 2.0, "d": -7.9e20}
+    said = value_warnings(tags, values, "big")
+    assert said == [
+        "a reads nan: not a finite REAL (word order big?)",
+        "b reads -0.044 ms, outside its range [0, 100] (word order big?)",
+    ]
+    assert value_warnings(tags, {**values, "a": 1.0, "b": 1.0}, None) == []
