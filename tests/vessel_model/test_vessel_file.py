@@ -72,6 +72,7 @@ def test_second_vessel_file_loads_without_code_change(tmp_path):
     text = text.replace("    max_rpm: 130.0               #", "    max_rpm: 140.0  #")
     text = text.replace("    max_rpm: 130.0\n", "    max_rpm: 140.0\n")
     text = text.replace("crossflow_cd: 0.25", "crossflow_cd: 0.5")
+    text = text.replace("thrusters: [az_sb, bt2]", "thrusters: [az_sb]")  # its bus B group
     text = text.replace("name: psv", "name: small_psv")
     folder = tmp_path / "ships"
     folder.mkdir()
