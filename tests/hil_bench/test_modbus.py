@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import re
 import socket
 import struct
 import threading
@@ -12,6 +13,7 @@ import time
 import pytest
 from pymodbus.client import ModbusTcpClient
 
+from hil_bench.links.base import MISS_LIMIT
 from hil_bench.links.modbus import ModbusLink, ModbusLinkError
 from plc.modbus_codec import (
     MAX_READ_REGISTERS,
@@ -439,14 +441,30 @@ def test_link_with_no_server_raises_connection_error():
         ModbusLink(SMALL, "127.0.0.1", port, connect_wait_s=0.0)
 
 
-def test_link_raises_when_the_map_disagrees(serve):
+def test_a_map_the_plc_refuses_is_a_miss_naming_the_refusal(serve):
+    """The server maps nothing at register 5: the link opens (its read plan is mapped), and
+    each exchange's write is refused. That is a miss, not an exception (a run goes on with
+    the PLC lost, and says why); three in a row lose the PLC."""
     server = serve(IoImage(SMALL))
-    wrong = [*SMALL, tag("in.extra", "INT", TO_PLC, 5)]  # the server maps nothing at 5
-    with (
-        link_to(server, wrong) as link,
-        pytest.raises(ModbusLinkError, match=r"registers 0\.\.10: exception 2"),
-    ):
-        link.exchange(0.0, {})
+    wrong = [*SMALL, tag("in.extra", "INT", TO_PLC, 5)]
+    with link_to(server, wrong) as link:
+        opened = dict(link.exchange(0.0, {}))
+        for k in range(1, MISS_LIMIT):
+            assert link.exchange(0.05 * k, {}) == opened
+        health = link.health
+        assert (health.missed, health.alive, health.losses) == (MISS_LIMIT, False, 1)
+        assert re.search(
+            r"refused the write of registers 0\.\.10: exception 2 ILLEGAL DATA "
+            r"ADDRESS; does its map match the tag file\?",
+            health.last_error,
+        )
+
+
+def test_a_read_plan_the_plc_refuses_raises_when_the_link_opens(serve):
+    server = serve(IoImage(SMALL))
+    wrong = [*SMALL, tag("out.extra", "INT", FROM_PLC, 300)]
+    with pytest.raises(ModbusLinkError, match=r"refused the read of registers .*exception 2"):
+        link_to(server, wrong)
 
 
 def test_dead_peer_stale_outputs_and_reconnection(serve, aloop):
@@ -532,7 +550,8 @@ def test_silent_peer_times_out_within_the_budget():
     th = threading.Thread(target=accept, daemon=True)
     th.start()
     try:  # the link's opening read never gets its answer
-        with pytest.raises(ConnectionError, match=f"{port}: .*(Timeout|No response|exceeded)"):
+        said = f"{port} \\(it takes connections but gives no Modbus answer.*(Timeout|No response)"
+        with pytest.raises(ConnectionError, match=said):
             ModbusLink(SMALL, "127.0.0.1", port, timeout_s=0.2, connect_wait_s=0.5)
     finally:
         stop.set()
