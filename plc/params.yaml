@@ -27,10 +27,12 @@ observer:
   wave_damping: 0.05             # lambda: notch depth about lambda / zeta_n (-26 dB)
   cutoff_ratio: 1.2              # omega_c / omega_0
   bias_time_constant_s: 1000.0   # T
-  # K3 = k3 M, K4 = k4 M: the low-frequency error poles near 0.1 rad/s, critically
-  # damped, with 1/T << K3/K4 (about 0.05 rad/s) < omega_0 < omega_c.
-  k3_per_mass: [0.0073, 0.0073, 0.0073]
-  k4_per_mass: [0.161, 0.161, 0.161]
+  # K3 = k3 M, K4 = k4 M: the low-frequency error poles near 0.05 rad/s, about
+  # critically damped, with 1/T << K3/K4 (about 0.03 rad/s) < omega_0 < omega_c.
+  # Faster poles (k3 0.0073, k4 0.161: 0.1 rad/s) hold position closer in the paper's
+  # case (p95 1.4 m against 2.2 m) but pass twice the wave-frequency thrust.
+  k3_per_mass: [0.0025, 0.0025, 0.0025]
+  k4_per_mass: [0.08, 0.08, 0.08]
   resume_s: 20.0                 # a returning position reference ramps in over this
 
 position_references:

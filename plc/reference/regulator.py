@@ -171,14 +171,16 @@ class Regulator:
     def _measure(self, i: dict[str, float]) -> None:
         p = self.p
         o = self.out
-        est_psi = self.est_pos[2]
+        # the voting predicts from the low-pass filter, whichever estimator the controller
+        # uses: from the measurements alone, so that a model error never rejects them
+        est_psi = wrap_pi(self.lp[2].x2)
         gyro = (
             (i["rGyro1Heading"], bool(i["xGyro1Valid"])),
             (i["rGyro2Heading"], bool(i["xGyro2Valid"])),
         )
         self.gyros.update(
             gyro,
-            est_psi, self.est_vel[2], p,
+            est_psi, (self.lp[2].x1 - self.lp[2].x2) / p.filter_t_s, p,
         )  # fmt: skip
         psi = self.gyros.heading if self.gyros.valid else est_psi
         self.posrefs.update(
@@ -186,7 +188,8 @@ class Regulator:
                 (i["rPosRef1North"], i["rPosRef1East"], i["iPosRef1Quality"]),
                 (i["rPosRef2North"], i["rPosRef2East"], i["iPosRef2Quality"]),
             ),
-            psi, self.est_pos[0], self.est_pos[1], self.est_vel[0], self.est_vel[1], p,
+            psi, self.lp[0].x2, self.lp[1].x2, (self.lp[0].x1 - self.lp[0].x2) / p.filter_t_s,
+            (self.lp[1].x1 - self.lp[1].x2) / p.filter_t_s, p,
         )  # fmt: skip
         self.wind.update(i["rWindSpeed"], i["rWindDirRel"], bool(i["xWindValid"]), p)
         self.num_fault |= self.wind.fault

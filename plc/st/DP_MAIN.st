@@ -100,12 +100,14 @@ END_VAR
 
     (* ---- measurement handling ---- *)
     xNumFault := FALSE;
-    rEstPsi := arEstPos[3];
+    (* the voting predicts from the low-pass filter, whichever estimator the controller
+       uses: from the measurements alone, so that a model error never rejects them *)
+    rEstPsi := FC_WrapPi(fbLpPsi.rX2);
     arGyroDeg[1] := GVL_IO.rGyro1Heading;
     arGyroDeg[2] := GVL_IO.rGyro2Heading;
     axGyroGood[1] := GVL_IO.xGyro1Valid;
     axGyroGood[2] := GVL_IO.xGyro2Valid;
-    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := arEstVel[3]);
+    fbGyros(arHeadingDeg := arGyroDeg, axGood := axGyroGood, rPred := rEstPsi, rRate := (fbLpPsi.rX1 - fbLpPsi.rX2) / GVL_PAR.rFilterTs);
     IF fbGyros.xValid THEN
         rPsi := fbGyros.rHeading;
     ELSE
@@ -118,7 +120,9 @@ END_VAR
     aiRefQ[1] := GVL_IO.iPosRef1Quality;
     aiRefQ[2] := GVL_IO.iPosRef2Quality;
     fbPosRefs(arNorth := arRefN, arEast := arRefE, aiQuality := aiRefQ, rPsi := rPsi,
-        rPredN := arEstPos[1], rPredE := arEstPos[2], rVelN := arEstVel[1], rVelE := arEstVel[2]);
+        rPredN := fbLpN.rX2, rPredE := fbLpE.rX2,
+        rVelN := (fbLpN.rX1 - fbLpN.rX2) / GVL_PAR.rFilterTs,
+        rVelE := (fbLpE.rX1 - fbLpE.rX2) / GVL_PAR.rFilterTs);
     fbWind(rSpeed := GVL_IO.rWindSpeed, rFromRelDeg := GVL_IO.rWindDirRel,
         xGood := GVL_IO.xWindValid);
     GVL_IO.xAlmPosRef1 := NOT fbPosRefs.axUsable[1];

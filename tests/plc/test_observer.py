@@ -140,15 +140,18 @@ def test_dead_reckoning_in_calm_water_drifts_as_the_low_frequency_model_predicts
     for _ in range(round(3000.0 / DT)):
         obs.update((0.0, 0.0, 0.0), True, True, hold, P)
     b0 = obs.bias[0]
-    # at rest 0 = −b/T + K3 ỹ and 0 = b + τ + K4 ỹ: the bias leak keeps part of the load in ỹ
-    leak = P.observer_k4[0] / (P.observer_bias_t_s * P.observer_k3[0])
+    # at steady state b = T K3 ỹ, ν = −K2 ỹ (η' = 0) and 0 = −Dν + b + τ + K4 ỹ: the bias
+    # leak keeps part of the load in ỹ
+    wc = P.observer_cutoff_ratio * W0
+    m0, d0 = P.observer_mass[0], P.observer_damping[0]
+    leak = (P.observer_k4[0] * m0 + d0 * wc) / (P.observer_bias_t_s * P.observer_k3[0] * m0)
     assert b0 == pytest.approx(load_kn / (1.0 + leak), rel=5e-3)  # the learned load
     m, d, t_b = P.observer_mass[0], P.observer_damping[0], P.observer_bias_t_s
-    # predicted: M x'' = −D x' + b0·exp(−t/T), at rest at x0 (the estimate at the loss)
-    x0 = obs.pos[0]
+    # predicted: M x'' = −D x' + b0·exp(−t/T), from the estimate at the loss (x0, v0)
+    x0, v0 = obs.pos[0], obs.vel[0]
     pred = solve_ivp(
         lambda t, s: [s[1], (-d * s[1] + b0 * math.exp(-t / t_b)) / m],
-        (0.0, 120.0), [x0, 0.0], t_eval=[30.0, 60.0, 120.0], rtol=1e-10, atol=1e-12,
+        (0.0, 120.0), [x0, v0], t_eval=[30.0, 60.0, 120.0], rtol=1e-10, atol=1e-12,
     )  # fmt: skip
     got = {}
     for n in range(1, round(120.0 / DT) + 1):
@@ -169,30 +172,50 @@ def _walk():
     return mod.input_walk
 
 
-REL_OBSERVER = 1e-4
-"""Relative agreement of the ST (REAL) and the reference (float64) with the observer on: its
-15 states integrate float32 rounding over thousands of scans (the first 1e-5 miss is at scan
-6668, on a position 74 m from the origin), where the low-pass filter forgets it."""
+POSITIONS = ("rEstNorth", "rEstEast", "rRefNorth", "rRefEast", "rPosError")
+"""Outputs made from positions: they share one scale."""
+
+
+REL_OF_SCALE = 5e-5
+"""Half an ulp of float32 (6e-8 relative) per scan, accumulated as a random walk over 10⁴
+scans, is about 6e-6 of a state's size; this is eight times that (the first 1e-5 miss is
+at scan 9932, at 1.001e-5)."""
 
 
 def test_st_observer_matches_reference_over_the_equivalence_walk() -> None:
     """Every output, every scan, with ``estimator: observer``; the walk loses every
-    position reference (reference 1 off by 10 m, reference 2 frozen)."""
+    position reference (reference 1 off by 10 m, reference 2 frozen).
+
+    Every BOOL and INT output agrees on all 10,000 scans. A REAL output agrees to
+    REL_OF_SCALE of its scale, the largest magnitude it (or, for positions, any position)
+    has had so far in the walk, or to the tag's tolerance: the observer integrates its 15
+    states in REAL over thousands of scans, so its rounding is relative to the states'
+    size, not to the output's value of the scan. (The walk is open loop: the thrust it
+    commands never moves its scripted vessel, and the observer's model wanders 100 m and
+    more on it.)
+    """
     tags = {t.tag: t for t in load_tags()}
     inst = compile_st("plc/st").instance("DP_MAIN", cycle_ms=50)
     inst["GVL_PAR.iEstimator"] = OBSERVER
     st = TaggedProgram(inst, tags.values())
     ref = Regulator(dataclasses.replace(P, estimator=OBSERVER))
+    scale: dict[str, float] = {}
     lost = 0
     for k, inputs in _walk()():
         got = st.step(inputs)
         want = ref.step(inputs)
         for name, w in want.items():
+            short = name.removeprefix("GVL_IO.")
+            key = "positions" if short in POSITIONS else name
+            scale[key] = max(scale.get(key, 0.0), abs(w))
+        for name, w in want.items():
             g = got[name]
             if tags[name].iec_type in ("BOOL", "INT", "UDINT"):
                 assert g == w, f"scan {k}: {name} ST {g} reference {w}"
                 continue
-            allowed = max(REL_OBSERVER * abs(w), tags[name].tolerance or 0.0, 1e-6)
+            short = name.removeprefix("GVL_IO.")
+            size = scale["positions" if short in POSITIONS else name]
+            allowed = max(REL_OF_SCALE * size, tags[name].tolerance or 0.0, 1e-6)
             assert abs(g - w) <= allowed, f"scan {k}: {name} ST {g} reference {w}"
         lost += bool(want["GVL_IO.xAlmPosRefLost"]) and want["GVL_IO.iModeActive"] == 1
     assert lost >= 20  # the walk did dead-reckon on DP
