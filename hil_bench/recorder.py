@@ -15,6 +15,7 @@ import math
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
@@ -87,6 +88,9 @@ class Recorder:
         Longest wall time between writes (s).
     grader : Grader, optional
         Also given each block of rows as it is written.
+    echo : callable, optional
+        Also told of every event, those the recorder raises itself (``plc_lost``,
+        ``plc_back``, ...) included, as ``echo(t_s, kind, detail)``: the live view.
     """
 
     def __init__(
@@ -98,8 +102,10 @@ class Recorder:
         every_steps: int = 1,
         flush_s: float = 0.5,
         grader: Grader | None = None,
+        echo: Callable[[float, str, str], None] | None = None,
     ) -> None:
         self.folder = Path(folder)
+        self.echo = echo
         self.vessel = vessel
         self.bench = bench
         self.every_steps = max(1, int(every_steps))
@@ -246,6 +252,8 @@ class Recorder:
         LogWriteError
             If the events file cannot take it (a full disk).
         """
+        if self.echo is not None:  # shown even if the disk then refuses it
+            self.echo(t_s, kind, detail)
         try:
             self._event_rows.writerow((f"{t_s:.6g}", kind, detail))
             self._events.flush()

@@ -268,13 +268,10 @@ def run_scenario(
     stopped: str | None = None
     live = view(bench) if view is not None else None
     with open_target(scenario, tags, folder, speed) as (link, clock), live or nullcontext():
-        recorder = Recorder(folder, vessel, tags, bench, every, grader=grader)
+        recorder = Recorder(folder, vessel, tags, bench, every, grader=grader,
+                            echo=None if live is None else live.event)  # fmt: skip
         observers: list[Observer] = [recorder] if live is None else [recorder, live]
-
-        def log(t_s: float, kind: str, detail: str) -> None:
-            recorder.event(t_s, kind, detail)
-            if live is not None:
-                live.event(t_s, kind, detail)
+        log = recorder.event  # the events file and, through its echo, the live view
 
         log(0.0, "run_start", f"target {scenario.target}")
         observers.append(PlcStateEvents(tags, log))
