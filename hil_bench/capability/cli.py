@@ -20,6 +20,7 @@ from hil_bench.capability.study import (
     worst_of,
 )
 from hil_bench.capability.table import DEFAULT_TABLE, read_table
+from hil_bench.capability.time_domain import CRITERIA
 from hil_bench.provenance import sha256_file
 from plc.reference.params import load_parameters
 from vessel_model.params import resolve_vessel_path
@@ -36,9 +37,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--method",
-        choices=("quasi-static",),
+        choices=("quasi-static", "time-domain"),
         default="quasi-static",
-        help="quasi-static: DNV-ST-0111 Level 2 style, the vessel's mean loads",
+        help="quasi-static: DNV-ST-0111 Level 2 style, the vessel's mean loads; "
+        "time-domain: Level 3 style, SIL-ST trials of the ST regulator on Dask",
     )
     p.add_argument(
         "--allocation",
@@ -74,7 +76,42 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=0.10,
         help="fraction of each island's generator rating held in reserve",
     )
-    p.add_argument("--out", type=Path, default=Path("runs/capability"), help="output folder")
+    p.add_argument(
+        "--seeds", type=int, default=1, help="time-domain: seeds per step (all must hold)"
+    )
+    p.add_argument(
+        "--duration-s",
+        type=float,
+        default=1200.0,
+        help="time-domain: each trial's duration (s); the failure comes at a quarter of it",
+    )
+    p.add_argument(
+        "--preroll-s",
+        type=float,
+        help="time-domain: each trial's settling pre-roll before t = 0 (s) (default: the "
+        "bench's, as initial.preroll_s)",
+    )
+    p.add_argument(
+        "--criteria",
+        choices=tuple(CRITERIA),
+        default="paper",
+        help="time-domain pass criteria: paper (Lpp/4 and 15 deg) or l3-secondary (5 m "
+        "and 3 deg, a secondary source's reading of DNV-ST-0111 Level 3, unconfirmed)",
+    )
+    p.add_argument(
+        "--scheduler",
+        help="time-domain: tcp://HOST:PORT of a running dask scheduler, or 'serial' to run "
+        "in this process (default: an embedded LocalCluster, one worker per core)",
+    )
+    p.add_argument(
+        "--workers", type=int, help="time-domain: LocalCluster worker processes (default: cores)"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("runs/capability"),
+        help="output folder (a time-domain campaign resumes in it)",
+    )
 
 
 def _vessel_of(arg: str) -> Path:
@@ -109,6 +146,10 @@ def run(args: argparse.Namespace, console: Console) -> int:
             raise ParameterError(f"--cases: unknown case {c!r}; known: {known}")
     if not groups and "worst" in wanted:
         raise ParameterError(f"{vessel_path}: redundancy_groups: none declared, no worst case")
+    if args.method == "time-domain":
+        from hil_bench.capability.td_run import run_time_domain
+
+        return run_time_domain(args, console, vessel_path, vessel, table, heading_list, wanted)
     allocate = _allocator(args.allocation, vessel)
     study = QuasiStatic(vessel, table, allocate, args.dynamic_allowance)
     names = [t.name for t in vessel.params.thrusters]
