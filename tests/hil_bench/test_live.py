@@ -8,15 +8,22 @@ from __future__ import annotations
 
 import csv
 import re
+import threading
+import time
 from types import SimpleNamespace
 
 import pytest
+from liveruns import SPEED, events_of, scenario_file, wait_for_rows
 from rich.console import Console
+from tcpproxy import TcpProxy
 
 from hil_bench.links.base import LinkHealth
 from hil_bench.live import CHECK_EVERY_STEPS, LiveView
+from hil_bench.local_plc import softplc
 from hil_bench.recorder import Recorder
 from hil_bench.runner import Bench
+from hil_bench.scenario import load_scenario
+from hil_bench.session import run_scenario
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -191,3 +198,51 @@ def test_off_a_terminal_lines_say_link_and_mode_and_a_loss_at_once(vessel):
                                "mode auto (last read before the loss),")  # fmt: skip
     assert "rtt none (no answer)" in lines[3]
     assert len(lines) == 4
+
+
+@pytest.mark.wallclock
+def test_a_run_whose_plc_stalls_shows_lost_and_back_as_the_events_file_has_them(tmp_path):
+    """A real run over Modbus against a soft-PLC at x5 behind a loopback proxy that stalls
+    for 1.5 s (7.5 s simulated, far beyond three exchanges) and heals: the view, off a
+    terminal, prints ``plc_lost`` and ``plc_back`` at the times ``events.csv`` holds, a
+    progress line at once saying ``lost since`` that same time, and the mode auto."""
+    with softplc("--speed", str(SPEED), opcua=False) as plc:
+        proxy = TcpProxy(plc["modbus"])
+        try:
+            path = scenario_file(tmp_path, f"modbus://127.0.0.1:{proxy.port}", duration_s=40.0,
+                                 link=", timeout_s: 0.1")  # fmt: skip
+            scenario, out = load_scenario(path), tmp_path / "run"
+            console = _console(terminal=False)
+            box: dict = {}
+
+            def go() -> None:
+                view = lambda bench: LiveView(console, scenario.duration_s, bench)  # noqa: E731
+                try:
+                    box["result"] = run_scenario(scenario, out, view=view, report=False)
+                except BaseException as exc:  # handed to the test
+                    box["error"] = exc
+
+            thread = threading.Thread(target=go)
+            thread.start()
+            wait_for_rows(out, 100)
+            proxy.stall()
+            time.sleep(1.5)
+            proxy.heal()
+            thread.join(120)
+        finally:
+            proxy.close()
+    assert "error" not in box, box.get("error")
+    recorded = [(t, k) for t, k, _ in events_of(out) if k in ("plc_lost", "plc_back")]
+    assert [k for _, k in recorded][:2] == ["plc_lost", "plc_back"]
+    text = console.export_text()
+    shown = re.findall(r"^event +(\S+) s  (plc_lost|plc_back)", text, re.M)
+    assert [k for _, k in shown] == [k for _, k in recorded]
+    for (shown_t, _), (t_s, _) in zip(shown, recorded, strict=True):  # 0.1 s shown, 6 digits
+        assert abs(float(shown_t) - t_s) <= 0.05 + 1e-9
+    lost_at = shown[0][0]
+    progress = [line for line in text.splitlines() if line.startswith("t ")]
+    lost_lines = [line for line in progress if " link lost since t = " in line]
+    assert lost_lines and all(f"lost since t = {lost_at} s" in line for line in lost_lines)
+    assert lost_lines[0].startswith(f"t {float(lost_at):7.1f}/40 s")  # at once, not later
+    assert re.search(r"^event +\S+ s  plc_mode auto$", text, re.M)
+    assert ", mode auto," in progress[-1] and " link up," in progress[-1]
