@@ -104,6 +104,8 @@ class LiveView:
         self._lost_at_s: float | None = None
         self._state = ""
         self._steps = 0
+        self._t_s = math.nan  # the last step seen, and its vessel: drawn at the end
+        self._vessel: Vessel | None = None
         self._next_draw = 0.0
         self._next_line_s = 0.0
         self._live: Live | None = None
@@ -122,6 +124,8 @@ class LiveView:
 
     def __exit__(self, *exc) -> None:
         if self._live is not None:
+            if self._vessel is not None:  # the run as it ended, not as last redrawn
+                self._live.update(self.panel(self._t_s, self._vessel), refresh=True)
             self._live.__exit__(*exc)
             self._live = None
 
@@ -141,6 +145,7 @@ class LiveView:
         if flipped:  # the recorder's plc_lost or plc_back of this step
             self._alive = alive
             self._lost_at_s = None if alive else t_s
+        self._t_s, self._vessel = t_s, vessel
         self._steps += 1
         if self._steps % CHECK_EVERY_STEPS and not flipped:
             return

@@ -159,19 +159,21 @@ def test_recorder_events_reach_the_view_as_they_happen(tmp_path, vessel):
 
 def test_simulated_time_has_its_own_line_above_the_progress_bar(vessel):
     """While the bar is drawn, the simulated time is a line of its own, and the bar's line
-    holds the bar only (rich's bar ends no line: what came after it shared its line)."""
+    holds the bar only (rich's bar ends no line: what came after it shared its line). The
+    last frame is the run's last step (152.0 s), though the view redrew last at 151.9 s."""
     bench, _ = _bench(vessel)
     console = _console(terminal=True)
     view = LiveView(console, DURATION_S, bench, refresh_s=0.0)
     with view:
-        _steps(view, vessel, 150.0, CHECK_EVERY_STEPS)  # last step 151.9 s
+        _steps(view, vessel, 150.0, CHECK_EVERY_STEPS + 1)  # redrawn at 151.9 s, ends at 152
     frames = re.findall(r"simulated t = (.*)\n(.*)\n(.*)\n", console.export_text())
     assert frames, "no panel drawn"
     sim, bar, after = frames[-1]
-    assert re.fullmatch(r"151\.9 / 300 s( +\(\d+× wall clock\))? *", sim)
+    assert re.fullmatch(r"152\.0 / 300 s( +\(\d+× wall clock\))? *", sim)
+    assert frames[0][0].startswith("151.9 / 300 s")  # the one redraw during the steps
     assert re.fullmatch(r"━+╸? *", bar)  # color_system None: the done part only
     done = 2 * bar.count("━") + bar.count("╸")  # in half cells
-    assert done == int(2 * 200 * 151.9 / DURATION_S)
+    assert done == int(2 * 200 * 152.0 / DURATION_S)
     assert after.split() == ["link", "up"]
 
 
