@@ -9,18 +9,17 @@ zero-phase Butterworth high-pass) and its total variation per minute, the mean a
 standard deviation of total thruster power, and the position error 30, 60 and 120 s into
 the loss. Prints one JSON line last:
 ``{"cases": {CASE: {"lowpass": {...}, "observer": {...}}}}``; exits non-zero if a run did
-not complete or the loss was not seen (no ``posreflost`` alarm).
+not complete, ran another estimator (``summary.json``) or did not see the loss (no
+``posreflost`` alarm).
 
-The estimator is set on the regulator the target runs (``GVL_PAR.iEstimator`` of the ST
-instance; the reference's ``estimator`` for ``--target sil``): scenarios cannot select it
-yet.
+Each run is a scenario extending ``scenarios/paper_beam_sea.yaml`` with its weather and
+``plc.estimator``; ``--target sil`` runs the Python reference instead of the ST.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import json
 import sys
 import tempfile
@@ -33,13 +32,8 @@ from scipy import signal
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import hil_bench.targets as targets  # noqa: E402
-from hil_bench.links.sil import SilLink  # noqa: E402
-from hil_bench.links.softplc import SoftPlcLink  # noqa: E402
 from hil_bench.scenario import load_scenario  # noqa: E402
 from hil_bench.session import run_scenario  # noqa: E402
-from plc.reference import Regulator  # noqa: E402
-from plc.reference.params import load_parameters  # noqa: E402
 
 ESTIMATORS = ("lowpass", "observer")
 THRUSTERS = ("az_ps", "az_sb", "bt1", "bt2")
@@ -62,8 +56,8 @@ CASES = {
 """Each case: what it changes in the paper's environment."""
 
 
-def _scenario_file(case: str, folder: Path) -> Path:
-    """The case as a scenario extending the paper's: its weather, then the loss."""
+def _scenario_file(case: str, estimator: str, target: str, folder: Path) -> Path:
+    """The case as a scenario extending the paper's: its weather, the estimator, the loss."""
     paper = yaml.safe_load((ROOT / "scenarios" / "paper_beam_sea.yaml").read_text())
     env = paper["environment"]
     for part, change in CASES[case].items():
@@ -71,28 +65,17 @@ def _scenario_file(case: str, folder: Path) -> Path:
     loss = [{"at_s": LOSS_AT_S, "event": "sensor_dropout", "sensor": s} for s in ("pos1", "pos2")]
     data = {
         "extends": str(ROOT / "scenarios" / "paper_beam_sea.yaml"),
-        "name": f"wave_filter_{case}",
+        "name": f"wave_filter_{case}_{estimator}",
+        "target": target,
+        "plc": {"estimator": estimator},
         "duration_s": LOSS_AT_S + max(DR_AFTER_S),
         "environment": env,
         "timeline": loss,
         "criteria": {"expected_alarms": ["posreflost"]},
     }
-    path = folder / f"{case}.yaml"
+    path = folder / f"{case}_{estimator}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
-
-
-def _links(estimator: int) -> None:
-    """Make the in-process targets run the regulator with ``estimator`` (0 or 1)."""
-    params = dataclasses.replace(load_parameters(), estimator=estimator)
-
-    def softplc(*args, **kwargs) -> SoftPlcLink:
-        link = SoftPlcLink(*args, **kwargs)
-        link.task.program.instance["GVL_PAR.iEstimator"] = estimator
-        return link
-
-    targets.SoftPlcLink = softplc
-    targets.SilLink = lambda: SilLink(Regulator(params))
 
 
 def _log(folder: Path) -> dict[str, np.ndarray]:
@@ -146,18 +129,16 @@ def main() -> int:
     out: dict = {"target": args.target, "cases": {}}
     ok = True
     for case in args.cases:
-        with tempfile.TemporaryDirectory() as tmp:
-            scenario = load_scenario(_scenario_file(case, Path(tmp)))
-        scenario = dataclasses.replace(scenario, target=args.target)
         out["cases"][case] = {}
-        for estimator, name in enumerate(ESTIMATORS):
-            _links(estimator)
+        for name in ESTIMATORS:
             with tempfile.TemporaryDirectory() as tmp:
+                scenario = load_scenario(_scenario_file(case, name, args.target, Path(tmp)))
                 result = run_scenario(scenario, Path(tmp) / "run", report=False)
                 log = _log(result.folder)
             lost = log.get("plc.GVL_IO.xAlmPosRefLost")
             seen = lost is not None and bool(np.any(lost[log["t_s"] > LOSS_AT_S] > 0.5))
-            ok = ok and bool(result.summary["complete"]) and seen
+            ran = result.summary["estimator"] == name
+            ok = ok and bool(result.summary["complete"]) and seen and ran
             out["cases"][case][name] = metrics(log)
             print(f"{case} {name}: {json.dumps(out['cases'][case][name])}", flush=True)
     print(json.dumps(out))

@@ -14,6 +14,7 @@ from hil_bench.faults import Event, read_timeline
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.preroll import PREROLL_S, RAMP_S, STATES, Preroll
 from plc.cycle import check_cycle, shipped_cycle_s
+from plc.param_schema import ESTIMATORS
 from plc.softplc.process import ST_DIR
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
@@ -50,6 +51,7 @@ def _plc_timing(s: Section) -> TaskConfig:
     by :func:`_st_path`, and ``speed``, by :func:`_embedded_speed`)."""
     config = read_task_config(s)
     s.raw("st", None)
+    s.raw("estimator", None)
     _embedded_speed(s)
     s.done()
     return config
@@ -156,6 +158,9 @@ class Scenario:
         overrides applied.
     st_path : path
         The ST program of the ``softplc`` and ``embedded`` targets (``plc.st``).
+    estimator : str or None
+        ``plc.estimator``: ``lowpass`` or ``observer``, set on the regulator of the
+        in-process targets; None runs the one of ``plc/params.yaml``.
     overrides : dict
         What the command line changed, and what that changed in turn, by dotted key
         (``duration_s``, ``criteria.settle_s``, ``link.speed``, ...).
@@ -182,6 +187,18 @@ class Scenario:
     preroll: Preroll | None = None
     overrides: dict = field(default_factory=dict)
     st_path: Path = ST_DIR
+    estimator: str | None = None
+
+
+def _estimator(s: Section, target: str) -> str | None:
+    """The ``plc`` section's ``estimator``; only the in-process targets can be switched."""
+    if not s.has("estimator"):
+        return None
+    name = s.text("estimator", choices=ESTIMATORS)
+    if target not in ("sil", "softplc"):
+        raise s.error("estimator", f"is set on an in-process regulator: target sil or softplc, "
+                      f"not {target}")  # fmt: skip
+    return name
 
 
 def _resolve(path: Path, chain: tuple[Path, ...] = ()) -> tuple[LineDict, tuple[Path, ...]]:
@@ -323,6 +340,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         preroll=preroll,
         overrides=dict(overrides or {}),
         st_path=st_path,
+        estimator=_estimator(root.section("plc", {}), target),
     )
     root.done()
     return scenario

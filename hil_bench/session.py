@@ -44,6 +44,9 @@ from hil_bench.runner import Bench, Observer, RunStats, run
 from hil_bench.scenario import Scenario
 from hil_bench.start_check import check_start
 from hil_bench.targets import BrokenRunError, mode_of, open_target
+from plc.param_schema import ESTIMATORS
+from plc.reference.params import load_parameters
+from plc.softplc.process import ST_DIR
 from plc.tags import TAGS_FILE, load_roles, load_tags
 from vessel_model import Vessel, load_vessel
 
@@ -113,6 +116,17 @@ def _versions() -> dict[str, str]:
     return out
 
 
+def _estimator_of(scenario: Scenario) -> str | None:
+    """``lowpass`` or ``observer``: the scenario's ``plc.estimator``, else, for the shipped
+    ST and the reference, that of ``plc/params.yaml``; None for a PLC's own GVL_PAR."""
+    if scenario.estimator is not None:
+        return scenario.estimator
+    shipped = scenario.target in ("softplc", "embedded") and scenario.st_path == ST_DIR
+    if scenario.target == "sil" or shipped:
+        return ESTIMATORS[load_parameters().estimator]
+    return None
+
+
 def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
     p = vessel.params
     program, inputs = run_inputs(scenario, mode_of(scenario.target))
@@ -124,6 +138,7 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
         "sha256": scenario.sha256,
         "target": scenario.target,
         "mode": mode_of(scenario.target),
+        "estimator": _estimator_of(scenario),
         "overrides": overrides,
         "started_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "duration_s": scenario.duration_s,
@@ -382,6 +397,7 @@ def finish(
         "scenario": meta["scenario"],
         "target": meta["target"],
         "mode": meta["mode"],
+        "estimator": meta.get("estimator"),
         "complete": complete,
         "stopped": stopped,
         "verdict": verdict if complete else "INCOMPLETE",

@@ -15,10 +15,14 @@ from pathlib import Path
 
 import yaml
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.clock import FastClock, WallClock
 from hil_bench.links import LinkError, PlcLink, SilLink, SoftPlcLink, open_link
 from hil_bench.local_plc import SoftPlcExitError, softplc
 from hil_bench.scenario import Scenario
+from plc.param_schema import ESTIMATORS
+from plc.reference import Regulator
+from plc.reference.params import load_parameters
 from plc.tags import Tag
 
 MODES = {"sil": "SIL", "softplc": "SIL-ST"}
@@ -33,6 +37,9 @@ def mode_of(target: str) -> str:
     """``SIL``, ``SIL-ST`` or ``HIL``."""
     return MODES.get(target, "HIL")
 
+
+ESTIMATOR_VAR = "GVL_PAR.iEstimator"
+"""The regulator's estimator switch in the ST (0 low-pass, 1 observer)."""
 
 EMBEDDED_TIMEOUT_S = 0.1
 """Exchange timeout of the embedded soft-PLC's link (wall s): a loopback peer sharing the
@@ -59,6 +66,20 @@ def _plc_config(scenario: Scenario, folder: Path) -> Path:
     return path
 
 
+def _in_process_link(scenario: Scenario, tags: list[Tag]) -> PlcLink:
+    """The ``sil`` or ``softplc`` link, its regulator on the scenario's ``plc.estimator``."""
+    if scenario.target == "sil":
+        if scenario.estimator is None:
+            return SilLink()
+        params = load_parameters()
+        index = ESTIMATORS.index(scenario.estimator)
+        return SilLink(Regulator(dataclasses.replace(params, estimator=index)))
+    link = SoftPlcLink(tags, scenario.plc, scenario.st_path)
+    if scenario.estimator is not None:
+        link.task.program.instance[ESTIMATOR_VAR] = ESTIMATORS.index(scenario.estimator)
+    return link
+
+
 @contextlib.contextmanager
 def open_target(
     scenario: Scenario, tags: list[Tag], folder: Path, speed: float | None = None
@@ -80,7 +101,7 @@ def open_target(
     target = scenario.target
     fast = FastClock(speed)
     if target in MODES:
-        link = SilLink() if target == "sil" else SoftPlcLink(tags, scenario.plc, scenario.st_path)
+        link = _in_process_link(scenario, tags)
         try:
             yield link, fast
         finally:
@@ -104,5 +125,7 @@ def open_target(
             raise BrokenRunError(f"no PLC at {url}: {exc}") from None
         except LinkError as exc:  # an answer that is not the tag file's, or no answer
             raise BrokenRunError(f"the PLC at {url}: {exc}") from None
+        except ValueError as exc:  # a URL or link option no link takes: bad input
+            raise ParameterError(f"target {url}: {exc}") from None
         stack.callback(link.close)
         yield link, WallClock(scenario.link["speed"])

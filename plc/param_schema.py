@@ -21,6 +21,8 @@ SCHEMA_FILE = Path(__file__).resolve().parent / "params_schema.yaml"
 PARAMS_FILE = Path(__file__).resolve().parent / "params.yaml"
 """The regulator's parameters for the case-study PSV."""
 IEC = {"REAL": float, "INT": int}
+ESTIMATORS = ("lowpass", "observer")
+"""What ``estimator`` names, in the order of its GVL_PAR index (``iEstimator``)."""
 
 
 @dataclass(frozen=True)
