@@ -24,7 +24,8 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from hil_bench.links import LinkError, open_link
+from dpkit.yamlfile import ParameterError
+from hil_bench.links import LinkError, PlcLink, open_link
 from plc.tags import Tag, TagRoles
 
 PROBE_TIMEOUT_S = 2.0
@@ -80,20 +81,35 @@ def probe(url: str, tags: list[Tag], **options: Any) -> tuple[dict[str, float], 
     ------
     ConnectionError
         If the PLC cannot be reached, refuses, or disagrees with the tag file.
-    ValueError
-        If no link speaks the URL's scheme.
+    ParameterError
+        If no link speaks the URL's scheme, or takes its options.
     """
-    opts = {"timeout_s": PROBE_TIMEOUT_S, **options, "heartbeat_tag": None}
-    try:
-        link = open_link(url, tags, opts)
-    except LinkError as exc:
-        raise ConnectionError(str(exc)) from None
+    link = _open(url, tags, options)
     try:
         return link.read_all()
     except LinkError as exc:
         raise ConnectionError(str(exc)) from None
     finally:
         link.close()
+
+
+def _open(url: str, tags: list[Tag], options: dict[str, Any]) -> PlcLink:
+    """The link a run would open, without its heartbeat check.
+
+    Raises
+    ------
+    ConnectionError
+        If the PLC cannot be reached, refuses, or disagrees with the tag file.
+    ParameterError
+        If the URL or an option is one no link takes.
+    """
+    opts = {"timeout_s": PROBE_TIMEOUT_S, **options, "heartbeat_tag": None}
+    try:
+        return open_link(url, tags, opts)
+    except LinkError as exc:
+        raise ConnectionError(str(exc)) from None
+    except ValueError as exc:
+        raise ParameterError(f"probe {url}: {exc}") from None
 
 
 def inspect(
@@ -114,12 +130,10 @@ def inspect(
     ------
     ConnectionError
         If the PLC cannot be reached, refuses, or disagrees with the tag file.
+    ParameterError
+        If the URL or an option is one no link takes.
     """
-    opts = {"timeout_s": PROBE_TIMEOUT_S, **options, "heartbeat_tag": None}
-    try:
-        link = open_link(url, tags, opts)
-    except LinkError as exc:
-        raise ConnectionError(str(exc)) from None
+    link = _open(url, tags, options)
     try:
         t0 = time.perf_counter()
         first, rtt0 = link.read_all()

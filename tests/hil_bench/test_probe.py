@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from clirun import hil_bench
 from pymodbus.client import ModbusTcpClient
 
 from hil_bench.certs import ensure_client_certificate
@@ -146,3 +147,23 @@ def test_value_warnings_by_hand():
         "b reads -0.044 ms, outside its range [0, 100] (word order big?)",
     ]
     assert value_warnings(tags, {**values, "a": 1.0, "b": 1.0}, None) == []
+
+
+@pytest.mark.parametrize(
+    "url, said",
+    [
+        ("modbus://127.0.0.1:9?colour=red", "unknown option 'colour'"),
+        ("modbus://127.0.0.1:99999", "Port out of range"),
+        ("opc.tcp://127.0.0.1:9/dp?security=Foo", "OPC UA security 'Foo'"),
+    ],
+)
+def test_a_url_no_link_takes_is_bad_input_from_probe_as_from_run(tmp_path, url, said):
+    """One line naming the URL, status 2, no traceback: the same from probe and from run."""
+    probed = hil_bench("probe", url, timeout=60)
+    ran = hil_bench("run", "scenarios/calm_box.yaml", "--target", url,
+                    "--out", str(tmp_path / "run"), timeout=120)  # fmt: skip
+    for res in (probed, ran):
+        assert res.returncode == 2, res.stdout + res.stderr
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and url in lines[0] and said in lines[0], res.stderr
+        assert "Traceback" not in res.stdout + res.stderr
