@@ -1,9 +1,9 @@
 """The first seconds of a HIL run: the PLC answers, and its clock runs at the bench's speed.
 
 Before the PLC is brought to ready (:mod:`hil_bench.readiness`) the bench exchanges with
-it for :data:`CHECK_WALL_S` of the wall clock at the least, the sensors reading a spare vessel
-held at the scenario's initial state (the run's vessel is untouched), and checks two
-things the rest of the run takes for granted:
+it for :data:`CHECK_WALL_S` of the wall clock at the least, commanding standby, the sensors
+reading a spare vessel held at the scenario's initial state (the run's vessel is
+untouched), and checks two things the rest of the run takes for granted:
 
 - **the exchanges work.** A wrong protocol at the port, a register map the PLC refuses
   or a PLC that never counts gives no fresh outputs; the run ends there, with status 3
@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
+from hil_bench.plc_state import STANDBY
 from hil_bench.runner import Bench, run
 from hil_bench.scenario import Scenario
 from hil_bench.targets import BrokenRunError
@@ -77,6 +78,7 @@ class _Watch:
             self.start = time.perf_counter()
         self.hold.t = 0.0
         self.hold.set_state(list(self.eta))
+        bench.operator["mode"] = float(STANDBY)  # the PLC is checked, not yet in charge
 
     def observe(self, t_s: float, vessel: Vessel, inputs: dict, outputs: dict) -> None:
         beat = outputs.get(self.heartbeat, math.nan)
