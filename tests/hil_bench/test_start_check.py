@@ -112,6 +112,18 @@ def test_modbus_at_the_opcua_port_is_broken_at_once_in_run_and_probe(tmp_path) -
     ]
 
 
+def test_opcua_at_the_modbus_port_is_broken_at_once_in_run_and_probe(tmp_path) -> None:
+    with softplc() as plc:
+        url = f"opc.tcp://127.0.0.1:{plc['modbus']}/dp"
+        ran = hil_bench("run", str(scenario_file(tmp_path, url, 300.0, speed=1)),
+                        "--out", str(tmp_path / "run"), timeout=120)  # fmt: skip
+        probed = hil_bench("probe", url, timeout=60)
+    for res in (ran, probed):
+        assert res.returncode == 3, res.stdout + res.stderr
+        line = _one_line(res.stderr)
+        assert url in line and "no OPC UA answer (another protocol's port" in line, line
+
+
 def test_a_register_map_moved_by_1000_is_broken_at_start(tmp_path) -> None:
     """The soft-PLC serves every register 1000 further on; the bench has the shipped file."""
     with softplc("--tags", str(_moved(tmp_path, 1000))) as plc:
