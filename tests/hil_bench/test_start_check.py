@@ -11,10 +11,15 @@
 
 from __future__ import annotations
 
+import os
 import re
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
-from clirun import hil_bench
+from clirun import ROOT, hil_bench
 from liveruns import SPEED, events_of, run_in_thread, scenario_file, wait_for_rows
 from tcpproxy import TcpProxy
 
@@ -195,3 +200,64 @@ def test_a_map_refused_mid_run_is_a_lost_plc_graded_so(tmp_path) -> None:
     held = next(r for r in summary["criteria"] if r["name"] == "plc_link_held")
     assert held["passed"] is False and held["value"] == 1
     assert summary["verdict"] == "FAIL"
+
+
+# -- the README's FAT steps, as written, against a soft-PLC standing in for an AC500
+
+
+def _readme_command(pattern: str) -> list[str]:
+    """The README's command matching ``pattern`` (its lines joined), split into words."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    found = re.search(pattern, text, re.S)
+    assert found, pattern
+    return " ".join(found.group(1).split()).split()
+
+
+def _at(words: list[str], url: str, tags: str) -> list[str]:
+    """The command with the README's example PLC and tag file replaced by the test's."""
+    return [url if w == "modbus://192.0.2.10:502" else tags if w == "ac500_tags.yaml" else w
+            for w in words]  # fmt: skip
+
+
+@pytest.mark.wallclock
+def test_the_readme_fat_steps_against_a_moved_little_endian_soft_plc(tmp_path) -> None:
+    """The soft-PLC serves a map moved by 1000 in little word order, at speed 1 as an AC500
+    runs. Step 2's probe without the word order warns about it; step 3's run, as written,
+    passes the start check at x1 and is waiting for the PLC when it is stopped (SIGTERM,
+    as a terminal's user would stop it: 130)."""
+    moved = _moved(tmp_path, 1000)
+    probe_cmd = _readme_command(r"`hil-bench (probe modbus://192\.0\.2\.10:502 [^`]*)`")
+    run_cmd = _readme_command(r"`hil-bench (run scenarios/dp2/posref1_jump\.yaml [^`]*)`")
+    assert "--word-order" in run_cmd and "--word-order" not in probe_cmd
+    with softplc("--tags", str(moved), "--word-order", "little") as plc:
+        url = f"modbus://127.0.0.1:{plc['modbus']}"
+        probed = hil_bench(*_at(probe_cmd, url, str(moved)), timeout=60)
+        right = hil_bench(*_at(probe_cmd, url, str(moved)), "--word-order", "little", timeout=60)
+        out = tmp_path / "run"
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "hil_bench.cli", *_at(run_cmd, url, str(moved)),
+             "--out", str(out)],
+            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env={**os.environ, "COLUMNS": "1000"},
+        )  # fmt: skip
+        try:
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline and proc.poll() is None:
+                if (out / "events.csv").exists() and any(
+                    k == "plc_clock" for _, k, _ in events_of(out)
+                ):
+                    break
+                time.sleep(0.2)
+            proc.send_signal(signal.SIGTERM)
+            stdout, stderr = proc.communicate(timeout=120)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    assert probed.returncode == 0 and "word order big" in probed.stdout
+    assert "try --word-order little" in probed.stdout
+    assert right.returncode == 0 and "warning:" not in right.stdout, right.stdout
+    assert "1220..1221" in right.stdout  # the heartbeat's registers, moved
+    assert proc.returncode == 130, stdout + stderr
+    assert "wall clock ×1" in stdout and "Traceback" not in stderr
+    clock = [d for _, k, d in events_of(out) if k == "plc_clock"]
+    assert len(clock) == 1 and "at ×1 predicts" in clock[0], clock
