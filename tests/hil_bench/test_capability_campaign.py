@@ -1,0 +1,143 @@
+"""Time-domain capability campaigns (issue 15): serial, LocalCluster, resumed, and on a real
+dask cluster that loses a worker midway, all give the same numbers.
+
+The campaign is tiny: two steps (nearly calm; 60 m/s, Hs 16 m and 3 m/s of current, which
+no PSV holds within 5 m), four headings, 30 s trials after a 20 s pre-roll.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from clirun import ROOT, hil_bench
+
+TABLE = """name: two
+steps:
+  - {number: 1, wind_m_s: 1.5, hs_m: 0.1, tp_s: 3.5, current_m_s: 0.25}
+  - {number: 2, wind_m_s: 60.0, hs_m: 16.0, tp_s: 14.0, current_m_s: 3.0}
+"""
+DASK = Path(sys.executable).parent / "dask"
+
+
+def campaign_args(tmp: Path, out: Path, *extra: str) -> list[str]:
+    table = tmp / "two.yaml"
+    table.write_text(TABLE)
+    return [
+        "capability", "--method", "time-domain", "--table", str(table),
+        "--headings-step", "90", "--cases", "intact", "--duration-s", "30",
+        "--preroll-s", "20", "--criteria", "l3-secondary", "--out", str(out), *extra,
+    ]  # fmt: skip
+
+
+def numbers(out: Path) -> tuple[list[int], list[tuple]]:
+    """The capability numbers and every trial's (id, step, passed, max position error)."""
+    doc = json.loads((out / "capability.json").read_text())
+    runs = [(r["id"], r["step"], r["passed"], r["position_max_m"]) for r in doc["runs"]]
+    return doc["cases"]["intact"]["number"], runs
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("serial")
+    r = hil_bench(*campaign_args(tmp, tmp / "out", "--scheduler", "serial"), timeout=900)
+    assert r.returncode == 0, r.stderr
+    return tmp / "out", numbers(tmp / "out")
+
+
+def test_each_limit_holds_and_the_step_above_fails(serial):
+    out, (number, _) = serial
+    assert number == [1, 1, 1, 1]
+    doc = json.loads((out / "capability.json").read_text())
+    for i, h in enumerate(doc["headings_deg"]):
+        mine = [r for r in doc["runs"] if r["heading_deg"] == h]
+        at = [r["passed"] for r in mine if r["step"] == number[i]]
+        above = [r["passed"] for r in mine if r["step"] == number[i] + 1]
+        assert at and all(at), h
+        assert above and not any(above), h
+        for r in mine:  # every point opens as a normal report
+            assert (out / r["folder"] / "report.html").exists()
+            assert (out / r["folder"] / "summary.json").exists()
+    assert doc["cases"]["intact"]["limiting_wind_m_s"] == [1.5] * 4
+
+
+def test_local_cluster_and_a_resume_give_the_serial_numbers(serial, tmp_path):
+    _, expected = serial
+    out = tmp_path / "out"
+    r = hil_bench(*campaign_args(tmp_path, out, "--workers", "2"), timeout=900)
+    assert r.returncode == 0, r.stderr
+    assert numbers(out) == expected
+    # lose two trials as a crash would: one folder whole, one without its trial.json
+    trials = sorted((out / "trials").iterdir())
+    kept = {p.name: (p / "trial.json").stat().st_mtime_ns for p in trials[2:]}
+    shutil.rmtree(trials[0])
+    (trials[1] / "trial.json").unlink()
+    r = hil_bench(*campaign_args(tmp_path, out, "--scheduler", "serial"), timeout=900)
+    assert r.returncode == 0, r.stderr
+    assert numbers(out) == expected
+    for name, mtime in kept.items():  # the trials on disk were read back, not run again
+        assert (out / "trials" / name / "trial.json").stat().st_mtime_ns == mtime
+    assert (trials[0] / "trial.json").exists() and (trials[1] / "trial.json").exists()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _start(*args: str, log: Path) -> subprocess.Popen:
+    return subprocess.Popen(
+        [str(DASK), *args], cwd=ROOT, stdout=log.open("w"), stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )  # fmt: skip
+
+
+@pytest.mark.network
+def test_a_real_cluster_that_loses_a_worker_gives_the_same_numbers(serial, tmp_path):
+    _, expected = serial
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    worker = ("worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+              "--host", "127.0.0.1")  # fmt: skip
+    cluster = [
+        _start("scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard",
+               log=tmp_path / "scheduler.log"),
+        _start(*worker, log=tmp_path / "worker0.log"),
+        _start(*worker, log=tmp_path / "worker1.log"),
+    ]  # fmt: skip
+    out = tmp_path / "out"
+    campaign = subprocess.Popen(
+        [sys.executable, "-m", "hil_bench.cli",
+         *campaign_args(tmp_path, out, "--scheduler", address)],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "COLUMNS": "1000"},
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 600
+        while not list((out / "trials").glob("*/trial.json")):  # midway: one trial is in
+            assert campaign.poll() is None, campaign.communicate()
+            assert time.monotonic() < deadline
+            time.sleep(0.2)
+        os.killpg(cluster[1].pid, signal.SIGKILL)
+        cluster[1].wait()
+        _, stderr = campaign.communicate(timeout=900)
+        assert campaign.returncode == 0, stderr
+        assert numbers(out) == expected
+        assert len(list((out / "trials").glob("*/trial.json"))) == 8
+    finally:
+        if campaign.poll() is None:
+            campaign.kill()
+            campaign.communicate()
+        for p in cluster:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+                p.wait(timeout=30)
