@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import json
+import os
 from pathlib import Path
 
 from rich.console import Console
@@ -11,6 +13,7 @@ from dpkit.yamlfile import ParameterError, load_yaml
 from hil_bench.capability.capacity import capacity
 from hil_bench.capability.optimal import allocate_optimal
 from hil_bench.capability.output import write_outputs
+from hil_bench.capability.page import write_page
 from hil_bench.capability.regulator import make_regulator_allocator, vessel_slots
 from hil_bench.capability.study import (
     DIRECTION_CONVENTION,
@@ -107,6 +110,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--workers", type=int, help="time-domain: LocalCluster worker processes (default: cores)"
     )
     p.add_argument(
+        "--overlay",
+        type=Path,
+        action="append",
+        default=[],
+        help="another study's capability.json to draw on the same page (e.g. the other "
+        "method); may be repeated (default: none)",
+    )
+    p.add_argument(
         "--out",
         type=Path,
         default=Path("runs/capability"),
@@ -182,10 +193,23 @@ def run(args: argparse.Namespace, console: Console) -> int:
         "runs": [],
     }
     json_path, csv_path = write_outputs(args.out, doc, {c: results[c] for c in wanted})
+    write_study_page(args.out, args.overlay)
     console.print(f"{text}  ({args.allocation} allocation, x{args.dynamic_allowance} loads)")
     console.print(f"{DIRECTION_CONVENTION}")
-    console.print(f"wrote {json_path} and {csv_path}")
+    console.print(f"wrote {json_path}, {csv_path.name} and capability.html")
     return 0
+
+
+def write_study_page(out: Path, overlays: list[Path]) -> Path:
+    """capability.html in ``out`` for its capability.json and the ``overlays``."""
+    studies = []
+    for path in [out / "capability.json", *overlays]:
+        try:
+            doc = json.loads(Path(path).read_text())
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f"--overlay {path}: not a capability.json ({exc})") from None
+        studies.append((doc, Path(os.path.relpath(Path(path).parent, out))))
+    return write_page(out, studies)
 
 
 def _allocator(name: str, vessel: Vessel):

@@ -110,10 +110,13 @@ def run_time_domain(
         doc["cases"]["worst"]["group"] = worst_group
     write_text_atomic(out / "capability.json", json.dumps(doc, indent=1) + "\n")
     _csv(out, doc)
+    from hil_bench.capability.cli import write_study_page
+
+    write_study_page(out, args.overlay)
     text = doc["notation"]["text"] if doc["notation"] else "no notation (needs intact and worst)"
     console.print(f"{text}  (time-domain, {len(trials)} trials, criteria {args.criteria})")
     console.print(DIRECTION_CONVENTION)
-    console.print(f"wrote {out / 'capability.json'} and {out / 'capability.csv'}")
+    console.print(f"wrote {out / 'capability.json'}, capability.csv and capability.html")
     return 0
 
 
