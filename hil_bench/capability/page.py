@@ -1,6 +1,6 @@
 """capability.html: polar plots of the capability number and the limiting wind, and a table.
 
-The plots are inline SVG drawn by matplotlib (Agg-free, vector), north up and clockwise,
+The plots are inline SVG drawn by matplotlib (vector, with PNG copies), north up and clockwise,
 so that a heading reads as on a compass of the bow: 0° head-on, 90° from starboard. Each
 study in the page (one per method run) draws its intact and worst cases; a time-domain
 point links to the report of its trial at the limit, so clicking it opens that run.
@@ -44,7 +44,8 @@ def _point_links(doc: dict, case: str, base: Path) -> list[str | None]:
     return links
 
 
-def _polar(studies: list[tuple[dict, Path]], key: str, label: str) -> str:
+def _polar(studies: list[tuple[dict, Path]], key: str, label: str, png: Path | None = None) -> str:
+    """The polar plot of ``key`` as inline SVG text (and as a PNG at ``png`` if given)."""
     fig = plt.figure(figsize=(5.2, 5.2))
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_zero_location("N")
@@ -64,6 +65,8 @@ def _polar(studies: list[tuple[dict, Path]], key: str, label: str) -> str:
     ax.set_title(f"{label}\nweather FROM, relative to the bow (0° head-on, 90° from starboard)",
                  fontsize=9)  # fmt: skip
     ax.legend(loc="lower left", bbox_to_anchor=(-0.15, -0.2), fontsize=7)
+    if png is not None:
+        fig.savefig(png, format="png", dpi=90, bbox_inches="tight")
     buf = io.StringIO()
     fig.savefig(buf, format="svg", bbox_inches="tight")
     plt.close(fig)
@@ -111,12 +114,15 @@ window.addEventListener("load", () => {
 
 def write_page(out_dir: Path, studies: list[tuple[dict, Path]]) -> Path:
     """Write ``out_dir/capability.html`` for ``studies``: (capability.json document,
-    its folder relative to ``out_dir``, against which its trial folders resolve)."""
+    its folder relative to ``out_dir``, against which its trial folders resolve).
+
+    The two plots are also written as ``capability_number.png`` and ``capability_wind.png``.
+    """
     first = studies[0][0]
     figures = "".join(
-        f"<figure>{_polar(studies, key, label)}</figure>"
-        for key, label in (("number", "capability number"),
-                           ("limiting_wind_m_s", "limiting wind (m/s)"))
+        f"<figure>{_polar(studies, key, label, out_dir / f'capability_{name}.png')}</figure>"
+        for key, label, name in (("number", "capability number", "number"),
+                                 ("limiting_wind_m_s", "limiting wind (m/s)", "wind"))
     )  # fmt: skip
     tables = "".join(_table(doc, base) for doc, base in studies)
     text = f"""<!DOCTYPE html>
