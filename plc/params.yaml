@@ -26,11 +26,13 @@ observer:
   notch_damping: 1.0             # zeta_n
   wave_damping: 0.05             # lambda: notch depth about lambda / zeta_n (-26 dB)
   cutoff_ratio: 1.2              # omega_c / omega_0
-  bias_time_constant_s: 1000.0   # T
+  # T: long. The bias leaks (K4 + D K2) / (T K3) of the load back into the PD, as a
+  # standing position offset and as drift when dead-reckoning: 3.5 % at 1000 s (p95 2.2 m
+  # and 8 m drift 60 s into a loss, paper's case, SIL-ST), 0.2 % at 20000 s (0.8 m, 1.8 m).
+  bias_time_constant_s: 20000.0
   # K3 = k3 M, K4 = k4 M: the low-frequency error poles near 0.05 rad/s, about
   # critically damped, with 1/T << K3/K4 (about 0.03 rad/s) < omega_0 < omega_c.
-  # Faster poles (k3 0.0073, k4 0.161: 0.1 rad/s) hold position closer in the paper's
-  # case (p95 1.4 m against 2.2 m) but pass twice the wave-frequency thrust.
+  # Faster poles (k3 0.0073, k4 0.161: 0.1 rad/s) pass twice the wave-frequency thrust.
   k3_per_mass: [0.0025, 0.0025, 0.0025]
   k4_per_mass: [0.08, 0.08, 0.08]
   resume_s: 20.0                 # a returning position reference ramps in over this

@@ -9,7 +9,7 @@ VAR_GLOBAL
     rObsNotchDamping : REAL := 1.0; (* notch damping zeta_n *)
     rObsWaveDamping : REAL := 0.05; (* wave model damping lambda *)
     rObsCutoffRatio : REAL := 1.2; (* cut-off omega_c over the wave peak frequency *)
-    rObsBiasTs : REAL := 1000.0; (* bias time constant T (s) *)
+    rObsBiasTs : REAL := 20000.0; (* bias time constant T (s) *)
     arObsK3 : ARRAY[1..3] OF REAL := [0.0025, 0.0025, 0.0025]; (* bias gain K3 over the mass (1/s3) *)
     arObsK4 : ARRAY[1..3] OF REAL := [0.08, 0.08, 0.08]; (* velocity gain K4 over the mass (1/s2) *)
     rObsResumeS : REAL := 20.0; (* a returning position reference ramps in over (s) *)
