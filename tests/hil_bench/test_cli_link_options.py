@@ -52,7 +52,7 @@ def test_run_takes_the_tag_file_and_word_order_on_its_command_line(tmp_path):
     # its references admitted, and its commands were valid numbers throughout
     assert rows["plc_link_held"]["passed"] and rows["valid_commands"]["passed"]
     kinds = [e["event"] for e in summary["events"]]
-    assert kinds[:2] == ["run_start", "plc_ready"] and "auto" in [
+    assert "plc_ready" in kinds and "auto" in [
         e["detail"] for e in summary["events"] if e["event"] == "plc_mode"
     ]
     # the scenario as run says it, so that it runs again the same

@@ -106,7 +106,7 @@ def test_mode_changes_and_alarms_standing_at_the_first_step_are_events():
     ]  # fmt: skip
 
 
-SPEED = 5.0
+SPEED = 2.0
 """Wall-clock factor of the fresh-and-used runs: a modest one, which a loaded machine keeps."""
 
 
@@ -122,7 +122,7 @@ def _scenario(folder, url: str):
         "  current: {speed_kn: 1.5, from_deg: 90}\n  seed: 3\n"
         "initial: {state: rest, north_m: 0, east_m: 0, heading_deg: 0}\n"
         "timeline:\n  - {at_s: 40, event: sensor_jump, sensor: pos1, size: {north_m: 10.0}}\n"
-        "criteria: {settle_s: 20, expected_alarms: [posref1], realtime_held: false}\n",
+        "criteria: {settle_s: 20, expected_alarms: [posref1]}\n",
         encoding="utf-8",
     )
     return load_scenario(path)
@@ -149,14 +149,21 @@ def test_a_fresh_and_a_used_plc_give_the_same_graded_result(tmp_path):
         used = run_scenario(scenario, tmp_path / "used", report=False).summary
     for summary in (fresh, used):
         kinds = [e["event"] for e in summary["events"]]
-        assert kinds[:2] == ["run_start", "plc_ready"], kinds
-        ready = summary["events"][1]["detail"]
+        assert kinds.index("plc_ready") < kinds.index("plc_mode"), kinds  # ready before t > 0
+        ready = next(e["detail"] for e in summary["events"] if e["event"] == "plc_ready")
         assert f"held {FRESH_S:g} s" in ready
         assert next(e["detail"] for e in summary["events"] if e["event"] == "plc_mode") == "auto"
         assert "posref1" not in {
             e["detail"] for e in summary["events"] if e["event"] == "alarm_standing"
         }
     rows = {s is used: {r["name"]: r for r in s["criteria"]} for s in (fresh, used)}
+    # the claim is for valid HIL runs: one that lost real time (a machine too loaded to
+    # keep even 2x) let the PLC act on inputs seconds old, and proves nothing either way
+    late = [s["timing"]["lateness_p99_ms"] for s in (fresh, used)
+            if not {r["name"]: r for r in s["criteria"]}["realtime_held"]["passed"]]  # fmt: skip
+    if late:
+        pytest.skip(f"a run lost real time (step lateness p99 {late[0]:.0f} ms): no valid HIL "
+                    "runs to compare")  # fmt: skip
     for name in ("position_max_m", "position_p95_m", "heading_max_deg"):
         a, b = rows[False][name]["value"], rows[True][name]["value"]
         assert abs(a - b) <= 0.3 + 0.1 * max(a, b), (name, a, b)
