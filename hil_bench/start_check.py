@@ -34,10 +34,10 @@ from hil_bench.targets import BrokenRunError
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel, load_vessel
 
-CHECK_WALL_S = 1.0
-"""How long the check exchanges at the least (wall s): 20 scans of a 50 ms task at ×1, 200
-at ×10 (the rate is read from change to change of the heartbeat, each seen up to one
-exchange late: over a second that is a few per cent)."""
+CHECK_WALL_S = 2.0
+"""How long the check exchanges at the least (wall s): 40 scans of a 50 ms task at ×1, 400
+at ×10. The rate is read from change to change of the heartbeat, each seen up to one
+exchange late (50 ms at ×1, more on a loaded machine): over 2 s, a few per cent."""
 MIN_BEATS = 20
 """Heartbeat counts the rate is measured over, at the least: a PLC slower than the bench
 is measured for longer, up to :data:`MAX_CHECK_S`."""
@@ -47,10 +47,10 @@ DEAD_AFTER_S = 1.0
 """Wall seconds without a fresh heartbeat, the link lost, that are exchanges that do not
 work: any PLC scans within it (a PLC slower than the bench may be lost on a standing
 heartbeat sooner, while it has not scanned yet)."""
-SPEED_TOLERANCE = 0.25
+SPEED_TOLERANCE = 0.15
 """Relative difference of the measured heartbeat rate from the predicted one that is a
-speed mismatch (a count of 20 and more is right to a scan or two; the speeds one
-confuses, 1, 4, 5, 10, are 20 % and more apart)."""
+speed mismatch: above the few per cent the measurement may be off by, below the 20 %
+between the closest speeds one confuses (4, the paper's, and 5)."""
 UDINT = 1 << 32
 
 

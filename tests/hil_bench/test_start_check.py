@@ -68,6 +68,10 @@ def test_speed_mismatch_by_hand() -> None:
     assert speed_mismatch(200.0 * (1 + SPEED_TOLERANCE * 0.9), 1.0, 50.0, 10.0) is None
     assert speed_mismatch(200.0 * (1 - SPEED_TOLERANCE * 0.9), 1.0, 50.0, 10.0) is None
     assert "runs at ×1, the bench at ×10" in speed_mismatch(40.0, 2.0, 50.0, 10.0)
+    # the closest speeds one confuses: a PLC at x4 (80 counts a wall second) and a bench
+    # at x5 (which predicts 100), either way round
+    assert "runs at ×4, the bench at ×5" in speed_mismatch(80.0, 1.0, 50.0, 5.0)
+    assert "runs at ×5, the bench at ×4" in speed_mismatch(100.0, 1.0, 50.0, 4.0)
 
 
 @pytest.mark.wallclock
