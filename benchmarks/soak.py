@@ -10,15 +10,15 @@ It checks the three things a long run must keep:
   few seconds, grows by at most 2 % after the first tenth of the run;
 - the log complete: one row per log interval, its ``step`` column without a gap.
 
-Prints one JSON line last, and exits 1 if a check failed. ``--sim-s 21600`` (6 h at
-×10, 36 min) is the soak; CI runs ``--sim-s 1200`` (2 min).
+Prints one JSON line last, and exits 1 if a check failed. The speed is the paper case's
+own (``plc.speed``, ×4) unless ``--speed`` says otherwise: ``--sim-s 21600 --speed 10``
+(6 h in 36 min) is the long soak; CI runs ``--sim-s 480`` (2 min at ×4).
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import json
 import os
 import sys
@@ -32,6 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hil_bench.overrides import override  # noqa: E402
 from hil_bench.scenario import load_scenario  # noqa: E402
 from hil_bench.session import finish, run_scenario  # noqa: E402
 from plc.softplc.cli import quiet_protocol_libraries  # noqa: E402
@@ -113,20 +114,27 @@ def log_gaps(log: Path, every: int) -> tuple[int, int]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sim-s", type=float, default=21600.0, help="simulated duration (s)")
-    parser.add_argument("--speed", type=float, default=10.0, help="wall-clock speed factor")
+    parser.add_argument(
+        "--speed", type=float, help="wall-clock speed factor (default: the scenario's, x4)"
+    )
     parser.add_argument("--sample-s", type=float, default=5.0, help="memory sample interval")
     parser.add_argument("--out", type=Path, help="keep the run folder here (default: dropped)")
     args = parser.parse_args()
     quiet_protocol_libraries()  # the link counts its timeouts; the library need not print them
-    scenario = load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml")
-    scenario = dataclasses.replace(scenario, target="embedded", duration_s=args.sim_s)
+    scenario = override(
+        load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml"),
+        target="embedded",
+        duration_s=args.sim_s,
+        speed=args.speed,
+    )
+    speed = scenario.link["speed"]
     every = max(1, round(scenario.log_interval_s / scenario.dt_s))
     sampler = MemorySampler(args.sample_s)
     with tempfile.TemporaryDirectory() as tmp:
         sampler.start()
         start = time.perf_counter()
         out = args.out or Path(tmp) / "run"
-        result = run_scenario(scenario, out, speed=args.speed, report=False)
+        result = run_scenario(scenario, out, report=False)
         wall = time.perf_counter() - start
         sampler.stop()
         if args.out is not None:  # drawn once the memory is measured: it reads the whole log
@@ -146,13 +154,13 @@ def main() -> int:
         and result.summary["complete"]
     )
     print(
-        f"{scenario.name}: {args.sim_s:g} s at x{args.speed:g} in {wall:.0f} s wall, "
+        f"{scenario.name}: {args.sim_s:g} s at x{speed:g} in {wall:.0f} s wall, "
         f"verdict {result.verdict}; {link['missed_exchanges']} exchanges missed, "
         f"{link['losses']} beyond tolerance; {rows} rows, {gaps} gaps; memory bench "
         f"{base:.0f} -> {peak:.0f} MB, soft-PLC {plc_base:.0f} -> {plc_peak:.0f} MB"
     )
     print(json.dumps({
-        "ok": ok, "sim_s": args.sim_s, "speed": args.speed, "wall_s": round(wall, 1),
+        "ok": ok, "sim_s": args.sim_s, "speed": speed, "wall_s": round(wall, 1),
         "verdict": result.verdict, "failed": failed, "missed_exchanges": link["missed_exchanges"],
         "losses": link["losses"], "rows": rows, "rows_expected": want_rows, "step_gaps": gaps,
         "bench_rss_mb": [round(base, 1), round(peak, 1)],
