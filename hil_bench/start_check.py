@@ -12,8 +12,10 @@ untouched), and checks two things the rest of the run takes for granted:
 - **the PLC runs at the bench's speed.** The PLC heartbeat counts once a scan, so a PLC
   whose task cycle is ``cycle_ms`` at wall-clock factor ``speed`` counts
   ``speed / cycle`` per wall second. The bench measures the count against the wall clock
-  it is paced on, from the first fresh heartbeat it reads to the last; a rate off by more
-  than :data:`SPEED_TOLERANCE` is a PLC at another speed (a soft-PLC started with another
+  it is paced on, from the first fresh heartbeat it reads to the last (each change came
+  between its read and the read before: a late bench widens that, and only a rate off
+  by more than :data:`SPEED_TOLERANCE` however the changes fell is a mismatch): such a
+  PLC is at another speed (a soft-PLC started with another
   ``--speed``, or a bench told to run a real AC500 faster than real time), and the run
   ends naming both speeds. The count is a PLC's own: a soft-PLC that falls behind the
   wall clock catches up its scans, so load does not change it.
@@ -68,9 +70,12 @@ class _Watch:
     heartbeat: str
     link: PlcLink
     least_wall_s: float
-    first: tuple[float, float] | None = None  # (perf_counter s, count) of the first change
-    last: tuple[float, float] | None = None  # of the latest change
+    # (perf_counter s of the read that saw it, of the read before, count) of the first
+    # change of the heartbeat and of the latest: the change came between the two reads
+    first: tuple[float, float, float] | None = None
+    last: tuple[float, float, float] | None = None
     seen: float | None = None  # the heartbeat last read
+    seen_at: float = math.nan  # perf_counter s of that read
     start: float | None = None  # perf_counter s of the first step
 
     def __call__(self, t_s: float, bench: Bench) -> None:
@@ -82,12 +87,13 @@ class _Watch:
 
     def observe(self, t_s: float, vessel: Vessel, inputs: dict, outputs: dict) -> None:
         beat = outputs.get(self.heartbeat, math.nan)
+        now = time.perf_counter()
         if self.seen is not None and beat != self.seen and math.isfinite(beat):
-            now = (time.perf_counter(), beat)
+            change = (now, self.seen_at, beat)
             if self.first is None:
-                self.first = now
-            self.last = now
-        self.seen = beat
+                self.first = change
+            self.last = change
+        self.seen, self.seen_at = beat, now
 
     def until(self, outputs: dict[str, float]) -> bool:
         assert self.start is not None
@@ -100,16 +106,28 @@ class _Watch:
         """Heartbeat counts between the first change and the last (UDINT wraps)."""
         if self.first is None or self.last is None:
             return 0.0
-        return (self.last[1] - self.first[1]) % UDINT
+        return (self.last[2] - self.first[2]) % UDINT
+
+    def between_s(self) -> tuple[float, float]:
+        """The wall time between the first change and the last (s), and how far it may be
+        off either way: each change came between its read and the read before."""
+        assert self.first is not None and self.last is not None
+        shortest = self.last[1] - self.first[0]
+        longest = self.last[0] - self.first[1]
+        return (shortest + longest) / 2, (longest - shortest) / 2
 
 
-def speed_mismatch(beats: float, wall_s: float, cycle_ms: float, bench_speed: float) -> str | None:
-    """Why ``beats`` heartbeat counts in ``wall_s`` wall seconds are not a PLC with a
-    ``cycle_ms`` task at ``bench_speed``, or None if they are."""
-    per_sim_s = beats / wall_s / bench_speed  # counts per simulated second of the bench
+def speed_mismatch(
+    beats: float, wall_s: float, cycle_ms: float, bench_speed: float, spread_s: float = 0.0
+) -> str | None:
+    """Why ``beats`` heartbeat counts in ``wall_s`` (± ``spread_s``) wall seconds are not a
+    PLC with a ``cycle_ms`` task at ``bench_speed``, or None if they are, or may be: a
+    mismatch is one for every duration within the spread."""
     predicted = 1e3 / cycle_ms
-    if abs(per_sim_s / predicted - 1.0) <= SPEED_TOLERANCE:
+    ratios = [beats / d / bench_speed / predicted for d in (wall_s - spread_s, wall_s + spread_s)]
+    if min(ratios) <= 1.0 + SPEED_TOLERANCE and max(ratios) >= 1.0 - SPEED_TOLERANCE:
         return None
+    per_sim_s = beats / wall_s / bench_speed  # counts per simulated second of the bench
     plc_speed = bench_speed * per_sim_s / predicted
     return (
         f"speed mismatch: the PLC counts {per_sim_s:.3g} scans per simulated second where "
@@ -147,10 +165,10 @@ def check_start(
         why = link.health.last_error or "its heartbeat never counted"
         raise BrokenRunError(f"the first exchanges with the PLC brought no fresh outputs: {why}")
     beats = watch.beats()
-    wall_s = watch.last[0] - watch.first[0]
-    if beats < 2 or wall_s <= 0.0:
+    wall_s, spread_s = watch.between_s()
+    if beats < 2 or wall_s - spread_s <= 0.0:
         return f"speed not checked: the heartbeat counted {beats:.0f} in {MAX_CHECK_S:g} s"
-    if (why := speed_mismatch(beats, wall_s, cycle_ms, speed)) is not None:
+    if (why := speed_mismatch(beats, wall_s, cycle_ms, speed, spread_s)) is not None:
         raise SpeedMismatchError(why)
     return (f"the PLC counts {beats / wall_s / speed:.3g} scans per simulated second, as its "
             f"{cycle_ms:g} ms cycle at ×{speed:g} predicts")  # fmt: skip

@@ -72,6 +72,10 @@ def test_speed_mismatch_by_hand() -> None:
     # at x5 (which predicts 100), either way round
     assert "runs at ×4, the bench at ×5" in speed_mismatch(80.0, 1.0, 50.0, 5.0)
     assert "runs at ×5, the bench at ×4" in speed_mismatch(100.0, 1.0, 50.0, 4.0)
+    # a late bench saw the changes late: 80 counts in 1 ± 0.2 s may be 100 in 0.8 s, a PLC
+    # at x5 (no mismatch); in 1 ± 0.02 s they are at most 81.6 a second, x4.1
+    assert speed_mismatch(80.0, 1.0, 50.0, 5.0, spread_s=0.2) is None
+    assert "the bench at ×5" in speed_mismatch(80.0, 1.0, 50.0, 5.0, spread_s=0.02)
 
 
 @pytest.mark.wallclock
