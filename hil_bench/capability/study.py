@@ -68,11 +68,17 @@ class QuasiStatic:
     ) -> None:
         self.vessel, self.table, self.allocate = vessel, table, allocate
         self.dynamic_allowance = dynamic_allowance
+        self._loads: dict[tuple[float, float], np.ndarray] = {}
 
     def demand_n(self, level: float, heading_deg: float) -> np.ndarray:
-        """Thrust demand [X (N), Y (N), N (N·m)] that balances the allowed loads."""
-        loads = mean_loads_n(self.vessel, self.table.at(level), heading_deg)
-        return -self.dynamic_allowance * loads
+        """Thrust demand [X (N), Y (N), N (N·m)] that balances the allowed loads.
+
+        The mean loads are kept per (level, heading): every case asks for the same steps.
+        """
+        key = (level, heading_deg)
+        if key not in self._loads:
+            self._loads[key] = mean_loads_n(self.vessel, self.table.at(level), heading_deg)
+        return -self.dynamic_allowance * self._loads[key]
 
     def holds(self, cap: Capacity, level: float, heading_deg: float):
         """The allocation's answer at a continuous ``level`` and heading."""
