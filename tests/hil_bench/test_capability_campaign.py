@@ -141,3 +141,33 @@ def test_a_real_cluster_that_loses_a_worker_gives_the_same_numbers(serial, tmp_p
             if p.poll() is None:
                 os.killpg(p.pid, signal.SIGTERM)
                 p.wait(timeout=30)
+
+
+def test_ctrl_c_keeps_what_is_done_and_a_rerun_completes(serial, tmp_path):
+    _, expected = serial
+    out = tmp_path / "out"
+    args = campaign_args(tmp_path, out, "--scheduler", "serial")
+    campaign = subprocess.Popen(
+        [sys.executable, "-m", "hil_bench.cli", *args], cwd=ROOT, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, env={**os.environ, "COLUMNS": "1000"},
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 600
+        while not list((out / "trials").glob("*/trial.json")):
+            assert campaign.poll() is None, campaign.communicate()
+            assert time.monotonic() < deadline
+            time.sleep(0.1)
+        campaign.send_signal(signal.SIGINT)
+        stdout, stderr = campaign.communicate(timeout=300)
+    finally:
+        if campaign.poll() is None:
+            campaign.kill()
+    assert campaign.returncode == 130, stderr
+    assert "run the same command again to resume" in stdout
+    assert "Traceback" not in stderr
+    done = {p.parent.name for p in (out / "trials").glob("*/trial.json")}
+    assert 1 <= len(done) < 8
+    assert not (out / "capability.json").exists()
+    r = hil_bench(*args, timeout=900)
+    assert r.returncode == 0, r.stderr
+    assert numbers(out) == expected
