@@ -11,7 +11,9 @@ calls the program.
 from __future__ import annotations
 
 import datetime as dt
+import itertools
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from lxml import etree
@@ -77,20 +79,7 @@ class _Text:
 
     def statement_end(self, start: int) -> int:
         """Offset of the ``;`` ending the declaration that starts at ``start``."""
-        depth, quote = 0, ""
-        for i in range(start, len(self.code)):
-            ch = self.code[i]
-            if quote:
-                quote = "" if ch == quote else quote
-            elif ch in "'\"":
-                quote = ch
-            elif ch in "([":
-                depth += 1
-            elif ch in ")]":
-                depth -= 1
-            elif ch == ";" and depth == 0:
-                return i
-        return len(self.code)
+        return next(_top_level(self.code, ";", start), len(self.code))
 
     def line_start_if_blank(self, offset: int) -> int:
         """The start of ``offset``'s line if only blanks and comments precede it there."""
@@ -280,10 +269,12 @@ def _value(parent: etree._Element, text: str) -> None:
         _sub(parent, "simpleValue", value=" ".join(text.split()))
 
 
-def _split(text: str) -> list[str]:
-    """``text`` split at its top-level commas (not inside brackets or quotes)."""
-    parts, depth, quote, start = [], 0, "", 0
-    for i, ch in enumerate(text):
+def _top_level(text: str, mark: str, start: int = 0) -> Iterator[int]:
+    """Offsets from ``start`` of each ``mark`` in ``text`` that is not inside brackets or
+    quotes."""
+    depth, quote = 0, ""
+    for i in range(start, len(text)):
+        ch = text[i]
         if quote:
             quote = "" if ch == quote else quote
         elif ch in "'\"":
@@ -292,10 +283,14 @@ def _split(text: str) -> list[str]:
             depth += 1
         elif ch in ")]":
             depth -= 1
-        elif ch == "," and depth == 0:
-            parts.append(text[start:i].strip())
-            start = i + 1
-    parts.append(text[start:].strip())
+        elif ch == mark and depth == 0:
+            yield i
+
+
+def _split(text: str) -> list[str]:
+    """``text`` split at its top-level commas (not inside brackets or quotes)."""
+    cuts = [-1, *_top_level(text, ","), len(text)]
+    parts = (text[a + 1 : b].strip() for a, b in itertools.pairwise(cuts))
     return [p for p in parts if p]
 
 
