@@ -11,8 +11,8 @@ It checks the three things a long run must keep:
 - the log complete: one row per log interval, its ``step`` column without a gap.
 
 Prints one JSON line last, and exits 1 if a check failed. The speed is the paper case's
-own (``plc.speed``, ×4) unless ``--speed`` says otherwise: ``--sim-s 21600 --speed 10``
-(6 h in 36 min) is the long soak; CI runs ``--sim-s 480`` (2 min at ×4).
+own (``plc.speed``, ×2) unless ``--speed`` says otherwise: ``--sim-s 21600 --speed 10``
+(6 h in 36 min) is the long soak; CI runs ``--sim-s 240`` (2 min at ×2).
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sim-s", type=float, default=21600.0, help="simulated duration (s)")
     parser.add_argument(
-        "--speed", type=float, help="wall-clock speed factor (default: the scenario's, x4)"
+        "--speed", type=float, help="wall-clock speed factor (default: the scenario's, x2)"
     )
     parser.add_argument("--sample-s", type=float, default=5.0, help="memory sample interval")
     parser.add_argument("--out", type=Path, help="keep the run folder here (default: dropped)")

@@ -24,9 +24,11 @@ setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 # A PLC on the network (`--target modbus://...`) runs at link.speed, 1 unless stated: an
 # AC500 keeps real time. `plc.speed` is only the embedded soft-PLC's.
 plc:                             # the emulated AC500 task
-  speed: 4                       # the embedded soft-PLC runs 4x faster than the wall clock: a
-                                 # 12.5 ms step for an OPC UA exchange of ~5 ms (p50), measured
-                                 # with one core busy; at 10x (5 ms) every step overran
+  speed: 2                       # the embedded soft-PLC runs 2x faster than the wall clock: a
+                                 # 25 ms step, whose compute p99 (an OPC UA exchange of ~6 ms
+                                 # p50, the vessel, the log) stays under 60 % of it with another
+                                 # process busy on one core; at 4x it took 98 %, at 10x every
+                                 # step overran
   cycle_ms: 50
   execution: modelled            # operations x PM591 instruction times
   input_delay_ms: 0

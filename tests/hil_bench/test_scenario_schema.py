@@ -496,7 +496,7 @@ def test_dp2_scenario_against_a_network_plc_runs_at_1():
 
     dp2 = load_scenario(ROOT / "scenarios" / "dp2" / "posref1_jump.yaml")
     assert override(dp2, target="modbus://192.168.0.10:502").link["speed"] == 1.0
-    assert load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml").link["speed"] == 4.0
+    assert load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml").link["speed"] == 2.0
 
 
 def test_extends_hash_covers_the_base(tmp_path):
