@@ -135,12 +135,12 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
 def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):
     """The FAT workflow: a soft-PLC process, then `hil-bench run` with an opc.tcp:// target."""
     root = Path(__file__).resolve().parents[2]
-    with softplc("--speed", "20", modbus=False) as plc:
+    with softplc("--speed", "5", modbus=False) as plc:
         case = tmp_path / "hil.yaml"
         case.write_text(
             f"extends: {root / 'scenarios' / 'paper_beam_sea_opcua.yaml'}\n"
             f"target: opc.tcp://127.0.0.1:{plc['opcua']}/dp\n"
-            "link: {speed: 20, timeout_s: 0.01}\n"
+            "link: {speed: 5, timeout_s: 0.1}\n"  # a loaded machine's late answers are no loss
             "criteria: {realtime_held: false}\n"  # the workflow, not a loaded machine's pace
         )
         out = subprocess.run([sys.executable, "-m", "hil_bench.cli", "run", str(case),
