@@ -57,7 +57,9 @@ def test_the_short_copies_are_the_shipped_scenarios_cut_at_700_s(suite):
         short, _ = suite[full.name]
         assert short.duration_s == SHORT_S
         assert short.timeline == full.timeline
-        assert [e.at_s for e in full.timeline] == [FAULT_S]
+        # the failure at FAULT_S (with its return, where it has one), all within the cut
+        assert min(e.at_s for e in full.timeline) == FAULT_S
+        assert max(e.at_s for e in full.timeline) < SHORT_S
         assert short.criteria.expected_alarms == full.criteria.expected_alarms
         assert short.criteria.expect == full.criteria.expect
         assert short.criteria.settle_s == full.criteria.settle_s == 0.0  # they start settled

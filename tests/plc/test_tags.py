@@ -233,7 +233,9 @@ def test_roles_of_the_real_file_as_declared(tags, raw) -> None:
         "bt1": "GVL_IO.rBt1ThrustSp",
         "bt2": "GVL_IO.rBt2ThrustSp",
     }
-    assert set(roles.status.values()) == {t.tag for t in tags if t.runtime}
+    # the runtime's status tags, and the program's own mode
+    assert roles.status["mode"] == "GVL_IO.iModeActive"
+    assert set(roles.status.values()) - {"GVL_IO.iModeActive"} == {t.tag for t in tags if t.runtime}
 
 
 def test_roles_of_the_real_file_name_the_vessels_thrusters(tags) -> None:
