@@ -20,6 +20,7 @@ wave-drift damping the tables do not hold.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -59,9 +60,15 @@ def jonswap(omega_rad_s: np.ndarray, hs_m: float, tp_s: float, gamma: float) -> 
         Peak-enhancement factor.
     """
     wp = 2.0 * math.pi / tp_s
+    shape = _jonswap_shape(np.asarray(omega_rad_s, float), wp, gamma)
+    return shape * (hs_m**2 / 16.0) / _m0_shape(wp, gamma)
+
+
+@functools.lru_cache(maxsize=64)
+def _m0_shape(wp: float, gamma: float) -> float:
+    """Zeroth moment of the unnormalised shape (kept: a drift force asks it twice)."""
     grid = np.linspace(0.05 * wp, 30.0 * wp, 20000)
-    m0_shape = np.trapezoid(_jonswap_shape(grid, wp, gamma), grid)
-    return _jonswap_shape(np.asarray(omega_rad_s, float), wp, gamma) * (hs_m**2 / 16.0) / m0_shape
+    return float(np.trapezoid(_jonswap_shape(grid, wp, gamma), grid))
 
 
 def _interp_heading(table: np.ndarray, beta_rad: float) -> np.ndarray:

@@ -16,6 +16,7 @@ The demand holds when the programme is feasible with u ≤ 1.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linprog
@@ -29,10 +30,75 @@ POWER_WEIGHT = 1e-9
 """Weight of total power (per W) beside u, to pick the leanest of equal solutions."""
 
 
+@dataclass(frozen=True)
+class Programme:
+    """The linear programme of one capacity, all but the demand (the equality's right side).
+
+    Attributes
+    ----------
+    c : ndarray
+        Costs.
+    a_ub, b_ub : ndarray
+        Inequalities ``a_ub @ x <= b_ub``.
+    a_eq : ndarray
+        The balance rows (X, Y, N) whose right side is the demand.
+    bounds : list of (float or None, float or None)
+        Per variable.
+    idx : dict
+        Column of each (thruster index, role).
+    """
+
+    c: np.ndarray
+    a_ub: np.ndarray
+    b_ub: np.ndarray
+    a_eq: np.ndarray
+    bounds: list[tuple[float | None, float | None]]
+    idx: dict[tuple[int, str], int]
+
+
+_PROGRAMMES: dict[int, tuple[Capacity, Programme]] = {}
+"""Programmes by ``id`` of their capacity (held, so that the id stays its own)."""
+PROGRAMMES_KEPT = 16
+"""A study asks hundreds of demands of a few capacities (one per case)."""
+
+
 def allocate_optimal(cap: Capacity, tau_n: np.ndarray) -> Allocation:
     """Solve for thrusts that give ``tau_n`` [X (N), Y (N), N (N·m)] with ``cap``."""
-    cols: list[tuple[str, int]] = []  # (thruster, role) per variable
-    idx = {}
+    prog = programme(cap)
+    idx, u = prog.idx, len(prog.c) - 1
+    res = linprog(
+        prog.c, A_ub=prog.a_ub, b_ub=prog.b_ub, A_eq=prog.a_eq, b_eq=tau_n,
+        bounds=prog.bounds, method="highs",
+    )  # fmt: skip
+    if res.status != 0:
+        return Allocation(False, {t.name: float("nan") for t in cap.thrusters})
+    x = res.x
+    thrust = {}
+    for i, t in enumerate(cap.thrusters):
+        if t.kind == "azimuth":
+            thrust[t.name] = math.hypot(x[idx[(i, "fx")]], x[idx[(i, "fy")]])
+        else:
+            thrust[t.name] = float(x[idx[(i, "f")]])
+    use = {t.name: t.utilisation(thrust[t.name]) for t in cap.thrusters}
+    return Allocation(bool(x[u] <= 1.0 + 1e-9), use)
+
+
+def programme(cap: Capacity) -> Programme:
+    """The programme of ``cap``, built once and kept (the last :data:`PROGRAMMES_KEPT`)."""
+    kept = _PROGRAMMES.get(id(cap))
+    if kept is not None and kept[0] is cap:
+        return kept[1]
+    if len(_PROGRAMMES) >= PROGRAMMES_KEPT:
+        del _PROGRAMMES[next(iter(_PROGRAMMES))]
+    prog = build_programme(cap)
+    _PROGRAMMES[id(cap)] = (cap, prog)
+    return prog
+
+
+def build_programme(cap: Capacity) -> Programme:
+    """The programme of ``cap``: the module's formulation, the demand left out."""
+    idx: dict[tuple[int, str], int] = {}
+    cols: list[tuple[str, str]] = []  # (thruster, role) per variable
     for i, t in enumerate(cap.thrusters):
         roles = ("fx", "fy", "t", "p") if t.kind == "azimuth" else ("f", "p")
         for r in roles:
@@ -95,18 +161,4 @@ def allocate_optimal(cap: Capacity, tau_n: np.ndarray) -> Allocation:
         if role in ("t", "p"):
             bounds[j] = (0.0, None)
     bounds[u] = (0.0, None)
-    res = linprog(
-        c, A_ub=np.array(a_ub), b_ub=np.array(b_ub), A_eq=a_eq, b_eq=tau_n,
-        bounds=bounds, method="highs",
-    )  # fmt: skip
-    if res.status != 0:
-        return Allocation(False, {t.name: float("nan") for t in cap.thrusters})
-    x = res.x
-    thrust = {}
-    for i, t in enumerate(cap.thrusters):
-        if t.kind == "azimuth":
-            thrust[t.name] = math.hypot(x[idx[(i, "fx")]], x[idx[(i, "fy")]])
-        else:
-            thrust[t.name] = float(x[idx[(i, "f")]])
-    use = {t.name: t.utilisation(thrust[t.name]) for t in cap.thrusters}
-    return Allocation(bool(x[u] <= 1.0 + 1e-9), use)
+    return Programme(c, np.array(a_ub), np.array(b_ub), a_eq, bounds, idx)

@@ -33,6 +33,8 @@ TOLERANCE = 0.01
 """Relative error of the achieved load (and a thrust's excess over its range) allowed."""
 SLOT_NAMES = ("az_ps", "az_sb", "bt1", "bt2")
 """The reference allocation's thruster slots, in its order."""
+DWELL_CAP = 1_000_000
+"""Where the reference allocation stops counting ``dwell_n`` (``FB_FAL``'s cap)."""
 
 
 def vessel_slots(names_by_kind: dict[str, list[str]]) -> tuple[str, ...]:
@@ -71,17 +73,13 @@ def make_regulator_allocator(params: RegulatorParameters, slots: tuple[str, ...]
             max(params.hysteresis_knm, TOLERANCE * abs(tau[2])),
         )
         command = tau
-        for _ in range(n_scans):
-            fal.update(command, ready, angle_fb, params)
-            angle_fb = list(fal.angle)
+        angle_fb = run_scans(fal, command, ready, angle_fb, params, n_scans)
         for _ in range(CORRECTIONS):
             miss = [d - a for a, d in zip(fal.achieved, tau, strict=True)]
             if _within(miss, allowed) or fal.saturated:
                 break
             command = tuple(c + m for c, m in zip(command, miss, strict=True))
-            for _ in range(CORRECTION_SCANS):
-                fal.update(command, ready, angle_fb, params)
-                angle_fb = list(fal.angle)
+            angle_fb = run_scans(fal, command, ready, angle_fb, params, CORRECTION_SCANS)
         thrust_n = {}
         for k, name in enumerate(slots):
             if name in working:
@@ -102,6 +100,45 @@ def make_regulator_allocator(params: RegulatorParameters, slots: tuple[str, ...]
         return Allocation(holds, use)
 
     return allocate
+
+
+def run_scans(
+    fal: ForceAllocation,
+    command: tuple[float, float, float],
+    ready: tuple[bool, ...],
+    angle_fb: list[float],
+    params: RegulatorParameters,
+    n_scans: int,
+) -> list[float]:
+    """``n_scans`` scans of ``fal`` at a constant command, each azimuth then at its set angle.
+
+    The same as calling ``fal.update`` ``n_scans`` times, feeding its angles back, but a run
+    of identical scans is counted instead of repeated: a scan's result depends only on the
+    configuration, the set and fed-back angles, the command and whether the minimum dwell
+    has passed (``dwell_n`` before the scan against the dwell in scans). When a scan leaves
+    the configuration and the angles as it found them, with the angles fed back equal to
+    the set ones, every following scan on the same side of the dwell repeats it exactly,
+    and only ``dwell_n`` moves, as the skipped scans would move it.
+
+    Returns
+    -------
+    list of float
+        The azimuths' angles (rad) fed back to the next scan.
+    """
+    dwell_scans = scans(params.min_dwell_s, params.cycle_s)
+    done = 0
+    while done < n_scans:
+        config, angle, before = fal.config, list(fal.angle), fal.dwell_n
+        fal.update(command, ready, angle_fb, params)
+        done += 1
+        if fal.config == config and fal.angle == angle and angle == angle_fb:
+            left = n_scans - done
+            if before < dwell_scans:  # the next scans must still be inside the dwell
+                left = min(left, dwell_scans - fal.dwell_n)
+            fal.dwell_n = min(fal.dwell_n + left, DWELL_CAP)
+            done += left
+        angle_fb = list(fal.angle)
+    return angle_fb
 
 
 def _within(miss: list[float], allowed: tuple[float, float, float]) -> bool:

@@ -8,6 +8,7 @@ propeller (P ∝ T^1.5) and the tunnel's K_T/K_Q table, by scipy's linprog.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -18,9 +19,11 @@ from scipy.optimize import linprog
 
 from hil_bench.capability.capacity import capacity
 from hil_bench.capability.optimal import allocate_optimal
-from hil_bench.capability.regulator import make_regulator_allocator
+from hil_bench.capability.regulator import make_regulator_allocator, run_scans
 from hil_bench.capability.study import QuasiStatic, headings, notation, worst_of
 from hil_bench.capability.table import read_table
+from plc.reference.allocation import ForceAllocation
+from plc.reference.measurement import scans
 from plc.reference.params import load_parameters
 from vessel_model.environment import Current, Environment, Waves, Wind
 from vessel_model.params import DATA_DIR
@@ -123,6 +126,35 @@ def test_optimal_agrees_with_a_second_formulation(vessel, from_deg):
             assert not holds, (number, lam)
             decided += 1
     assert decided >= 4
+
+
+def _plain_scans(fal, command, ready, angle_fb, params, n_scans):
+    for _ in range(n_scans):
+        fal.update(command, ready, angle_fb, params)
+        angle_fb = list(fal.angle)
+    return angle_fb
+
+
+def test_counted_scans_leave_the_allocation_as_every_scan_does():
+    """run_scans against the plain loop of fal.update: the same state, bit for bit, for
+    demands small (inside the reverse band), switching and saturating, every readiness, a
+    settle then a correction as the regulator allocator runs them."""
+    params = load_parameters()
+    n = scans(params.min_dwell_s, params.cycle_s) + 20
+    rng = np.random.default_rng(15)
+    demands = [(0.0, 0.0, 0.0), (0.5, -0.3, 2.0), (40.0, 0.0, 0.0), (-30.0, 60.0, -900.0),
+               (5.0, -150.0, 1500.0), (900.0, 900.0, 9000.0)]  # fmt: skip
+    demands += [tuple(rng.uniform(-1, 1, 3) * (300.0, 300.0, 6000.0)) for _ in range(40)]
+    for ready in itertools.product((True, False), repeat=4):
+        for tau in demands:
+            fast, plain = ForceAllocation(), ForceAllocation()
+            fb_fast = run_scans(fast, tau, ready, [0.0, 0.0], params, n)
+            fb_plain = _plain_scans(plain, tau, ready, [0.0, 0.0], params, n)
+            assert vars(fast) == vars(plain) and fb_fast == fb_plain, (ready, tau)
+            again = tuple(1.1 * x - 3.0 for x in tau)
+            fb_fast = run_scans(fast, again, ready, fb_fast, params, 10)
+            fb_plain = _plain_scans(plain, again, ready, fb_plain, params, 10)
+            assert vars(fast) == vars(plain) and fb_fast == fb_plain, (ready, tau)
 
 
 @pytest.fixture(scope="module")
