@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,6 +29,9 @@ class CaseResult:
         The failed criteria, or what broke.
     folder : str
         The run folder (empty if none was made).
+    start_unix_s, end_unix_s : float
+        When the run started and ended (s since the epoch, wall clock; NaN: not
+        recorded). A run against a network PLC held it from start to end.
     """
 
     name: str
@@ -37,6 +41,8 @@ class CaseResult:
     wall_s: float
     message: str = ""
     folder: str = ""
+    start_unix_s: float = math.nan
+    end_unix_s: float = math.nan
 
 
 def write_junit(cases: Sequence[CaseResult], path: str | Path, suite: str = "hil-bench") -> Path:

@@ -1,21 +1,43 @@
-"""Many scenarios in one go: fast-time runs in parallel on the available cores, wall-clock
-runs one after the other."""
+"""Many scenarios in one go, as tasks on dask.distributed (:mod:`hil_bench.cluster`).
+
+Each scenario is one task on the suite's cluster (an embedded LocalCluster, one
+single-threaded worker process per core, or an existing scheduler), or all of them in
+this process one after the other (``serial``). In-process targets (``sil``, ``softplc``)
+and the ``embedded`` soft-PLC (each run starts its own) run side by side. Runs against
+a network PLC hold it one at a time: a run takes the cluster-wide semaphore of the PLC's
+host (:func:`plc_host`) before it starts, waiting for it off the worker's thread so that
+other scenarios run meanwhile; suites of other clients on the same scheduler wait too.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import glob
-import multiprocessing
+import math
 import os
+import socket
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from dpkit.yamlfile import ParameterError
+from hil_bench.cluster import SERIAL, Cluster
 from hil_bench.junit import CaseResult
 from hil_bench.scenario import Scenario
 from hil_bench.session import run_scenario
-from hil_bench.targets import BrokenRunError, mode_of
+from hil_bench.targets import MODES, BrokenRunError
+
+PLC_SEMAPHORE = "hil-bench-plc-{host}"
+"""The name of a network PLC's semaphore on the scheduler."""
+
+
+class SuiteInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a suite; ``results`` holds the cases done, in the suite's order."""
+
+    def __init__(self, results: list[CaseResult]) -> None:
+        super().__init__()
+        self.results = results
 
 
 def scenario_files(pattern: str) -> list[Path]:
@@ -34,28 +56,66 @@ def scenario_files(pattern: str) -> list[Path]:
     return files
 
 
-def case_of(scenario: Scenario, summary: dict, wall_s: float, folder: Path) -> CaseResult:
-    """A graded run as a suite case: its verdict, and the criteria it missed."""
+def plc_host(target: str) -> str | None:
+    """The network PLC a target talks to, known by its host's address; None in process.
+
+    Two ports of one host are one PLC (its Modbus and its OPC UA server), and a name is
+    resolved, so that ``localhost`` and ``127.0.0.1`` are the same PLC.
+    """
+    if target in MODES or target == "embedded":
+        return None
+    host = (urlsplit(target).hostname or target).lower()
+    try:
+        return socket.gethostbyname(host)
+    except OSError:  # unresolvable here: the run will say so; the name keys it meanwhile
+        return host
+
+
+def case_of(
+    scenario: Scenario,
+    summary: dict,
+    wall_s: float,
+    folder: Path,
+    span: tuple[float, float] = (math.nan, math.nan),
+) -> CaseResult:
+    """A graded run as a suite case: its verdict, the criteria it missed, and when it ran
+    (``span``: start and end, s since the epoch)."""
     missed = ", ".join(r["name"] for r in summary["criteria"] if r["passed"] is False)
     return CaseResult(scenario.name, scenario.source, scenario.target, summary["verdict"],
-                      wall_s, missed, str(folder))  # fmt: skip
+                      wall_s, missed, str(folder), *span)  # fmt: skip
 
 
 def run_case(scenario: Scenario, out: Path, speed: float | None = None) -> CaseResult:
     """Run one scenario of a suite into ``out``; a broken run is a result, not an exception."""
+    began = time.time()
     start = time.perf_counter()
     try:
         result = run_scenario(scenario, out, speed=speed)
     except BrokenRunError as exc:
         wall = time.perf_counter() - start
-        return CaseResult(scenario.name, scenario.source, scenario.target, "BROKEN", wall, str(exc))
-    return case_of(scenario, result.summary, time.perf_counter() - start, result.folder)
+        return CaseResult(scenario.name, scenario.source, scenario.target, "BROKEN", wall,
+                          str(exc), "", began, time.time())  # fmt: skip
+    span = (began, time.time())
+    return case_of(scenario, result.summary, time.perf_counter() - start, result.folder, span)
 
 
-def _worker_init() -> None:
+def run_task(scenario: Scenario, out: Path, speed: float | None, plc: str | None) -> CaseResult:
+    """:func:`run_case` as a task on a worker, holding the semaphore of ``plc`` if given."""
+    from distributed import Semaphore, rejoin, secede
+
     from plc.softplc.cli import quiet_protocol_libraries
 
     quiet_protocol_libraries()
+    if plc is None:
+        return run_case(scenario, out, speed)
+    hold = Semaphore(max_leases=1, name=PLC_SEMAPHORE.format(host=plc))
+    secede()  # the wait for the PLC leaves the worker's thread to other scenarios
+    hold.acquire()
+    try:
+        rejoin()
+        return run_case(scenario, out, speed)
+    finally:
+        hold.release()
 
 
 def run_suite(
@@ -64,36 +124,78 @@ def run_suite(
     speed: float | None = None,
     workers: int | None = None,
     on_done: Callable[[CaseResult], None] | None = None,
+    scheduler: str | None = None,
 ) -> list[CaseResult]:
-    """Run ``scenarios`` into ``out/<name>``, in the order given in the result.
+    """Run ``scenarios`` into ``out/<k>-<name>``; the results in the order given.
 
-    Fast-time (SIL and SIL-ST) runs share ``workers`` processes (one per core by
-    default); HIL runs follow one at a time, since they hold the wall clock.
+    Parameters
+    ----------
+    speed : float, optional
+        Real-time factor of every run (see :func:`~hil_bench.session.run_scenario`).
+    workers : int, optional
+        LocalCluster worker processes (default: one per core, at most one per scenario).
+    on_done : callable, optional
+        Told of each case as it finishes.
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a running scheduler, or ``serial`` for this process;
+        default: an embedded LocalCluster.
+
+    Raises
+    ------
+    SuiteInterrupted
+        On Ctrl-C, with the cases done; runs under way are stopped.
     """
-    fast = [k for k, s in enumerate(scenarios) if mode_of(s.target) != "HIL" and speed is None]
-    paced = [k for k in range(len(scenarios)) if k not in fast]
     results: dict[int, CaseResult] = {}
 
     def folder(k: int) -> Path:
-        return out / f"{k:02d}-{scenarios[k].name}"
+        return Path(out) / f"{k:02d}-{scenarios[k].name}"
 
     def done(k: int, case: CaseResult) -> None:
+        if case.folder:  # as the caller named it (a worker was given it whole)
+            case = dataclasses.replace(case, folder=str(folder(k)))
         results[k] = case
         if on_done is not None:
             on_done(case)
 
-    n = min(len(fast), workers or os.cpu_count() or 1)
-    if n > 1:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(n, mp_context=ctx, initializer=_worker_init) as pool:
-            futures = {pool.submit(run_case, scenarios[k], folder(k)): k for k in fast}
-            for f in as_completed(futures):
-                done(futures[f], f.result())
-    else:
-        paced = fast + paced
-    for k in paced:
-        done(k, run_case(scenarios[k], folder(k), speed))
-    return [results[k] for k in sorted(results)]
+    def in_order() -> list[CaseResult]:
+        return [results[k] for k in sorted(results)]
+
+    try:
+        if scheduler == SERIAL:
+            for k, s in enumerate(scenarios):
+                done(k, run_case(s, folder(k), speed))
+        else:
+            _on_cluster(scenarios, folder, speed, workers, scheduler, done)
+    except KeyboardInterrupt:
+        raise SuiteInterrupted(in_order()) from None
+    return in_order()
+
+
+def _on_cluster(scenarios, folder, speed, workers, scheduler, done) -> None:
+    """Every scenario as a task; ``done(k, case)`` as each finishes."""
+    from distributed import KilledWorker, as_completed
+
+    n_local = max(1, min(len(scenarios), workers or os.cpu_count() or 1))
+    cluster = Cluster(scheduler, n_local)
+    try:
+        futures = {
+            cluster.client.submit(
+                run_task, s, folder(k).resolve(), speed, plc_host(s.target), pure=False,
+                key=f"scenario-{k:02d}-{s.name}-{time.time_ns()}",
+            ): k
+            for k, s in enumerate(scenarios)
+        }  # fmt: skip
+        for future in as_completed(futures):
+            k = futures[future]
+            try:
+                case = future.result()
+            except KilledWorker as exc:  # its worker died under it, again and again
+                s = scenarios[k]
+                case = CaseResult(s.name, s.source, s.target, "BROKEN", 0.0,
+                                  f"the worker running it died: {exc}")  # fmt: skip
+            done(k, case)
+    finally:
+        cluster.close()
 
 
 def iter_cases(results: list[CaseResult]) -> Iterator[tuple[str, str, str, float, str]]:

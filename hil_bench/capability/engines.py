@@ -1,21 +1,20 @@
 """Where a campaign's trials run: in this process, or on dask.distributed.
 
-:class:`DaskEngine` starts an embedded LocalCluster (one single-threaded worker process
-per core) unless given the address of an existing scheduler (``dask scheduler``, then
-``dask worker ADDRESS --nthreads 1`` on each machine; every worker must see the campaign
-folder at the same path). A worker that dies takes its trials with it; the scheduler runs
-them again elsewhere, and since a trial is a pure function of its inputs into a folder
-named by their hash, the numbers are the same.
+:class:`DaskEngine` runs them on a :class:`~hil_bench.cluster.Cluster` (an embedded
+LocalCluster, or an existing scheduler; every worker must see the campaign folder at the
+same path). A worker that dies takes its trials with it; the scheduler runs them again
+elsewhere, and since a trial is a pure function of its inputs into a folder named by
+their hash, the numbers are the same.
 """
 
 from __future__ import annotations
 
 import itertools
-import os
 from collections import deque
 from pathlib import Path
 
 from hil_bench.capability.trial import run_trial, trial_id
+from hil_bench.cluster import Cluster
 
 
 class SerialEngine:
@@ -51,20 +50,11 @@ class DaskEngine:
     """
 
     def __init__(self, campaign: Path, scheduler: str | None, workers: int | None = None):
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import as_completed
 
         self.campaign = str(Path(campaign).resolve())
-        self._cluster = None
-        if scheduler is None:
-            self._cluster = LocalCluster(
-                n_workers=workers or os.cpu_count() or 1,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-            )
-            self.client = Client(self._cluster)
-        else:
-            self.client = Client(scheduler, timeout="10s")
+        self._cluster = Cluster(scheduler, workers)
+        self.client = self._cluster.client
         self._done = as_completed()
 
     def submit(self, scenario: dict, tags: dict) -> object:
@@ -81,6 +71,4 @@ class DaskEngine:
 
     def close(self) -> None:
         """Cancel what is pending and stop the client (and the embedded cluster)."""
-        self.client.close()
-        if self._cluster is not None:
-            self._cluster.close()
+        self._cluster.close()

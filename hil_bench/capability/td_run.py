@@ -30,6 +30,7 @@ from hil_bench.capability.time_domain import (
     expected_trials,
     trial_scenario,
 )
+from hil_bench.cluster import SERIAL
 from hil_bench.provenance import sha256_file
 from vessel_model.vessel import Vessel
 
@@ -73,7 +74,7 @@ def run_time_domain(
     pairs = [(c, h) for c in cases for h in heading_list]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    if args.scheduler == "serial":
+    if args.scheduler == SERIAL:
         engine = SerialEngine(out)
     else:
         engine = DaskEngine(out, args.scheduler, args.workers)

@@ -11,7 +11,6 @@ import json
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -19,13 +18,13 @@ from pathlib import Path
 
 import pytest
 from clirun import ROOT, hil_bench
+from daskcluster import dask_cluster
 
 TABLE = """name: two
 steps:
   - {number: 1, wind_m_s: 1.5, hs_m: 0.1, tp_s: 3.5, current_m_s: 0.25}
   - {number: 2, wind_m_s: 60.0, hs_m: 16.0, tp_s: 14.0, current_m_s: 3.0}
 """
-DASK = Path(sys.executable).parent / "dask"
 
 
 def campaign_args(tmp: Path, out: Path, *extra: str) -> list[str]:
@@ -88,59 +87,33 @@ def test_local_cluster_and_a_resume_give_the_serial_numbers(serial, tmp_path):
     assert (trials[0] / "trial.json").exists() and (trials[1] / "trial.json").exists()
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _start(*args: str, log: Path) -> subprocess.Popen:
-    return subprocess.Popen(
-        [str(DASK), *args], cwd=ROOT, stdout=log.open("w"), stderr=subprocess.STDOUT,
-        start_new_session=True,
-    )  # fmt: skip
-
-
 @pytest.mark.network
 def test_a_real_cluster_that_loses_a_worker_gives_the_same_numbers(serial, tmp_path):
     _, expected = serial
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    worker = ("worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
-              "--host", "127.0.0.1")  # fmt: skip
-    cluster = [
-        _start("scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard",
-               log=tmp_path / "scheduler.log"),
-        _start(*worker, log=tmp_path / "worker0.log"),
-        _start(*worker, log=tmp_path / "worker1.log"),
-    ]  # fmt: skip
     out = tmp_path / "out"
-    campaign = subprocess.Popen(
-        [sys.executable, "-m", "hil_bench.cli",
-         *campaign_args(tmp_path, out, "--scheduler", address)],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**os.environ, "COLUMNS": "1000"},
-    )  # fmt: skip
-    try:
-        deadline = time.monotonic() + 600
-        while not list((out / "trials").glob("*/trial.json")):  # midway: one trial is in
-            assert campaign.poll() is None, campaign.communicate()
-            assert time.monotonic() < deadline
-            time.sleep(0.2)
-        os.killpg(cluster[1].pid, signal.SIGKILL)
-        cluster[1].wait()
-        _, stderr = campaign.communicate(timeout=900)
-        assert campaign.returncode == 0, stderr
-        assert numbers(out) == expected
-        assert len(list((out / "trials").glob("*/trial.json"))) == 8
-    finally:
-        if campaign.poll() is None:
-            campaign.kill()
-            campaign.communicate()
-        for p in cluster:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGTERM)
-                p.wait(timeout=30)
+    with dask_cluster(tmp_path, 2) as (address, cluster):
+        campaign = subprocess.Popen(
+            [sys.executable, "-m", "hil_bench.cli",
+             *campaign_args(tmp_path, out, "--scheduler", address)],
+            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env={**os.environ, "COLUMNS": "1000"},
+        )  # fmt: skip
+        try:
+            deadline = time.monotonic() + 600
+            while not list((out / "trials").glob("*/trial.json")):  # midway: one trial is in
+                assert campaign.poll() is None, campaign.communicate()
+                assert time.monotonic() < deadline
+                time.sleep(0.2)
+            os.killpg(cluster[1].pid, signal.SIGKILL)
+            cluster[1].wait()
+            _, stderr = campaign.communicate(timeout=900)
+        finally:
+            if campaign.poll() is None:
+                campaign.kill()
+                campaign.communicate()
+    assert campaign.returncode == 0, stderr
+    assert numbers(out) == expected
+    assert len(list((out / "trials").glob("*/trial.json"))) == 8
 
 
 def test_ctrl_c_keeps_what_is_done_and_a_rerun_completes(serial, tmp_path):

@@ -1,0 +1,47 @@
+"""The dask.distributed cluster that campaigns and suites run on.
+
+By default an embedded LocalCluster: one single-threaded worker process per core, no
+dashboard. Given ``tcp://HOST:PORT``, the client joins an existing scheduler instead
+(``dask scheduler``, then ``dask worker tcp://HOST:PORT --nthreads 1`` on each machine);
+every worker must then see the output folder at the same path.
+"""
+
+from __future__ import annotations
+
+import os
+
+SERIAL = "serial"
+"""The ``--scheduler`` value that runs everything in this process, one at a time."""
+
+
+class Cluster:
+    """A client of an embedded LocalCluster or of an existing scheduler.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        ``tcp://HOST:PORT`` of a running scheduler; None starts a LocalCluster.
+    workers : int or None
+        LocalCluster worker processes (default: one per core).
+    """
+
+    def __init__(self, scheduler: str | None, workers: int | None = None) -> None:
+        from distributed import Client, LocalCluster
+
+        self._local = None
+        if scheduler is None:
+            self._local = LocalCluster(
+                n_workers=workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            self.client = Client(self._local)
+        else:
+            self.client = Client(scheduler, timeout="10s")
+
+    def close(self) -> None:
+        """Cancel what is pending and stop the client (and the embedded cluster)."""
+        self.client.close()
+        if self._local is not None:
+            self._local.close()
