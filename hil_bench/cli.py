@@ -30,7 +30,7 @@ from hil_bench.readiness import FRESH_S
 from hil_bench.scenario import Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
-from hil_bench.suite import case_of, iter_cases, run_suite, scenario_files
+from hil_bench.suite import SuiteInterrupted, case_of, iter_cases, run_suite, scenario_files
 from hil_bench.targets import BrokenRunError, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
@@ -149,10 +149,21 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
             progress.console.print(f"{escape(case.name)}: {verdict_text(case.verdict)}",
                                    highlight=False)  # fmt: skip
 
-        results = run_suite(scenarios, out, speed, args.workers, done)
+        try:
+            results = run_suite(scenarios, out, speed, args.workers, done, args.scheduler)
+        except SuiteInterrupted as stop:
+            results = stop.results
     console.print(suite_table(list(iter_cases(results))))
     if args.junit is not None:
         console.print(f"JUnit: {write_junit(results, args.junit)}")
+    if len(results) < len(scenarios):  # Ctrl-C: what is done is kept, the rest not run
+        terminal.console(stderr=True).print(
+            f"[yellow]interrupted:[/] {len(results)} of {len(scenarios)} scenarios done; "
+            f"their run folders are in {escape(str(out))}",
+            highlight=False,
+            soft_wrap=True,
+        )
+        return INTERRUPTED
     if any(c.verdict == "BROKEN" for c in results):
         return BROKEN
     return PASSED if all(c.verdict in PASSING for c in results) else FAILED
@@ -291,10 +302,13 @@ def build_parser() -> argparse.ArgumentParser:
                "run folder (default: runs/<scenario>-<UTC time>)")  # fmt: skip
     run.add_argument("scenario", help="scenario YAML file")
     run.set_defaults(func=_run)
-    suite = runs("suite", "run many scenarios, in parallel where in fast time",
+    suite = runs("suite", "run many scenarios, in parallel on dask (one at a time per network PLC)",
                  "folder of the run folders (default: runs/suite)")  # fmt: skip
-    suite.add_argument("--workers", type=int,
-                       help="processes for fast-time runs (default: one per core)")  # fmt: skip
+    suite.add_argument("--workers", type=int, help="worker processes of the embedded dask "
+                       "LocalCluster (default: one per core)")  # fmt: skip
+    suite.add_argument("--scheduler", help="tcp://HOST:PORT of a running dask scheduler, or "
+                       "'serial' to run in this process, one at a time (default: an embedded "
+                       "LocalCluster); a network PLC is held by one run at a time")  # fmt: skip
     suite.add_argument(
         "scenarios", help="folder of scenario files (subfolders too), or a glob ('dp2/*.yaml')"
     )
