@@ -8,10 +8,13 @@ every worker must then see the output folder at the same path.
 
 from __future__ import annotations
 
+import logging
 import os
 
 SERIAL = "serial"
 """The ``--scheduler`` value that runs everything in this process, one at a time."""
+LOG_LEVEL_VARIABLE = "DASK_LOGGING__DISTRIBUTED"
+"""dask's log level of its ``distributed`` loggers (``error`` unless set)."""
 
 
 class Cluster:
@@ -26,6 +29,9 @@ class Cluster:
     """
 
     def __init__(self, scheduler: str | None, workers: int | None = None) -> None:
+        # dask's own warnings (a task cancelled at Ctrl-C, a worker stopped) are not the
+        # user's business; errors are. Set before the workers start, which inherit it.
+        os.environ.setdefault(LOG_LEVEL_VARIABLE, "error")
         from distributed import Client, LocalCluster
 
         self._local = None
@@ -35,6 +41,7 @@ class Cluster:
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=None,
+                silence_logs=logging.ERROR,  # its default (WARNING) would override the above
             )
             self.client = Client(self._local)
         else:
