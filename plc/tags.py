@@ -144,10 +144,16 @@ ROLE_KINDS = {
     "alarm": (FROM_PLC, ("BOOL",)),
     "demand": (FROM_PLC, ("REAL",)),
     "status": (FROM_PLC, tuple(IEC_TYPES)),
+    "estimate": (FROM_PLC, ("REAL",)),
 }
-"""Each role, with the direction and the IEC types its tag must have. ``alarm``, ``demand``
-and ``status`` take a name after a colon: ``alarm:posref1`` (the criterion's alarm name),
-``demand:az_ps`` (the thruster whose thrust demand it is), ``status:cycle_max_ms``."""
+"""Each role, with the direction and the IEC types its tag must have. ``alarm``, ``demand``,
+``status`` and ``estimate`` take a name after a colon: ``alarm:posref1`` (the criterion's
+alarm name), ``demand:az_ps`` (the thruster whose thrust demand it is),
+``status:cycle_max_ms``, ``estimate:north_m`` (a value of the regulator's estimator:
+:data:`ESTIMATES`)."""
+ESTIMATES = ("north_m", "east_m", "heading_deg", "bias_x_kn", "bias_y_kn", "bias_n_knm")
+"""The ``estimate:`` names the report draws: the position and heading the controller acts
+on, and the bias estimate as the environmental feed-forward it gives (body frame)."""
 _ROLE_NAME = re.compile(r"[a-z][a-z0-9_]*")
 
 
@@ -187,6 +193,8 @@ class TagRoles:
         Thruster name (``az_ps``) to the tag of its thrust demand (kN).
     status : dict
         Runtime status name (``cycle_max_ms``) to its tag.
+    estimates : dict
+        Estimate name (:data:`ESTIMATES`, ``north_m``) to its tag.
     source : str
         The tag file, for messages.
     """
@@ -196,13 +204,15 @@ class TagRoles:
     alarms: dict[str, str] = field(default_factory=dict)
     demands: dict[str, str] = field(default_factory=dict)
     status: dict[str, str] = field(default_factory=dict)
+    estimates: dict[str, str] = field(default_factory=dict)
     source: str = "the tag file"
 
     @classmethod
     def of(cls, tags: Iterable[Tag], source: str | Path = "the tag file") -> TagRoles:
         """The roles declared by ``tags`` (loaded, so already checked)."""
         found: dict[str, str] = {t.role: t.tag for t in tags if t.role is not None}
-        named: dict[str, dict[str, str]] = {"alarm": {}, "demand": {}, "status": {}}
+        named: dict[str, dict[str, str]] = {"alarm": {}, "demand": {}, "status": {},
+                                            "estimate": {}}  # fmt: skip
         for role, tag in found.items():
             kind, _, name = role.partition(":")
             if kind in named:
@@ -213,6 +223,7 @@ class TagRoles:
             alarms=named["alarm"],
             demands=named["demand"],
             status=named["status"],
+            estimates=named["estimate"],
             source=str(source),
         )
 
@@ -223,7 +234,8 @@ class TagRoles:
             return self.plc_heartbeat
         if role == BENCH_HEARTBEAT:
             return self.bench_heartbeat
-        table = {"alarm": self.alarms, "demand": self.demands, "status": self.status}.get(kind)
+        table = {"alarm": self.alarms, "demand": self.demands, "status": self.status,
+                 "estimate": self.estimates}.get(kind)  # fmt: skip
         return None if table is None else table.get(name)
 
     def require_all(self, roles: Iterable[str]) -> None:
@@ -255,6 +267,7 @@ class TagRoles:
             "alarms": dict(self.alarms),
             "demands": dict(self.demands),
             "status": dict(self.status),
+            "estimates": dict(self.estimates),
         }
 
 

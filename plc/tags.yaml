@@ -16,7 +16,10 @@
 # criteria.expected_alarms uses; alarm:watchdog feeds no_watchdog_trip), demand:THRUSTER
 # (the thrust demand of a thruster of the vessel file, drawn in the report), status:NAME
 # (a runtime status: scans, cycle_min_ms, cycle_mean_ms, cycle_max_ms, overruns, stopped;
-# and mode, the regulator's mode 0 standby, 1 auto, 2 safe, which the bench waits on).
+# and mode, the regulator's mode 0 standby, 1 auto, 2 safe, which the bench waits on),
+# estimate:NAME (what the estimator gives, drawn in the report's wave-filtering figure:
+# north_m, east_m, heading_deg; bias_x_kn, bias_y_kn, bias_n_knm, the bias estimate as
+# the environmental feed-forward, body frame: the observer's -R^T b or the moving average).
 opcua_prefix: "ns=4;s=|var|AC500.Application."
 tags:
   - {tag: GVL_IO.rPosRef1North, type: REAL, dir: to_plc, unit: "m", modbus: 0, bench: pos1_north_m}
@@ -98,14 +101,17 @@ tags:
   - {tag: GVL_IO.rTauWindX, type: REAL, dir: from_plc, unit: "kN", modbus: 234, tolerance: 0.5}
   - {tag: GVL_IO.rTauWindY, type: REAL, dir: from_plc, unit: "kN", modbus: 236, tolerance: 0.5}
   - {tag: GVL_IO.rTauWindN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 238, tolerance: 20.0}
-  - {tag: GVL_IO.rEstNorth, type: REAL, dir: from_plc, unit: "m", modbus: 240, tolerance: 0.001}
-  - {tag: GVL_IO.rEstEast, type: REAL, dir: from_plc, unit: "m", modbus: 242, tolerance: 0.001}
-  - {tag: GVL_IO.rEstHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 244, tolerance: 0.01, range: [-360, 360]}
+  - {tag: GVL_IO.rEstNorth, type: REAL, dir: from_plc, unit: "m", modbus: 240, tolerance: 0.001, role: estimate:north_m}
+  - {tag: GVL_IO.rEstEast, type: REAL, dir: from_plc, unit: "m", modbus: 242, tolerance: 0.001, role: estimate:east_m}
+  - {tag: GVL_IO.rEstHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 244, tolerance: 0.01, range: [-360, 360], role: estimate:heading_deg}
   - {tag: GVL_IO.rRefNorth, type: REAL, dir: from_plc, unit: "m", modbus: 246, tolerance: 0.001}
   - {tag: GVL_IO.rRefEast, type: REAL, dir: from_plc, unit: "m", modbus: 248, tolerance: 0.001}
   - {tag: GVL_IO.rRefHeading, type: REAL, dir: from_plc, unit: "deg", modbus: 250, tolerance: 0.01, range: [-360, 360]}
   - {tag: GVL_IO.rPosError, type: REAL, dir: from_plc, unit: "m", modbus: 252, tolerance: 0.001, range: [0, 100000]}
   - {tag: GVL_IO.rHeadingError, type: REAL, dir: from_plc, unit: "deg", modbus: 254, tolerance: 0.01, range: [-360, 360]}
+  - {tag: GVL_IO.rBiasX, type: REAL, dir: from_plc, unit: "kN", modbus: 284, tolerance: 0.5, role: estimate:bias_x_kn}
+  - {tag: GVL_IO.rBiasY, type: REAL, dir: from_plc, unit: "kN", modbus: 286, tolerance: 0.5, role: estimate:bias_y_kn}
+  - {tag: GVL_IO.rBiasN, type: REAL, dir: from_plc, unit: "kN·m", modbus: 288, tolerance: 20.0, role: estimate:bias_n_knm}
   # Status of the PLC runtime (not of the program), as an AC500's system diagnostics show it.
   - {tag: SYS.udiScans, type: UDINT, dir: from_plc, unit: "count", modbus: 256, runtime: true, role: status:scans}
   - {tag: SYS.rCycleMinMs, type: REAL, dir: from_plc, unit: "ms", modbus: 258, runtime: true, role: status:cycle_min_ms, range: [0, 60000]}

@@ -56,6 +56,7 @@ OUTPUTS = (
     "rTauX", "rTauY", "rTauN", "rTauAvgX", "rTauAvgY", "rTauAvgN",
     "rTauWindX", "rTauWindY", "rTauWindN", "rEstNorth", "rEstEast", "rEstHeading",
     "rRefNorth", "rRefEast", "rRefHeading", "rPosError", "rHeadingError",
+    "rBiasX", "rBiasY", "rBiasN",
 )  # fmt: skip
 GVL = "GVL_IO."
 SAFE_ZERO = (
@@ -248,7 +249,8 @@ class Regulator:
         self.tau_obs = (0.0, 0.0, 0.0)
         self.fal.config = 3
         self.fal.dwell_n = 0
-        for k in (*SAFE_ZERO, "rTauX", "rTauY", "rTauN", "rTauWindX", "rTauWindY", "rTauWindN"):
+        for k in (*SAFE_ZERO, "rTauX", "rTauY", "rTauN", "rTauWindX", "rTauWindY", "rTauWindN",
+                  "rBiasX", "rBiasY", "rBiasN"):  # fmt: skip
             o[k] = 0.0
         o["iFalConfig"] = 0
         o["xAlmThruster"] = False
@@ -275,7 +277,7 @@ class Regulator:
         tw, tw_fault = wind_feedforward_checked(self.wind.u, self.wind.v, p)
         self.num_fault |= tw_fault
         # the environmental feed-forward: the moving average, or the observer's bias
-        avg = self.obs.feedforward(psi, p) if p.estimator == OBSERVER else self.avg.out
+        avg = self.obs.feedforward(psi, p) if p.estimator == OBSERVER else tuple(self.avg.out)
         tau = (
             pd_body[0] + avg[0] + tw[0],
             pd_body[1] + avg[1] + tw[1],
@@ -310,6 +312,7 @@ class Regulator:
         o["xAlmSaturation"] = self.fal.saturated
         o["rTauX"], o["rTauY"], o["rTauN"] = tau
         o["rTauWindX"], o["rTauWindY"], o["rTauWindN"] = tw
+        o["rBiasX"], o["rBiasY"], o["rBiasN"] = avg  # the bias estimate as the feed-forward
 
     def _diagnostics(self) -> None:
         p = self.p

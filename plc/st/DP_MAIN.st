@@ -229,6 +229,9 @@ END_VAR
         ELSE
             arFf := fbAvg.arOut;
         END_IF;
+        GVL_IO.rBiasX := arFf[1];
+        GVL_IO.rBiasY := arFf[2];
+        GVL_IO.rBiasN := arFf[3];
         fbWindFF(rU := fbWind.rU, rV := fbWind.rV);
         arTau[1] := (rCos * arPd[1] + rSin * arPd[2]) + arFf[1] + fbWindFF.arTau[1];
         arTau[2] := (-rSin * arPd[1] + rCos * arPd[2]) + arFf[2] + fbWindFF.arTau[2];
@@ -306,6 +309,9 @@ END_VAR
         GVL_IO.rTauWindX := 0.0;
         GVL_IO.rTauWindY := 0.0;
         GVL_IO.rTauWindN := 0.0;
+        GVL_IO.rBiasX := REAL#0.0;
+        GVL_IO.rBiasY := REAL#0.0;
+        GVL_IO.rBiasN := REAL#0.0;
         GVL_IO.iFalConfig := E_FalConfig.NOTHING;
         GVL_IO.xAlmThruster := FALSE;
         GVL_IO.xAlmSaturation := FALSE;

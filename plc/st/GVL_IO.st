@@ -90,4 +90,7 @@ VAR_GLOBAL
     rRefHeading : REAL; (* deg *)
     rPosError : REAL; (* m *)
     rHeadingError : REAL; (* deg *)
+    rBiasX : REAL; (* kN: the bias estimate as the environmental feed-forward, body frame *)
+    rBiasY : REAL; (* kN *)
+    rBiasN : REAL; (* kN·m *)
 END_VAR
