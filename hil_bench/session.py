@@ -127,6 +127,15 @@ def _estimator_of(scenario: Scenario) -> str | None:
     return None
 
 
+def _waves(scenario: Scenario) -> dict | None:
+    """The sea of the scenario (``hs_m``, ``tp_s``, ``from_deg``), for the report's wave
+    peak; None in calm water."""
+    waves = scenario.environment.waves
+    if waves is None:
+        return None
+    return {"hs_m": waves.hs_m, "tp_s": waves.tp_s, "from_deg": waves.from_deg}
+
+
 def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
     p = vessel.params
     program, inputs = run_inputs(scenario, mode_of(scenario.target))
@@ -167,11 +176,13 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
                 for t in p.thrusters
             ],
             "buses": list(p.power_plant.buses),
+            "antennas_m": {s.name: list(s.antenna_m) for s in p.sensors if s.kind == "dgnss"},
             "generators": [
                 {"name": g.name, "bus": g.bus, "rated_kw": g.rated_kw}
                 for g in p.power_plant.generators
             ],
         },
+        "waves": _waves(scenario),
         "criteria": scenario.criteria.to_dict(),
         "alarms": alarm_tags(load_tags(scenario.link.get("tags", TAGS_FILE))),
         "roles": load_roles(scenario.link.get("tags", TAGS_FILE)).to_dict(),

@@ -44,6 +44,12 @@ def figure_section(anchor: str, caption: str, fig: Figure, notes: Iterable[str] 
     )
 
 
+def skipped_section(anchor: str, caption: str, reason: str) -> str:
+    """What stands for a figure that is not drawn: its caption and ``Not drawn: reason.``"""
+    return (f'<section id="{escape(anchor)}"><p class="caption">{escape(caption)}</p>'
+            f"<p>Not drawn: {escape(reason)}.</p></section>")  # fmt: skip
+
+
 class Num(str):
     """A number already written to its precision: a right-aligned cell, as it is."""
 

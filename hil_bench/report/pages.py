@@ -19,11 +19,11 @@ from matplotlib.figure import Figure
 
 from hil_bench.atomic import write_text_atomic
 from hil_bench.provenance import input_differences
-from hil_bench.report import figures
+from hil_bench.report import figures, wave_filter
 from hil_bench.report.axes import event_key, events
 from hil_bench.report.cycle import cycle_notes
 from hil_bench.report.description import description_table
-from hil_bench.report.html import Num, figure_section, page, table
+from hil_bench.report.html import Num, figure_section, page, skipped_section, table
 from hil_bench.report.metrics import metric_differences
 from hil_bench.report.style import Styled, overlay_styles, run_label, single_style
 from hil_bench.report.timing import rtt_notes, timing_panel
@@ -34,13 +34,15 @@ from hil_bench.runlog import RunData
 @dataclass(frozen=True)
 class FigureSpec:
     """One figure of a page: its anchor, its caption, the function that draws it, the
-    one that writes notes under it, and whether it has time axes (with events on them)."""
+    one that writes notes under it, whether it has time axes (with events on them), and
+    the one that says why it is not drawn for these runs (None: it is)."""
 
     anchor: str
     caption: str
     draw: Callable[[Styled], Figure]
     notes: Callable[[Styled], list[str]] = lambda runs: []
     time_axes: bool = True
+    skip: Callable[[Styled], str | None] = lambda runs: None
 
 
 FIGURES: tuple[FigureSpec, ...] = (
@@ -83,6 +85,16 @@ FIGURES: tuple[FigureSpec, ...] = (
         "power",
         "Power per bus section: load (solid), and available (dashed).",
         figures.power,
+    ),
+    FigureSpec(
+        "wave-filtering",
+        "Wave filtering: measured (light) and estimated position and heading, the bias "
+        "estimate as the environmental feed-forward (body frame: the observer's −Rᵀb̂ or "
+        "the moving average), and the spectrum of each thrust demand after settling, the "
+        "sea's peak 1/Tp marked (green dotted).",
+        wave_filter.wave_filtering,
+        wave_filter.notes,
+        skip=wave_filter.skip_reason,
     ),
     FigureSpec(
         "timing",
@@ -186,15 +198,14 @@ def _nav() -> str:
 
 def _figures(runs: Styled) -> str:
     key = event_key(runs)
-    sections = (
-        figure_section(
-            spec.anchor,
-            spec.caption,
-            spec.draw(runs),
-            spec.notes(runs) + ([key] if spec.time_axes and key else []),
-        )
-        for spec in FIGURES
-    )
+    sections = []
+    for spec in FIGURES:
+        reason = spec.skip(runs)
+        if reason is not None:
+            sections.append(skipped_section(spec.anchor, spec.caption, reason))
+            continue
+        notes = spec.notes(runs) + ([key] if spec.time_axes and key else [])
+        sections.append(figure_section(spec.anchor, spec.caption, spec.draw(runs), notes))
     return "<h2>Figures</h2>" + "".join(sections)
 
 

@@ -53,7 +53,7 @@ PAPER_FIGURES = {  # anchor -> the paper's figure its caption must name
     "fig7-azimuth-thrust": "Fig. 7",
     "fig8-bow-thrust": "Fig. 8",
 }
-OTHER_FIGURES = ("power", "timing")
+OTHER_FIGURES = ("power", "wave-filtering", "timing")
 
 
 @pytest.fixture(scope="module")
@@ -75,9 +75,13 @@ def _figures(page: str) -> dict[str, tuple[bytes, str]]:
     return {anchor: (base64.b64decode(data, validate=True), cap) for anchor, data, cap in found}
 
 
-def _assert_every_figure(page: str) -> None:
+def _assert_every_figure(page: str, skipped: tuple[str, ...] = ()) -> None:
+    """Every figure drawn, but ``skipped``: each of those not drawn, saying why."""
     figures = _figures(page)
-    assert set(figures) == set(PAPER_FIGURES) | set(OTHER_FIGURES)
+    assert set(figures) == (set(PAPER_FIGURES) | set(OTHER_FIGURES)) - set(skipped)
+    for anchor in skipped:
+        assert re.search(f'<section id="{anchor}"><p class="caption">[^<]+</p><p>Not drawn: ',
+                         page), anchor  # fmt: skip
     for anchor, paper_fig in PAPER_FIGURES.items():
         assert figures[anchor][1].startswith(paper_fig), anchor
     for png, _ in figures.values():
@@ -116,6 +120,7 @@ TIME_AXES = {
     "fig7-azimuth-thrust": 2,
     "fig8-bow-thrust": 2,
     "power": 2,
+    "wave-filtering": 6,  # north, east, heading, bias X, Y, N; the spectra are not
     "timing": 3,  # schedule lag, round trip, PLC cycle
 }
 
@@ -164,7 +169,7 @@ def test_event_key_and_table_use_the_figures_numbers(runs, tmp_path):
         "4 comms_restored at 405 s."
     )
     page = write_comparison([runs["SIL"], runs["HIL"]], tmp_path).read_text()
-    assert page.count(f"<p>{key}</p>") == 7  # under every figure with time axes
+    assert page.count(f"<p>{key}</p>") == 8  # under every figure with time axes
     assert '<td class="num">3</td><td class="num">400</td><td>comms_loss</td><td>run 2</td>' in page
 
 
@@ -278,7 +283,7 @@ def test_report_of_a_run_that_logged_no_row(tmp_path, log):
     path = tmp_path / "run" / "log.csv"
     path.write_text(path.read_text().split("\n")[0] + "\n" if log == "header only" else "")
     page = write_report(read_run(tmp_path / "run"), tmp_path).read_text()
-    _assert_every_figure(page)
+    _assert_every_figure(page, skipped=("wave-filtering",))  # no estimate logged either
     assert "INCOMPLETE RUN" in page and "no row logged" in page
 
 
@@ -453,6 +458,7 @@ def test_description_is_a_table_of_its_keys(tmp_path):
         "description": "synthetic run",
         "source": "scenarios/paper_beam_sea.yaml",
         "sha256": "000000000000…",  # run.json has it whole
+        "estimator": "observer",
         "overrides.duration_s": "10",
         "overrides.settle_s": "5",
         "duration_s": "10",
@@ -461,6 +467,9 @@ def test_description_is_a_table_of_its_keys(tmp_path):
         "versions.dp-hil-bench": "0.1.0",
         "versions.python": "3.11.2",
         "initial": "settled, after a 600 s pre-roll (environment ramped in over 300 s)",
+        "waves.hs_m": "6.2",
+        "waves.tp_s": "10.4",
+        "waves.from_deg": "90",
         "inputs.params": "plc/params.yaml (sha256 abababababab…)",  # an input file: one row
     }
     section = page.split("<h3>Description (run.json)</h3>")[1].split("</table>")[0]

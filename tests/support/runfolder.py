@@ -47,6 +47,15 @@ STATUS_TAGS = {
     "stopped": "SYS.xStopped",
 }  # fmt: skip
 """The runtime status tags by role, as the shipped tag file names them."""
+ESTIMATE_TAGS = {
+    "north_m": "GVL_IO.rEstNorth", "east_m": "GVL_IO.rEstEast",
+    "heading_deg": "GVL_IO.rEstHeading", "bias_x_kn": "GVL_IO.rBiasX",
+    "bias_y_kn": "GVL_IO.rBiasY", "bias_n_knm": "GVL_IO.rBiasN",
+}  # fmt: skip
+"""The estimator's outputs by role, as the shipped tag file names them."""
+WAVE_TP_S = 10.4
+BIAS_KN = (30.0, -800.0, 1000.0)
+"""The synthetic bias estimate's mean, X and Y (kN), N (kN·m)."""
 PLC_CYCLE_S = 0.05
 PRE_RUN_SCANS, PRE_RUN_MEAN_MS, PRE_RUN_OVERRUNS = 10_000, 2.0, 3
 RUN_SCAN_MS, PRE_RUN_MIN_MS, PRE_RUN_MAX_MS, RUN_MAX_MS = 0.5, 0.4, 3.0, 4.0
@@ -79,13 +88,15 @@ def signals(
     in_process: bool = True,
     extra_plc_tags: int = 0,
     status_tags: dict[str, str] = STATUS_TAGS,
+    estimates: bool = True,
 ) -> dict[str, np.ndarray]:
     """Every column of ``log.csv`` at times ``t`` (s), in file order; NaN where a field is empty.
 
     ``error.position_m`` is ``4 + 3 sin(2πt/120)`` m, ``error.heading_deg`` is
     ``2 sin(2πt/90)`` deg; the LF pose lies that far from the set-point (10 N, -5 E).
     ``sensor.pos2_*`` is missing during 100 <= t < 110 s, ``timing.rtt_ms`` throughout when
-    ``in_process``, and ``link.up`` is 0 during the comms loss 400 <= t < 405 s.
+    ``in_process``, and ``link.up`` is 0 during the comms loss 400 <= t < 405 s. With
+    ``estimates``, the estimator's outputs: the LF pose and :data:`BIAS_KN` plus a sine.
     """
     one = np.ones_like(t)
     err = ERR_MEAN_M + _sine(t, ERR_AMP_M, ERR_PERIOD_S)
@@ -154,6 +165,10 @@ def signals(
         cols[f"plc.GVL_IO.rSpare{i}"] = _sine(t, 1.0 + i, 60.0 + i)
     link_up = np.where((t >= COMMS_LOSS_S[0]) & (t < COMMS_LOSS_S[1]), 0.0, 1.0)
     cols["plc.GVL_IO.xAlmPosRef1"] = np.where(t >= 300.0, 1.0, 0.0)
+    if estimates:
+        pose = (north, east, 270.0 + hdg_err)
+        for k, tag in enumerate(ESTIMATE_TAGS.values()):
+            cols[f"plc.{tag}"] = pose[k] if k < 3 else BIAS_KN[k - 3] + _sine(t, 20.0, 250.0, k)
     cols.update(plc_status(t, status_tags))
     cols["timing.lateness_ms"] = np.abs(_sine(t, 1.5, 13.0))
     cols["timing.compute_ms"] = 0.3 + _sine(t, 0.05, 17.0)
@@ -199,32 +214,39 @@ def write_run(
     complete: bool = True,
     extra_plc_tags: int = 0,
     status_tags: dict[str, str] = STATUS_TAGS,
+    estimates: bool = True,
+    estimator: str | None = "observer",
 ) -> dict[str, np.ndarray]:
     """Write a run folder to ``run_dir``; returns the columns as computed (before rounding).
 
-    ``graded`` writes ``summary.json`` from :func:`summary_for`, saying ``complete``.
+    ``graded`` writes ``summary.json`` from :func:`summary_for`, saying ``complete``;
+    ``estimates`` logs the estimator's outputs (with their roles), ``estimator`` says
+    which ran.
     """
     run_dir.mkdir(parents=True, exist_ok=True)
     target = {"SIL": "sil", "SIL-ST": "softplc", "HIL": "opcua"}[mode]
     meta = {
         "scenario": scenario, "description": "synthetic run",
         "source": f"scenarios/{scenario}.yaml", "sha256": "0" * 64, "target": target,
-        "mode": mode, "overrides": {},
+        "mode": mode, "estimator": estimator, "overrides": {},
         "started_utc": "2026-12-14T18:40:00Z", "duration_s": duration_s, "dt_s": 0.05,
         "log_interval_s": log_interval_s,
         "versions": {"dp-hil-bench": "0.1.0", "python": "3.11.2"},
         "vessel": {"name": "psv", "lpp_m": LPP_M, "thrusters": thrusters, "buses": BUSES,
+                   "antennas_m": {"pos1": [0.0, 0.0], "pos2": [0.0, 0.0]},
                    "generators": GENERATORS},
+        "waves": {"hs_m": 6.2, "tp_s": WAVE_TP_S, "from_deg": 90.0},
         "criteria": CRITERIA,
         "roles": {"demands": {thr["name"]: demand_tag(thr["name"]) for thr in thrusters},
-                  "alarms": {"posref1": "GVL_IO.xAlmPosRef1"}, "status": status_tags},
+                  "alarms": {"posref1": "GVL_IO.xAlmPosRef1"}, "status": status_tags,
+                  "estimates": ESTIMATE_TAGS if estimates else {}},
     }  # fmt: skip
     (run_dir / "scenario.yaml").write_text(f"name: {scenario}\n", encoding="utf-8")
     (run_dir / "run.json").write_text(json.dumps(meta, indent=2), encoding="utf-8")
     n = round(duration_s / log_interval_s)
     t = log_interval_s * np.arange(1, n + 1)
     cols = signals(t, thrusters, in_process=mode != "HIL", extra_plc_tags=extra_plc_tags,
-                   status_tags=status_tags)  # fmt: skip
+                   status_tags=status_tags, estimates=estimates)  # fmt: skip
     body = io.StringIO()
     np.savetxt(body, np.column_stack(list(cols.values())), fmt="%.6g", delimiter=",")
     # A value that does not exist is an empty field; savetxt wrote it as "nan".
