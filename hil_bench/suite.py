@@ -171,8 +171,15 @@ def run_suite(
     return in_order()
 
 
-def _on_cluster(scenarios, folder, speed, workers, scheduler, done) -> None:
-    """Every scenario as a task; ``done(k, case)`` as each finishes."""
+def _on_cluster(
+    scenarios: list[Scenario],
+    folder: Callable[[int], Path],
+    speed: float | None,
+    workers: int | None,
+    scheduler: str | None,
+    done: Callable[[int, CaseResult], None],
+) -> None:
+    """Every scenario as a task in ``folder(k)``; ``done(k, case)`` as each finishes."""
     from distributed import KilledWorker, as_completed
 
     n_local = max(1, min(len(scenarios), workers or os.cpu_count() or 1))
