@@ -11,6 +11,8 @@ from __future__ import annotations
 import logging
 import os
 
+from dpkit.yamlfile import ParameterError
+
 SERIAL = "serial"
 """The ``--scheduler`` value that runs everything in this process, one at a time."""
 LOG_LEVEL_VARIABLE = "DASK_LOGGING__DISTRIBUTED"
@@ -26,6 +28,11 @@ class Cluster:
         ``tcp://HOST:PORT`` of a running scheduler; None starts a LocalCluster.
     workers : int or None
         LocalCluster worker processes (default: one per core).
+
+    Raises
+    ------
+    ParameterError
+        If ``scheduler`` is not an address; OSError if no scheduler answers there.
     """
 
     def __init__(self, scheduler: str | None, workers: int | None = None) -> None:
@@ -45,7 +52,12 @@ class Cluster:
             )
             self.client = Client(self._local)
         else:
-            self.client = Client(scheduler, timeout="10s")
+            try:
+                self.client = Client(scheduler, timeout="10s")
+            except ValueError as exc:  # not an address dask reads
+                raise ParameterError(
+                    f"--scheduler {scheduler}: expected tcp://HOST:PORT or {SERIAL} ({exc})"
+                ) from None
 
     def close(self) -> None:
         """Cancel what is pending and stop the client (and the embedded cluster)."""

@@ -137,3 +137,16 @@ def test_ctrl_c_keeps_the_cases_done(tmp_path):
     assert _verdicts(junit) == {"a_short [sil]": "ok"}
     assert "a_short" in stdout and "PASS" in stdout
     assert not (runs / "02-c_never").exists()
+
+
+@pytest.mark.parametrize(
+    "command",
+    [["suite", "scenarios/calm_box.yaml"], ["capability", "--method", "time-domain"]],
+)
+def test_a_scheduler_that_is_no_address_is_one_line(tmp_path, command):
+    done = hil_bench(*command, "--scheduler", "nowhere", "--out", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "error: --scheduler nowhere: expected tcp://HOST:PORT or serial "
+        "(missing port number in address 'nowhere')"
+    ]
