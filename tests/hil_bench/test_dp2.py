@@ -76,6 +76,7 @@ def test_dp2_verdict_is_the_predicted_one(suite, path):
     summary = _summary(case)
     expected = "XFAIL" if scenario.criteria.expect == "fail" else "PASS"
     assert case.verdict == summary["verdict"] == expected, summary["criteria"]
+    assert summary["estimator"] == PARAMS["estimator"]  # the shipped default; see test_dp2_observer
     assert summary["complete"] is True
     assert summary["simulated_s"] == pytest.approx(SHORT_S)
     rows = {r["name"]: r for r in summary["criteria"]}
