@@ -48,6 +48,9 @@ class Cluster:
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=None,
+                # its health routes still take a port: any free one, not 8787 and a warning
+                # when another cluster has it
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                 silence_logs=logging.ERROR,  # its default (WARNING) would override the above
             )
             self.client = Client(self._local)
