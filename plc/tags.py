@@ -167,6 +167,8 @@ def _role_problem(t: Tag) -> str | None:
         return f"role must be one of {forms}; got {t.role!r}"
     if named and not _ROLE_NAME.fullmatch(name):
         return f"role {t.role!r}: the name must be lower case letters, digits and _"
+    if kind == "estimate" and name not in ESTIMATES:
+        return f"role {t.role!r}: an estimate is one of {', '.join(ESTIMATES)}"
     direction, types = ROLE_KINDS[kind]
     if t.direction != direction:
         return f"a {kind} tag must be {direction}"

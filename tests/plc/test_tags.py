@@ -220,7 +220,7 @@ def test_roles_of_the_real_file_as_declared(tags, raw) -> None:
     assert roles.plc_heartbeat == declared["plc_heartbeat"] == "GVL_IO.udiPlcHeartbeat"
     assert roles.bench_heartbeat == declared["bench_heartbeat"] == "GVL_IO.udiBenchHeartbeat"
     for kind, table in (("alarm", roles.alarms), ("demand", roles.demands),
-                        ("status", roles.status)):  # fmt: skip
+                        ("status", roles.status), ("estimate", roles.estimates)):  # fmt: skip
         assert table == {r.split(":")[1]: t for r, t in declared.items() if r.startswith(kind)}
     # every alarm output of the regulator feeds an alarm name, every thrust demand a thruster
     alarm_outputs = [n for n in Regulator.tags()[1] if n.startswith("GVL_IO.xAlm")]
@@ -232,6 +232,15 @@ def test_roles_of_the_real_file_as_declared(tags, raw) -> None:
         "az_sb": "GVL_IO.rAzSbThrustSp",
         "bt1": "GVL_IO.rBt1ThrustSp",
         "bt2": "GVL_IO.rBt2ThrustSp",
+    }
+    # the estimate the controller acts on, and the bias as its feed-forward (issue 14)
+    assert roles.estimates == {
+        "north_m": "GVL_IO.rEstNorth",
+        "east_m": "GVL_IO.rEstEast",
+        "heading_deg": "GVL_IO.rEstHeading",
+        "bias_x_kn": "GVL_IO.rBiasX",
+        "bias_y_kn": "GVL_IO.rBiasY",
+        "bias_n_knm": "GVL_IO.rBiasN",
     }
     # the runtime's status tags, and the program's own mode
     assert roles.status["mode"] == "GVL_IO.iModeActive"
@@ -260,7 +269,7 @@ def test_roles_of_a_file_with_other_names(tmp_path) -> None:
     assert (roles.plc_heartbeat, roles.bench_heartbeat) == ("GVL_IO.udiBeat", "GVL_IO.udiMine")
     assert roles.alarms == {"posref1": "GVL_IO.xRefOneBad"}
     assert roles.demands == {"az_ps": "GVL_IO.rPortDemand"}
-    assert roles.status == {}
+    assert roles.status == {} and roles.estimates == {}
     assert roles.require("demand:az_ps") == "GVL_IO.rPortDemand"
     assert roles.get("alarm:watchdog") is None
     assert roles.get("plc_heartbeat:x") is None and roles.get("alarm") is None
@@ -285,6 +294,7 @@ def test_a_missing_role_names_the_role_and_file(tmp_path) -> None:
         ("role: alarm:posref1", "role: alarm", 4, "must be one of"),
         ("role: plc_heartbeat", "role: plc_heartbeat:x", 2, "must be one of"),
         ("role: alarm:posref1", "role: alarm:PosRef1", 4, "lower case"),
+        ("modbus: 16}", "modbus: 16, role: estimate:north}", 6, "is one of north_m, east_m"),
         ("modbus: 16}", "modbus: 16, role: demand:az_ps}", 6, "already GVL_IO.rPortDemand's"),
         ("type: BOOL, dir: from_plc", "type: BOOL, dir: to_plc", 4, "must be from_plc"),
         ("type: BOOL, dir: from_plc", "type: INT, dir: from_plc", 4, "must be BOOL, not INT"),
