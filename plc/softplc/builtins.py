@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Protocol
 
 from . import iectypes as t
 from . import nodes as n
 from .errors import StNameError, StTypeError
-from .runtime import Faults, Site, f32_code
+from .lang import PyLang
+from .runtime import Faults, Site
 from .scope import Scope
 from .symbols import Model, PouInfo, error_at, key
-from .values import Value, op_class, wrap_code
+from .values import Value, op_class
 
 _CONVERSION = re.compile(r"^(?:([A-Z]+)_)?TO_([A-Z]+)$")
 _MATH = {
@@ -26,6 +28,7 @@ class CallCompiler(Protocol):
 
     model: Model
     scope: Scope
+    lang: PyLang
     faults: Faults
     label: str
     ops: int  # the packed operation count of the current block
@@ -125,7 +128,7 @@ def _user_function(c: CallCompiler, pou: PouInfo, call: n.Call) -> Value:
         codes.append(c.coerce(v, typ, arg.pos, f"for input '{var.name}'"))
     result = c.model.var_type(pou.result)
     c.ops += op_class(result)
-    return Value(f"{pou.py}({', '.join(codes)})", result)
+    return Value(c.lang.call(pou, codes), result)
 
 
 def _arity(pou: PouInfo, call: n.Call) -> StTypeError:
@@ -163,17 +166,16 @@ def convert(
 
 def _convert_code(c: CallCompiler, v: Value, src: t.Elementary, dst: t.Elementary) -> str:
     if dst.kind == "bool":
+        c.lang.exact(v, None)
         return f"({v.code} != 0)"
     if dst.kind == "real":
         if src.kind == "bool":
             return "1.0" if v.const else "0.0" if v.const is not None else f"({v.code} + 0.0)"
         if src.kind == "real":
-            return f32_code(v.code) if dst == t.REAL and src != t.REAL else v.code
-        return c.to_real(
-            Value(v.code, src if src.kind == "int" else t.UDINT, v.const, v.wrapped), dst
-        )
+            return c.lang.r32(v.code) if dst == t.REAL and src != t.REAL else v.code
+        return c.to_real(replace(v, type=src if src.kind == "int" else t.UDINT), dst)
     code = (
-        f"round({v.code})"
+        c.lang.round_int(v.code)
         if src.kind == "real"
         else f"int({v.code})"
         if src.kind == "bool"
@@ -181,7 +183,7 @@ def _convert_code(c: CallCompiler, v: Value, src: t.Elementary, dst: t.Elementar
     )
     if src.kind in ("int", "time", "bool") and v.wrapped and dst.lo <= src.lo and src.hi <= dst.hi:
         return code
-    return wrap_code(code, dst)
+    return c.lang.wrap(code, dst)
 
 
 # ---- standard functions -------------------------------------------------------
@@ -205,7 +207,7 @@ def _common(call: n.Call, args: list[Value]) -> t.Elementary:
 def _operands(c: CallCompiler, args: list[Value], typ: t.Elementary) -> list[str]:
     if typ.kind == "real":
         return [c.to_real(v, typ) for v in args]
-    return [v.code if v.wrapped else wrap_code(v.code, typ) for v in args]
+    return [v.code if v.wrapped else c.lang.wrap(v.code, typ) for v in args]
 
 
 def _result(c: CallCompiler, code: str, typ: t.IecType, args: list[Value], pos: n.Pos) -> Value:
@@ -231,9 +233,9 @@ def _math_fn(name: str) -> Handler:
     def handler(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
         _numeric(call, args)
         typ = t.LREAL if t.base_of(args[0].type) == t.LREAL else t.REAL
-        code = f"_math.{_MATH[name]}({c.to_real(args[0], typ)})"
+        code = c.lang.math(_MATH[name], c.to_real(args[0], typ))
         if typ == t.REAL:  # a square root or logarithm of a REAL is never below 2**-126
-            code = f32_code(code, small_exact=name in ("SQRT", "LN", "LOG"))
+            code = c.lang.r32(code, small_exact=name in ("SQRT", "LN", "LOG"))
         return _result(c, code, typ, args, call.pos)
 
     return handler
@@ -241,16 +243,6 @@ def _math_fn(name: str) -> Handler:
 
 def _expt(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     return c.power(n.Binary(call.pos, "**", call.args[0].value, call.args[1].value), *args)
-
-
-def _pick(c: CallCompiler, smaller: bool, codes: list[str]) -> str:
-    """``min`` (``smaller``) or ``max`` of ``codes`` inline, as the builtins decide: left to
-    right, an operand replacing the one kept only if strictly smaller (larger)."""
-    kept = codes[0]
-    for code in codes[1:]:
-        a, b = c.temp(), c.temp()
-        kept = f"({b} if ({a} := {kept}) {'>' if smaller else '<'} ({b} := {code}) else {a})"
-    return kept
 
 
 def _ordered_type(call: n.Call, args: list[Value]) -> t.Elementary:
@@ -268,7 +260,7 @@ def _min_max(fn: str) -> Handler:
             raise error_at(StTypeError, f"{fn.upper()} takes at least 2 arguments", call.pos)
         _numeric(call, args, ("int", "real", "time"))
         typ = _ordered_type(call, args)
-        code = _pick(c, fn == "min", _operands(c, args, typ))
+        code = c.lang.pick(fn == "min", _operands(c, args, typ), c.temp)
         return _selection(c, code, typ, args, call.pos)
 
     return handler
@@ -278,7 +270,8 @@ def _limit(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args, ("int", "real", "time"))
     typ = _ordered_type(call, args)
     mn, x, mx = _operands(c, args, typ)
-    return _selection(c, _pick(c, True, [_pick(c, False, [x, mn]), mx]), typ, args, call.pos)
+    code = c.lang.pick(True, [c.lang.pick(False, [x, mn], c.temp), mx], c.temp)
+    return _selection(c, code, typ, args, call.pos)
 
 
 def _sel(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
@@ -302,10 +295,9 @@ def _mux(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
         raise error_at(
             StTypeError, f"MUX selector {k.const} outside 0..{len(inputs) - 1}", call.args[0].pos
         )
+    c.lang.exact(k, call.pos)
     site = c.faults.add_site(Site(call.pos, c.label, "MUX", ((0, len(inputs) - 1),)))
-    tmp = c.temp()
-    check = f"{tmp} if 0 <= ({tmp} := {k.code}) <= {len(inputs) - 1} else _oob({site}, {tmp})"
-    return _result(c, f"({', '.join(codes)},)[{check}]", typ, args, call.pos)
+    return _result(c, c.lang.mux(codes, k.code, site, c.temp), typ, args, call.pos)
 
 
 def _pick_type(call: n.Call, args: list[Value]) -> t.IecType:
@@ -319,7 +311,8 @@ def _pick_type(call: n.Call, args: list[Value]) -> t.IecType:
 
 def _trunc(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
     _numeric(call, args, ("real",))
-    return _result(c, wrap_code(f"int({args[0].code})", t.DINT), t.DINT, args, call.pos)
+    code = c.lang.wrap(c.lang.trunc_int(args[0].code), t.DINT)
+    return _result(c, code, t.DINT, args, call.pos)
 
 
 def _move(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
@@ -332,21 +325,24 @@ def _shift(op: str) -> Handler:
         typ = t.base_of(args[0].type)
         typ = t.DWORD if typ.literal else typ
         shift = args[1]
+        c.lang.exact(shift, call.pos)
+        if op == ">>":
+            c.lang.exact(args[0], call.pos)
         count = shift.code
         if op == "<<" and t.base_of(shift.type).hi > 0xFFFF:  # no 2**31-bit intermediate value
             if shift.const is None:
                 count = f"min({count}, {typ.bits})"
             elif shift.const > typ.bits:
                 count = str(typ.bits)
-        code = f"({args[0].code} {op} {count})"
-        v = _result(c, code if op == ">>" else wrap_code(code, typ), typ, args, call.pos)
+        code = c.lang.shift(op, args[0].code, count)
+        v = _result(c, code if op == ">>" else c.lang.wrap(code, typ), typ, args, call.pos)
         return Value(v.code, v.type, v.const, True)
 
     return handler
 
 
 def _time(c: CallCompiler, call: n.Call, args: list[Value]) -> Value:
-    return Value("_NOW", t.TIME)
+    return Value(c.lang.now(), t.TIME)
 
 
 _STANDARD: dict[str, tuple[tuple[str, ...] | None, Handler]] = {

@@ -6,7 +6,8 @@ from . import iectypes as t
 from . import nodes as n
 from .emitter import Emitter
 from .errors import StNameError, StTypeError
-from .expressions import ExprCompiler, clone_code, copy_code, initial_code
+from .expressions import ExprCompiler, initial_code
+from .lang import PY, clone_code, copy_code
 from .runtime import Faults
 from .scope import Scope
 from .statements import StatementCompiler
@@ -192,5 +193,4 @@ class Generator:
             if var.kind == "VAR_TEMP" or (self_code is None and var.kind == "VAR"):
                 self._declare(indent, var.py, var)
         StatementCompiler(expr, self.out, ret).block(pou.node.body, indent)
-        stored = ", ".join(["_OPS", "_TICK", *sorted(scope.stored_globals)])
-        self.out.fill(globals_line, f"global {stored}")
+        self.out.fill(globals_line, PY.globals_line(sorted(scope.stored_globals)))

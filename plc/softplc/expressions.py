@@ -2,23 +2,21 @@
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from . import iectypes as t
 from . import nodes as n
 from .builtins import compile_call
 from .errors import StNameError, StTypeError
-from .runtime import Faults, Site, f32, f32_code, helpers
+from .lang import PY, PyLang
+from .runtime import Faults, Site, f32
 from .scope import EnumValueRef, Scope, VarRef
 from .symbols import Gvl, Model, PouInfo, Var, error_at, key, label
-from .values import WORD, Value, const_code, op_class, wrap_code, wrap_value
+from .values import WORD, Value, magnitude, op_class, wrap_value
 
 _COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
 _ARITH = ("+", "-", "*", "/", "MOD")
-_FOLD_NS = helpers(Faults())
 MAX_CONST_BITS = 128  # integer constants, intermediate values included (exact, unwrapped)
-_SIMPLE = re.compile(r"[A-Za-z_][\w.]*")  # a name or attribute chain: no call, no index
 
 
 @dataclass
@@ -43,29 +41,17 @@ class Target:
     name: str
 
 
-def copy_code(dst: str, src: str, typ: t.IecType) -> str:
-    """Statement copying the array or STRUCT value ``src`` into ``dst`` (evaluated first)."""
-    if isinstance(typ, t.StructType):
-        return f"{dst}._set({src})"
-    if isinstance(typ.element, (t.Elementary, t.EnumType)) and _SIMPLE.fullmatch(dst):
-        return f"{dst}[:] = {src}"
-    return f"_assign({dst}, {src})"
-
-
-def clone_code(code: str, typ: t.IecType) -> str:
-    """Expression of a deep copy of the array or STRUCT value ``code``."""
-    if isinstance(typ, t.StructType):
-        return f"{code}._copy()"
-    if isinstance(typ, t.ArrayType) and isinstance(typ.element, (t.Elementary, t.EnumType)):
-        return f"list({code})"
-    return f"_clone({code})"
-
-
 def initial_code(
-    model: Model, faults: Faults, init: n.Expr, typ: t.IecType, pou: PouInfo | None
+    model: Model,
+    faults: Faults,
+    init: n.Expr,
+    typ: t.IecType,
+    pou: PouInfo | None,
+    lang: PyLang = PY,
 ) -> str:
     """Code of the constant initial value ``init`` of a variable of type ``typ`` in ``pou``."""
-    compiler = ExprCompiler(Scope(model, pou, None), faults, label(pou), const_only=True)
+    scope = Scope(model, pou, None, lang)
+    compiler = ExprCompiler(scope, faults, label(pou), const_only=True, lang=lang)
     return compiler.coerce(compiler.constant(init), typ, init.pos, "as initial value")
 
 
@@ -82,9 +68,19 @@ class ExprCompiler:
         The POU as named in runtime errors (``FUNCTION_BLOCK FB_X``).
     const_only
         Constant evaluation: any reference to a non-constant variable is an error.
+    lang
+        The code written (:mod:`.lang`): Python, or numba-compilable code.
     """
 
-    def __init__(self, scope: Scope, faults: Faults, label: str, const_only: bool = False) -> None:
+    def __init__(
+        self,
+        scope: Scope,
+        faults: Faults,
+        label: str,
+        const_only: bool = False,
+        lang: PyLang = PY,
+    ) -> None:
+        self.lang = lang
         self.scope = scope
         self.model = scope.model
         self.faults = faults
@@ -101,7 +97,7 @@ class ExprCompiler:
 
     def initial(self, init: n.Expr, typ: t.IecType, pou: PouInfo | None) -> str:
         """Code of the constant initial value ``init`` of a variable of type ``typ`` in ``pou``."""
-        return initial_code(self.model, self.faults, init, typ, pou)
+        return initial_code(self.model, self.faults, init, typ, pou, self.lang)
 
     # ---- entry points -----------------------------------------------------
     def value(self, e: n.Expr) -> Value:
@@ -173,35 +169,36 @@ class ExprCompiler:
         if base.kind == "real":
             return self.to_real(v, base)
         if v.const is not None:
-            return const_code(v.const)
+            return self.lang.const(v.const)
         if base.kind in ("int", "time") and not v.wrapped:
-            return wrap_code(v.code, base)
+            return self.lang.wrap(v.code, base)
         return v.code
 
     def to_real(self, v: Value, dst: t.Elementary) -> str:
         """Code of numeric ``v`` as a REAL (rounded to float32) or LREAL float."""
         if v.const is not None:
             value = float(v.const)
-            return const_code(f32(value) if dst == t.REAL else value)
+            return self.lang.const(f32(value) if dst == t.REAL else value)
         src = t.base_of(v.type)
         if src.kind == "real":
-            return f32_code(v.code) if dst == t.REAL and src == t.LREAL else v.code
+            return self.lang.r32(v.code) if dst == t.REAL and src == t.LREAL else v.code
         limit = 24 if dst == t.REAL else 53
         if src.bits <= limit and v.wrapped:
             return f"({v.code} + 0.0)"
-        return f32_code(f"{v.code} + 0.0") if dst == t.REAL else f"float({v.code})"
+        self.lang.exact(v, None)
+        return self.lang.r32(f"{v.code} + 0.0") if dst == t.REAL else f"float({v.code})"
 
     # ---- leaves -----------------------------------------------------------
     def _literal(self, e: n.Literal) -> Value:
         if e.type_name is None:
             typ = {"int": t.ANY_INT, "real": t.ANY_REAL, "bool": t.BOOL}.get(e.kind, t.STRING)
             _check_size(e.value, e.pos, "integer literal")
-            return Value(const_code(e.value), typ, e.value)
+            return Value(self.lang.const(e.value), typ, e.value)
         typ = self.model.named_type(e.type_name, e.pos)
         if e.kind == "enum":
             if not isinstance(typ, t.EnumType) or key(e.value) not in typ.values:
                 raise error_at(StNameError, f"'{e.value}' is not a value of {typ}", e.pos)
-            return Value(const_code(typ.values[key(e.value)]), typ, typ.values[key(e.value)])
+            return Value(self.lang.const(typ.values[key(e.value)]), typ, typ.values[key(e.value)])
         base = t.base_of(typ)
         value = e.value
         if not isinstance(base, t.Elementary) or base.kind == "string":
@@ -216,12 +213,12 @@ class ExprCompiler:
             value = f32(float(value)) if base == t.REAL else float(value)
         elif not isinstance(value, int) or not t.fits(value, base):
             raise error_at(StTypeError, f"{value} is out of range of {typ}", e.pos)
-        return Value(const_code(value), typ, value)
+        return Value(self.lang.const(value), typ, value)
 
     def _name(self, e: n.Name) -> Value:
         sym = self.scope.lookup(e.name, e.pos)
         if isinstance(sym, EnumValueRef):
-            return Value(const_code(sym.value), sym.type, sym.value)
+            return Value(self.lang.const(sym.value), sym.type, sym.value)
         if not isinstance(sym, VarRef):
             raise error_at(StTypeError, f"'{e.name}' is not a variable", e.pos)
         return self._var_value(sym, e.pos)
@@ -231,7 +228,7 @@ class ExprCompiler:
         typ = self.model.var_type(var)
         value = self.model.const_value(var)
         if value is not None:
-            return Value(const_code(value), typ, value)
+            return Value(self.lang.const(value), typ, value)
         if self.const_only:
             raise error_at(StTypeError, f"'{var.name}' is not a constant", pos)
         return Value(ref.code, typ)
@@ -252,7 +249,7 @@ class ExprCompiler:
             if key(e.name) not in base.values:
                 raise error_at(StNameError, f"'{e.name}' is not a value of {base}", e.pos)
             value = base.values[key(e.name)]
-            return Value(const_code(value), base, value)
+            return Value(self.lang.const(value), base, value)
         if isinstance(base, PouInfo):
             if base.kind != "PROGRAM":
                 raise error_at(
@@ -265,7 +262,7 @@ class ExprCompiler:
             field = typ.fields.get(key(e.name))
             if field is None:
                 raise error_at(StNameError, f"STRUCT {typ} has no member '{e.name}'", e.pos)
-            code = f"{owner.code}.v_{key(e.name)}"
+            code = self.lang.field(owner.code, typ, key(e.name))
             return Target(code, field[1], describe(e)) if write else Value(code, field[1])
         if isinstance(typ, t.PouType):
             return self._pou_member(owner.code, typ.pou, e, write)
@@ -280,7 +277,7 @@ class ExprCompiler:
             raise error_at(
                 StNameError, f"'{e.name}' is not an input or output of {pou.name}", e.pos
             )
-        ref = VarRef(var, f"{code}.{var.py}")
+        ref = VarRef(var, self.lang.instance_member(code, pou, var))
         if not write:
             return self._var_value(ref, e.pos)
         if not own:
@@ -309,7 +306,7 @@ class ExprCompiler:
             if not t.is_kind(v.type, "int"):
                 raise error_at(StTypeError, f"array index must be an integer, not {v.type}", ie.pos)
         self.ops += WORD * len(indices)
-        code = f"{arr.code}[{self._offset(typ, indices, e)}]"
+        code = self.lang.element(arr.code, typ, self._offset(typ, indices, e))
         return Value(code, typ.element)
 
     def _offset(self, typ: t.ArrayType, indices: list[Value], e: n.Index) -> str:
@@ -330,27 +327,18 @@ class ExprCompiler:
                     for v, (lo, _), s in zip(indices, typ.dims, strides, strict=True)
                 )
             )
-        checks, terms, raw = [], [], []
-        for v, ie, (lo, hi), s in zip(indices, e.indices, typ.dims, strides, strict=True):
+        parts = []
+        for v, ie, (lo, hi), stride in zip(indices, e.indices, typ.dims, strides, strict=True):
             unchecked = self._loop_index(ie, lo, hi)
-            if unchecked is not None:
-                term = unchecked
-                raw.append(v.code)
-            else:
-                tmp = self.temp()
-                checks.append(f"{lo} <= ({tmp} := {v.code}) <= {hi}")
-                term = tmp if lo == 0 else f"({tmp} - {lo})" if lo > 0 else f"({tmp} + {-lo})"
-                raw.append(tmp)
-            terms.append(term if s == 1 else f"{term} * {s}")
-        if not checks:
-            return " + ".join(terms)
-        site = self.faults.add_site(
-            Site(e.pos, self.label, f"array '{describe(e.base)}'", typ.dims)
-        )
-        # every index evaluated once (then ``_oob`` reports their temporaries): the code
-        # of an index nested in an index must not appear twice, or it doubles per level
-        test = checks[0] if len(checks) == 1 else " & ".join(f"({c})" for c in checks)
-        return f"{' + '.join(terms)} if {test} else _oob({site}, {', '.join(raw)})"
+            if unchecked is None:
+                self.lang.exact(v, ie.pos)
+            parts.append((v.code, lo, hi, stride, unchecked))
+
+        def site() -> int:
+            what = f"array '{describe(e.base)}'"
+            return self.faults.add_site(Site(e.pos, self.label, what, typ.dims))
+
+        return self.lang.offset(parts, site, self.temp)
 
     def _loop_index(self, ie: n.Expr, lo: int, hi: int) -> str | None:
         """Offset code of index ``ie`` from ``lo``, unchecked, if ``ie`` is ``k``, ``k + c`` or
@@ -383,15 +371,15 @@ class ExprCompiler:
             wrapped = not t.is_kind(typ, "int", "time")
             return Value(code, typ, None, wrapped)
         try:
-            value = eval(code, dict(_FOLD_NS))
+            value = eval(code, self.lang.fold_namespace())
         except (ZeroDivisionError, ValueError, OverflowError) as exc:
             raise error_at(StTypeError, f"constant expression fails: {exc}", pos) from None
         _check_size(value, pos, "constant expression")
         base = t.base_of(typ)
         if isinstance(base, t.Elementary) and base.kind in ("int", "time") and not base.literal:
             value = wrap_value(value, base) if base.kind == "time" else value
-            return Value(const_code(value), typ, value, t.fits(value, base))
-        return Value(const_code(value), typ, value)
+            return Value(self.lang.const(value), typ, value, t.fits(value, base))
+        return Value(self.lang.const(value), typ, value)
 
     def _unary(self, e: n.Unary) -> Value:
         v = self.value(e.operand)
@@ -401,16 +389,19 @@ class ExprCompiler:
                 return self.fold(f"(not {v.code})", t.BOOL, [v], e.pos)
             if t.is_kind(typ, "int") and not typ.literal:
                 code = f"(~{v.code})" if typ.signed else f"({v.code} ^ {typ.hi})"
-                return self._keep_wrapped(self.fold(code, typ, [v], e.pos), v.wrapped)
+                result = _bounded(self.fold(code, typ, [v], e.pos), magnitude(v) + 1)
+                return self._keep_wrapped(result, v.wrapped)
             raise error_at(StTypeError, f"NOT needs a BOOL or integer, not {v.type}", e.pos)
         if not t.is_kind(typ, "int", "real"):
             raise error_at(StTypeError, f"cannot negate a {v.type}", e.pos)
         result = self.fold(f"(-{v.code})", typ, [v], e.pos)
-        return self._keep_wrapped(result, True) if typ.kind == "real" else result
+        if typ.kind == "real":
+            return self._keep_wrapped(result, True)
+        return _bounded(result, magnitude(v))
 
     @staticmethod
     def _keep_wrapped(v: Value, wrapped: bool) -> Value:
-        return Value(v.code, v.type, v.const, v.wrapped or wrapped)
+        return replace(v, wrapped=v.wrapped or wrapped)
 
     def _binary(self, e: n.Binary) -> Value:
         a, b = self.value(e.left), self.value(e.right)
@@ -432,9 +423,9 @@ class ExprCompiler:
             if e.op == "MOD":
                 raise error_at(StTypeError, "MOD needs integer operands", e.pos)
             ca, cb = self._as_real(a, typ), self._as_real(b, typ)
-            code = f"({ca} {e.op} {cb})"
+            code = self.lang.arith(e.op, ca, cb)
             if typ == t.REAL:
-                code = f32_code(code, small_exact=e.op in ("+", "-"))
+                code = self.lang.r32(code, small_exact=e.op in ("+", "-"))
             return self.fold(code, typ, [a, b], e.pos)
         return self._int_arith(e.op, a, b, typ, e.pos)
 
@@ -453,15 +444,20 @@ class ExprCompiler:
         return self.to_real(v, t.LREAL if typ.literal else typ)
 
     def _int_arith(self, op: str, a: Value, b: Value, typ: t.Elementary, pos: n.Pos) -> Value:
+        if op in ("MOD", "/"):
+            self.lang.exact(a, pos)
+            self.lang.exact(b, pos)
         if op == "MOD":
             return self._keep_wrapped(
-                self.fold(f"_imod({a.code}, {b.code})", typ, [a, b], pos), True
+                self.fold(self.lang.imod(a.code, b.code), typ, [a, b], pos), True
             )
         if op == "/":
             small = typ.bits <= 32 and a.wrapped and b.wrapped and not typ.literal
-            code = f"int({a.code} / {b.code})" if small else f"_idiv({a.code}, {b.code})"
-            return self.fold(code, typ, [a, b], pos)
-        return self.fold(f"({a.code} {op} {b.code})", typ, [a, b], pos)
+            v = self.fold(self.lang.idiv(a.code, b.code, small), typ, [a, b], pos)
+            return _bounded(v, magnitude(a))
+        v = self.fold(f"({a.code} {op} {b.code})", typ, [a, b], pos)
+        grow = magnitude(a) + magnitude(b) if op == "*" else max(magnitude(a), magnitude(b)) + 1
+        return _bounded(v, grow)
 
     def _time_arith(self, e: n.Binary, a: Value, b: Value) -> Value:
         ka, kb = (
@@ -474,16 +470,21 @@ class ExprCompiler:
                 StTypeError, f"operator {e.op} not defined for {a.type} and {b.type}", e.pos
             )
         if e.op == "/":
-            return self.fold(f"_idiv({a.code}, {b.code})", t.TIME, [a, b], e.pos)
-        return self.fold(f"({a.code} {e.op} {b.code})", t.TIME, [a, b], e.pos)
+            self.lang.exact(a, e.pos)
+            self.lang.exact(b, e.pos)
+            v = self.fold(self.lang.idiv(a.code, b.code, False), t.TIME, [a, b], e.pos)
+            return _bounded(v, magnitude(a))
+        v = self.fold(f"({a.code} {e.op} {b.code})", t.TIME, [a, b], e.pos)
+        grow = magnitude(a) + magnitude(b) if e.op == "*" else max(magnitude(a), magnitude(b)) + 1
+        return _bounded(v, grow)
 
     def power(self, e: n.Binary, a: Value, b: Value) -> Value:
         if not (t.is_kind(a.type, "int", "real") and t.is_kind(b.type, "int", "real")):
             raise error_at(StTypeError, f"** needs numbers, not {a.type} and {b.type}", e.pos)
         ta, tb = t.base_of(a.type), t.base_of(b.type)
         typ = self._calc_type(t.LREAL if t.LREAL in (ta, tb) else t.REAL, ta, tb)
-        code = f"_pow({self.to_real(a, typ)}, {self.to_real(b, typ)})"
-        return self.fold(f32_code(code) if typ == t.REAL else code, typ, [a, b], e.pos)
+        code = self.lang.power(self.to_real(a, typ), self.to_real(b, typ))
+        return self.fold(self.lang.r32(code) if typ == t.REAL else code, typ, [a, b], e.pos)
 
     def _logic(self, e: n.Binary, a: Value, b: Value) -> Value:
         ta, tb = t.base_of(a.type), t.base_of(b.type)
@@ -498,6 +499,7 @@ class ExprCompiler:
             typ = t.common_int(ta, tb)
             op = {"AND": "&", "OR": "|", "XOR": "^"}[e.op]
             result = self.fold(f"({a.code} {op} {b.code})", typ, [a, b], e.pos)
+            result = _bounded(result, max(magnitude(a), magnitude(b)) + 1)
             return self._keep_wrapped(result, a.wrapped and b.wrapped)
         raise error_at(
             StTypeError, f"{e.op} needs BOOL or integer operands, not {a.type} and {b.type}", e.pos
@@ -511,12 +513,21 @@ class ExprCompiler:
             if typ.kind == "real":
                 ca, cb = self._as_real(a, typ), self._as_real(b, typ)
             else:
+                self.lang.exact(a, e.pos)
+                self.lang.exact(b, e.pos)
                 ca, cb = a.code, b.code
             return self.fold(f"({ca} {op} {cb})", t.BOOL, [Value(ca, typ, a.const), b], e.pos)
         same = isinstance(ta, t.Elementary) and isinstance(tb, t.Elementary) and ta.kind == tb.kind
         if not same:
             raise error_at(StTypeError, f"cannot compare {a.type} with {b.type}", e.pos)
+        self.lang.exact(a, e.pos)
+        self.lang.exact(b, e.pos)
         return self.fold(f"({a.code} {op} {b.code})", t.BOOL, [a, b], e.pos)
+
+
+def _bounded(v: Value, bits: int) -> Value:
+    """``v`` with the magnitude bound ``bits`` (a non-constant integer result)."""
+    return v if v.const is not None else replace(v, bits=bits)
 
 
 def _check_size(value: object, pos: n.Pos, what: str) -> None:

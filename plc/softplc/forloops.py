@@ -22,7 +22,7 @@ from .errors import StTypeError
 from .expressions import LoopRange, Target
 from .scope import VarRef
 from .symbols import Var, error_at
-from .values import WORD, wrap_code
+from .values import WORD
 from .watchdog import TICK_WORK
 
 Bounds = tuple[int | None, int | None]  # the constant start and stop, if constant
@@ -52,20 +52,16 @@ class ForLoops:
             bounds.append((self.expr.coerce(v, typ, e.pos, "in FOR"), v.const))
         (start, first), (stop, last) = bounds
         rng = self.expr.temp()
-        if s.step is None:
-            self.out.line(indent, f"{rng} = range({start}, {stop} + 1)")
-        else:
+        step, sign = None, 0
+        if s.step is not None:
             step_value = self.expr.value(s.step)
             step = self.expr.coerce(step_value, typ, s.step.pos, "in FOR")
             if step_value.const == 0:
                 raise error_at(StTypeError, "FOR step must not be 0", s.step.pos)
             if step_value.const is not None:
-                end = f"{stop} {'+' if step_value.const > 0 else '-'} 1"
-                self.out.line(indent, f"{rng} = range({start}, {end}, {step})")
-            else:
-                tmp = self.expr.temp()
-                end = f"{stop} + (1 if ({tmp} := {step}) > 0 else -1)"
-                self.out.line(indent, f"{rng} = range({start}, {end}, {tmp})")
+                sign = 1 if step_value.const > 0 else -1
+        for line in self.lang.for_range(rng, (start, stop, step), sign, self.expr.temp):
+            self.out.line(indent, line)
         self.expr.ops += 2 * WORD
         plain = self._plain(s.var)
         exits, folded = self._exits, None
@@ -102,7 +98,10 @@ class ForLoops:
         if watch:
             loops[plain] = LoopRange(unchecked=False)
         record = ForCount()
-        out.line(indent, f"for {var.code} in {rng}:")
+        head, bind = self.lang.for_head(var.code, rng, self.expr.temp)
+        out.line(indent, head)
+        if bind is not None:
+            out.line(indent + 1, bind)
         each = out.reserve(indent + 1)
         self._loops += 1
         self._counts.append(record)
@@ -124,7 +123,7 @@ class ForLoops:
         if watch:
             del loops[plain]
         out.line(indent, "else:")
-        final = wrap_code(f"{rng}.start + len({rng}) * {rng}.step", t.base_of(var.type))
+        final = self.lang.wrap(f"{rng}.start + len({rng}) * {rng}.step", t.base_of(var.type))
         out.line(indent + 1, f"{var.code} = {final}")
         if record.partials and not fixed:
             self._settle(counter, ops, empty)
@@ -132,12 +131,12 @@ class ForLoops:
         self._settle(counter, 0, empty)
         if record.partials:
             for line in record.partials:
-                out.fill(line, f"_OPS += {ops} * ({var.code} - {rng}.start + 1)")
-            out.line(indent + 1, f"_OPS += {ops} * len({rng})")
+                out.fill(line, self.lang.count(ops, f"({var.code} - {rng}.start + 1)"))
+            out.line(indent + 1, self.lang.count(ops, f"len({rng})"))
             return 0
         if count is not None and not exits:
             return ops * count
-        out.fill(before, f"_OPS += {ops} * len({rng})")
+        out.fill(before, self.lang.count(ops, f"len({rng})"))
         return 0
 
     def _pay(self, s: n.For, rng: str, sizes: tuple, lines: tuple[int, int], jumps: bool) -> None:

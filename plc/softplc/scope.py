@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from . import iectypes as t
 from . import nodes as n
 from .errors import StNameError
+from .lang import PY, PyLang
 from .symbols import Gvl, Model, PouInfo, Var, error_at, key
 
 
@@ -39,9 +40,14 @@ class Scope:
     self_code
         Python expression of the POU instance (``"s"`` in FB/PROGRAM bodies); ``None``
         in a FUNCTION, whose variables are Python locals.
+    lang
+        The language of the codes (:mod:`.lang`).
     """
 
-    def __init__(self, model: Model, pou: PouInfo | None, self_code: str | None) -> None:
+    def __init__(
+        self, model: Model, pou: PouInfo | None, self_code: str | None, lang: PyLang = PY
+    ) -> None:
+        self.lang = lang
         self.model = model
         self.pou = pou
         self.self_code = self_code
@@ -53,7 +59,7 @@ class Scope:
         pou = self.pou
         if pou is not None:
             if pou.result is not None and k == key(pou.name):
-                return VarRef(pou.result, pou.result.py)
+                return VarRef(pou.result, self.lang.own_var(pou.result, None))
             if k in pou.vars:
                 return self.member(pou.vars[k])
         candidates = self.model.globals.get(k, [])
@@ -61,7 +67,7 @@ class Scope:
             gvls = ", ".join(sorted(v.gvl for v in candidates))
             raise error_at(StNameError, f"'{name}' is ambiguous: declared in {gvls}", pos)
         if candidates:
-            return VarRef(candidates[0], candidates[0].py)
+            return VarRef(candidates[0], self.lang.global_var(candidates[0]))
         if k in self.model.gvls:
             return self.model.gvls[k]
         enum_values = self.model.enum_values.get(k, [])
@@ -79,13 +85,11 @@ class Scope:
 
     def member(self, var: Var) -> VarRef:
         """Reference to a variable of this scope's own POU."""
-        if self.self_code is None or var.kind == "VAR_TEMP":
-            return VarRef(var, var.py)
-        return VarRef(var, f"{self.self_code}.{var.py}")
+        return VarRef(var, self.lang.own_var(var, self.self_code))
 
     def global_member(self, gvl: Gvl, name: str, pos: n.Pos) -> VarRef:
         """``GVL.name``."""
         var = gvl.vars.get(key(name))
         if var is None:
             raise error_at(StNameError, f"unknown variable '{gvl.name}.{name}'", pos)
-        return VarRef(var, var.py)
+        return VarRef(var, self.lang.global_var(var))

@@ -7,7 +7,7 @@ from . import nodes as n
 from .builtins import compile_call
 from .emitter import Emitter
 from .errors import StNameError, StTypeError
-from .expressions import ExprCompiler, Target, copy_code, describe
+from .expressions import ExprCompiler, Target, describe
 from .forloops import ForCount, ForLoops
 from .runtime import Site
 from .symbols import PouInfo, error_at, key
@@ -29,6 +29,7 @@ class StatementCompiler(ForLoops):
 
     def __init__(self, expr: ExprCompiler, out: Emitter, return_code: str) -> None:
         self.expr = expr
+        self.lang = expr.lang
         self.out = out
         self.return_code = return_code
         self._loops = 0
@@ -57,11 +58,11 @@ class StatementCompiler(ForLoops):
     def _tick(self, s: n.Stmt, what: str, work: str) -> str:
         """The line paying ``work`` into the scan budget (see :mod:`~.watchdog`)."""
         site = self.expr.faults.add_site(Site(s.pos, self.expr.label, what, ()))
-        return f"if (_TICK := _TICK - {work}) < 0: _watch({site})"
+        return self.lang.tick(work, site)
 
     def _settle(self, counter: int, ops: int, empty: bool) -> None:
         if ops:
-            self.out.fill(counter, f"_OPS += {ops}")
+            self.out.fill(counter, self.lang.count(ops))
         elif empty:
             self.out.fill(counter, "pass")
 
@@ -113,7 +114,7 @@ class StatementCompiler(ForLoops):
                 raise error_at(
                     StTypeError, f"cannot assign {value.type} to {target.type} '{target.name}'", pos
                 )
-            self.out.line(indent, copy_code(target.code, value.code, base))
+            self.out.line(indent, self.lang.copy(target.code, value.code, base))
             return
         code = self.expr.coerce(value, target.type, pos, f"'{target.name}'")
         self.out.line(indent, f"{target.code} = {code}")
@@ -144,7 +145,7 @@ class StatementCompiler(ForLoops):
                 self.out.line(indent, compile_call(self.expr, call).code)
                 return
             if isinstance(sym, PouInfo) and sym.kind == "PROGRAM":
-                self._bind(f"prg_{key(sym.name)}", sym, s, indent)
+                self._bind(self.lang.program(sym), sym, s, indent)
                 return
         inst = self.expr.value(target)
         typ = t.base_of(inst.type)
@@ -168,7 +169,8 @@ class StatementCompiler(ForLoops):
             if var is None or var.kind not in ("VAR_INPUT", "VAR_OUTPUT", "VAR_IN_OUT"):
                 raise error_at(StTypeError, f"{pou.name} has no parameter '{arg.name}'", arg.pos)
             typ = self.expr.model.var_type(var)
-            member = Target(f"{inst}.{var.py}", typ, f"{describe(s.target)}.{var.name}")
+            code = self.lang.instance_member(inst, pou, var)
+            member = Target(code, typ, f"{describe(s.target)}.{var.name}")
             if arg.output != (var.kind == "VAR_OUTPUT"):
                 arrow = "=>" if var.kind == "VAR_OUTPUT" else ":="
                 raise error_at(StTypeError, f"parameter '{arg.name}' needs {arrow}", arg.pos)
@@ -194,7 +196,7 @@ class StatementCompiler(ForLoops):
                     StTypeError, f"VAR_IN_OUT '{var.name}' of {pou.name} must be given", s.pos
                 )
         self.expr.ops += WORD
-        self.out.line(indent, f"{inst}.body()")
+        self.out.line(indent, self.lang.call_body(pou, inst))
         for target, value, pos in after:
             self.store(target, value, pos, indent)
 
@@ -216,6 +218,7 @@ class StatementCompiler(ForLoops):
         sel = self.expr.value(s.selector)
         if not t.is_kind(sel.type, "int"):
             raise error_at(StTypeError, f"CASE selector must be an integer, not {sel.type}", s.pos)
+        self.lang.exact(sel, s.pos)
         var = sel.code
         if not var.replace(".", "_").isidentifier():
             var = self.expr.temp()

@@ -20,7 +20,8 @@ class Value:
     """A compiled expression.
 
     ``const`` is its compile-time value (``None`` if not constant); ``wrapped`` tells an
-    integer value is certainly within its type's range (else a store must wrap it).
+    integer value is certainly within its type's range (else a store must wrap it), and
+    ``bits`` bounds an unwrapped one: ``|value| <= 2**bits`` (``None``: unknown).
     REAL values are always already rounded to float32.
     """
 
@@ -28,6 +29,20 @@ class Value:
     type: t.IecType
     const: object = None
     wrapped: bool = True
+    bits: int | None = None
+
+
+UNKNOWN_BITS = 1 << 10
+
+
+def magnitude(v: Value) -> int:
+    """A bound on the bits of an integer value: ``|value| <= 2**magnitude(v)``."""
+    if isinstance(v.const, int):
+        return max(1, abs(v.const).bit_length())
+    base = t.base_of(v.type)
+    if v.wrapped and isinstance(base, t.Elementary) and base.kind in ("int", "time", "bool"):
+        return max(1, base.bits - 1 if base.signed else base.bits)
+    return UNKNOWN_BITS if v.bits is None else v.bits
 
 
 def op_class(typ: t.IecType) -> int:
