@@ -44,7 +44,10 @@ class SoftPlcLink:
         program: str = "DP_MAIN",
     ) -> None:
         config = config or TaskConfig()
-        instance = compile_st(st_path, config.dialect).instance(program, cycle_ms=config.cycle_ms)
+        project = compile_st(st_path, config.dialect, config.backend)
+        self.backend = project.backend
+        """The ST backend that runs the scans (``python`` if the compiled one refused)."""
+        instance = project.instance(program, cycle_ms=config.cycle_ms)
         check_against_program(tags, instance.variables(), where=f"tags for {program}")
         check_program_cycle(instance, config.cycle_ms, "plc.cycle_ms")
         self.task = PlcTask(TaggedProgram(instance, tags), config)

@@ -22,6 +22,7 @@ from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS
 from plc.softplc.errors import StError
 from plc.softplc.plcopen_files import export_file, import_file
 from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
+from plc.softplc.project import BACKENDS
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE
 
@@ -64,6 +65,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dialect", choices=DIALECTS, default=None,
                         help="how untyped real literals are typed (default: the config's, "
                         f"else {DEFAULT_DIALECT})")  # fmt: skip
+    parser.add_argument("--backend", choices=BACKENDS, default=None,
+                        help="what runs the scans: compiled (numba) or python, the semantic "
+                        "reference (default: the config's, else compiled)")  # fmt: skip
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     check = commands.add_parser(
         "check", help="list the constructs IEC compilers read differently (file:line warnings)"
@@ -115,6 +119,8 @@ def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfi
             raise ParameterError(f"--cycle-ms: {exc}") from None
     if args.dialect is not None:
         task_config = dataclasses.replace(task_config, dialect=args.dialect)
+    if args.backend is not None:
+        task_config = dataclasses.replace(task_config, backend=args.backend)
     modbus = None if str(args.modbus).lower() == "off" else _host_port(str(args.modbus))
     if modbus is not None and not _is_loopback(modbus[0]):
         console.print(f"[yellow]warning:[/] Modbus TCP on {modbus[0]} has no authentication; "

@@ -19,8 +19,10 @@ import sys
 from functools import cache
 from pathlib import Path
 
+from .compiled import CompiledModule
 from .compiler import CompiledCode, attach_evaluator
 from .source import Source
+from .symbols import Model
 
 ENV_DIR = "DPHIL_CACHE_DIR"
 """Environment variable naming the cache folder (default: the user's cache folder)."""
@@ -84,14 +86,35 @@ def load(key: str) -> CompiledCode | None:
 
 def store(key: str, compiled: CompiledCode) -> None:
     """Write ``compiled`` under ``key`` (atomically; silently skipped if it cannot be)."""
+    payload = (compiled.model, compiled.faults, compiled.source, marshal.dumps(compiled.code))
+    _write(key, payload, compiled.model)
+
+
+def load_module(key: str) -> CompiledModule | None:
+    """The compiled backend's module cached under ``key`` (its file still there), or None."""
+    try:
+        with (cache_dir() / f"{key}.pickle").open("rb") as f:
+            module = pickle.load(f)
+        if not module.path.is_file():
+            return None
+    except Exception:  # absent, truncated by a crash, or written by another format
+        return None
+    attach_evaluator(module.layout.model, module.faults)
+    return module
+
+
+def store_module(key: str, module: CompiledModule) -> None:
+    """Write the compiled backend's ``module`` under ``key`` (as :func:`store`)."""
+    _write(key, module, module.layout.model)
+
+
+def _write(key: str, payload: object, model: Model) -> None:
     folder = cache_dir()
     path = folder / f"{key}.pickle"
     tmp = folder / f"{key}.{os.getpid()}.tmp"
-    model = compiled.model
     evaluate, model.evaluate = model.evaluate, None  # a closure: re-attached on load
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        payload = (model, compiled.faults, compiled.source, marshal.dumps(compiled.code))
         with tmp.open("wb") as f:
             pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
@@ -112,3 +135,4 @@ def _prune(folder: Path) -> None:
     entries.sort(reverse=True)
     for _, path in entries[MAX_ENTRIES:]:
         path.unlink(missing_ok=True)
+        path.with_suffix(".py").unlink(missing_ok=True)  # a compiled backend's module

@@ -16,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import gc
+import logging
 import signal
 import threading
 import time
@@ -29,6 +30,8 @@ from plc.softplc.project import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import PlcTask, TaskConfig
 from plc.tags import TAGS_FILE, check_against_program, load_tags
+
+_log = logging.getLogger(__name__)
 
 ST_DIR = Path(__file__).resolve().parents[1] / "st"
 
@@ -57,9 +60,11 @@ class SoftPlc:
             raise ValueError("speed must be > 0")
         self.config = config
         self.tags = load_tags(config.tags_path)
-        instance = compile_st(config.st_path, config.task.dialect).instance(
-            config.program, cycle_ms=config.task.cycle_ms
-        )
+        project = compile_st(config.st_path, config.task.dialect, config.task.backend)
+        if project.fallback:
+            _log.warning("the compiled ST backend does not take this program (%s): "
+                         "the Python backend runs it", project.fallback)  # fmt: skip
+        instance = project.instance(config.program, cycle_ms=config.task.cycle_ms)
         check_against_program(self.tags, instance.variables(), where=str(config.tags_path))
         check_program_cycle(instance, config.task.cycle_ms, "cycle_ms (--cycle-ms)")
         self.task = PlcTask(TaggedProgram(instance, self.tags), config.task)

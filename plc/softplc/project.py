@@ -2,46 +2,58 @@
 
 from __future__ import annotations
 
-import math
-import operator
+from collections.abc import Callable
 from pathlib import Path
-
-import numpy as np
 
 from . import compile_cache
 from . import iectypes as t
+from .coercion import coerce
+from .compiled import CompiledInstance, CompiledModule, generate
 from .compiler import CompiledCode, compile_sources
 from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError, StNameError, StTypeError
+from .numba_lang import NotCompilableError
 from .paths import Location, resolve, scalar_paths
-from .runtime import f32, helpers
+from .runtime import helpers
 from .source import is_source_text, load_sources
 from .symbols import PouInfo, key
 from .values import unpack_ops
 from .watchdog import Costs, ScanBudget, cpu_costs
 
 _TIME_MASK = 0xFFFFFFFF
-BACKEND = "python"  # the code generator of this engine (part of the compile-cache key)
+BACKENDS = ("compiled", "python")
+"""``compiled``: numba code over flat state (the default for ST read from files);
+``python``: the semantic reference (the default for ST given as text: a numba compile
+costs seconds, and text is not cached)."""
 
 
-def compile_st(spec: str | Path, dialect: str = DEFAULT_DIALECT) -> Project:
+def compile_st(
+    spec: str | Path, dialect: str = DEFAULT_DIALECT, backend: str | None = None
+) -> Project:
     """Compile ST: a folder (all ``*.st`` inside, sorted), an ``.st`` file, or ST source text.
 
     ``dialect`` (``codesys`` or ``iec``) says how untyped real literals are typed in
-    calculations (see :mod:`plc.softplc.dialects`). Sources read from files are compiled
-    once and then loaded from the compile cache (:mod:`plc.softplc.compile_cache`).
+    calculations (see :mod:`plc.softplc.dialects`). ``backend`` (:data:`BACKENDS`) says
+    what runs the scans; a program the compiled backend does not take runs on the Python
+    one (``Project.backend`` says which, ``Project.fallback`` why). Sources read from
+    files are compiled once and then loaded from the compile cache
+    (:mod:`plc.softplc.compile_cache`).
 
     Raises
     ------
     StError
         StSyntaxError, StTypeError or StNameError with the file, line and column.
     """
+    if backend is None:
+        backend = "python" if is_source_text(spec) else "compiled"
     try:
         check_dialect(dialect)
+        if backend not in BACKENDS:
+            raise ValueError(f"unknown ST backend {backend!r} (one of {', '.join(BACKENDS)})")
     except ValueError as exc:
         raise StError(str(exc)) from None
     try:
-        return Project(_compile(spec, dialect))
+        return _compile(spec, dialect, backend)
     except StError:
         raise
     except (OSError, UnicodeDecodeError) as exc:
@@ -50,38 +62,88 @@ def compile_st(spec: str | Path, dialect: str = DEFAULT_DIALECT) -> Project:
         raise StError(f"internal compiler error: {type(exc).__name__}: {exc}") from exc
 
 
-def _compile(spec: str | Path, dialect: str) -> CompiledCode:
+def _compile(spec: str | Path, dialect: str, backend: str) -> Project:
     sources = load_sources(spec)
-    if is_source_text(spec):
-        return compile_sources(sources, dialect)
-    entry = compile_cache.cache_key(sources, dialect, BACKEND)
-    compiled = compile_cache.load(entry)
-    if compiled is None:
-        compiled = compile_sources(sources, dialect)
-        compile_cache.store(entry, compiled)
-    return compiled
+    text = is_source_text(spec)
+
+    def python() -> CompiledCode:
+        entry = compile_cache.cache_key(sources, dialect, "python")
+        compiled = None if text else compile_cache.load(entry)
+        if compiled is None:
+            compiled = compile_sources(sources, dialect)
+            if not text:
+                compile_cache.store(entry, compiled)
+        return compiled
+
+    if backend == "python":
+        return Project(python())
+    entry = compile_cache.cache_key(sources, dialect, backend)
+    module = compile_cache.load_module(entry)
+    if module is not None:  # the Python backend's compile only if asked for
+        return Project(python, module)
+    compiled = python()
+    folder = compile_cache.cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        module = generate(compiled, folder, entry)
+    except NotCompilableError as exc:
+        return Project(compiled, fallback=str(exc))
+    except OSError as exc:  # the module is a file of the compile cache
+        return Project(compiled, fallback=f"compile cache not writable: {exc}")
+    compile_cache.store_module(entry, module)
+    return Project(compiled, module)
 
 
 class Project:
-    """A compiled ST project, from which independent program instances are made."""
+    """A compiled ST project, from which independent program instances are made.
 
-    def __init__(self, compiled: CompiledCode) -> None:
-        self._compiled = compiled
-        self.python_source = compiled.source
+    ``python`` is the Python backend's compile, or what makes it when it is first needed
+    (the compiled backend, loaded from the cache, does not need it to run).
+    """
+
+    def __init__(
+        self,
+        python: CompiledCode | Callable[[], CompiledCode],
+        module: CompiledModule | None = None,
+        fallback: str = "",
+    ) -> None:
+        self._python = python
+        self._module = module
+        self.model = python.model if module is None else module.layout.model
+        self.backend = "python" if module is None else "compiled"
+        self.fallback = fallback
+
+    @property
+    def _compiled(self) -> CompiledCode:
+        if callable(self._python):
+            self._python = self._python()
+        return self._python
+
+    @property
+    def python_source(self) -> str:
+        """The Python backend's generated module."""
+        return self._compiled.source
+
+    @property
+    def compiled_source(self) -> str | None:
+        """The compiled backend's generated module, if it runs this project."""
+        return None if self._module is None else self._module.path.read_text(encoding="utf-8")
 
     @property
     def programs(self) -> list[str]:
         """Names of the PROGRAMs of the project."""
-        return [p.name for p in self._compiled.model.pous.values() if p.kind == "PROGRAM"]
+        return [p.name for p in self.model.pous.values() if p.kind == "PROGRAM"]
 
     def program(self, name: str) -> PouInfo:
-        pou = self._compiled.model.pous.get(key(name))
+        pou = self.model.pous.get(key(name))
         if pou is None or pou.kind != "PROGRAM":
             raise StNameError(f"no PROGRAM '{name}' (programs: {', '.join(self.programs)})")
         return pou
 
-    def instance(self, program: str, cycle_ms: int = 10) -> ProgramInstance:
+    def instance(self, program: str, cycle_ms: int = 10) -> ProgramInstance | CompiledInstance:
         """A fresh instance of PROGRAM ``program`` (own globals and state)."""
+        if self._module is not None:
+            return CompiledInstance(self, self.program(program), cycle_ms, self._module)
         return ProgramInstance(self, self.program(program), cycle_ms)
 
     def variables(self, program: str) -> dict[str, str]:
@@ -90,7 +152,7 @@ class Project:
         Globals appear as ``GVL.name``, program variables bare, FB members, STRUCT fields
         and array elements as ``fb.member``, ``st.field``, ``arr[3]``, ``m[1,2]``.
         """
-        model = self._compiled.model
+        model = self.model
         out: dict[str, str] = {}
         for gvl in model.gvls.values():
             for var in gvl.vars.values():
@@ -225,35 +287,3 @@ class Attributes:
 
     def __setitem__(self, name: str, value: object) -> None:
         setattr(self.obj, name, value)
-
-
-def coerce(value: object, typ: t.IecType, path: str) -> bool | int | float | str:
-    """``value`` converted to the Python value of IEC type ``typ``; raises StTypeError."""
-    base = t.base_of(typ)
-    if not isinstance(base, t.Elementary):
-        raise StTypeError(f"'{path}' is a {typ}, not a scalar")
-    if base.kind == "bool":
-        if isinstance(value, (bool, int, np.bool_, np.integer)) and value in (0, 1):
-            return bool(value)
-        raise StTypeError(f"'{path}' is BOOL: {value!r} is not a BOOL (True/False/0/1)")
-    if base.kind in ("int", "time"):
-        try:
-            number = operator.index(value)
-        except TypeError:
-            raise StTypeError(f"'{path}' is {typ}: {value!r} is not an integer") from None
-        if isinstance(value, bool) or not t.fits(number, base):
-            raise StTypeError(
-                f"'{path}' is {typ}: {value!r} is outside its range {base.lo}..{base.hi}"
-            )
-        if isinstance(typ, t.EnumType) and number not in typ.values.values():
-            raise StTypeError(f"'{path}' is {typ}: {number} is not one of its values")
-        return number
-    if base.kind == "real":
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise StTypeError(f"'{path}' is {typ}: {value!r} is not a number") from None
-        return f32(number) if base == t.REAL and math.isfinite(number) else number
-    if not isinstance(value, str):
-        raise StTypeError(f"'{path}' is STRING: {value!r} is not a str")
-    return value

@@ -114,6 +114,13 @@ class Faults:
             site.pos.column,
         )
 
+    def at_site(self, site_id: int, what: str) -> StRuntimeError:
+        """The StRuntimeError ``what`` at the site ``site_id`` (the compiled backend's)."""
+        site = self.sites[site_id]
+        return StRuntimeError(
+            f"{what} in {site.pou}", site.pos.file, site.pos.line, site.pos.column
+        )
+
     def translate(self, exc: BaseException) -> StRuntimeError:
         """An StRuntimeError for a Python exception raised by the generated code."""
         pos, pou = self._origin(exc.__traceback__)

@@ -29,6 +29,7 @@ import numpy as np
 from dpkit.yamlfile import Section
 from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS, check_dialect
 from plc.softplc.errors import StWatchdogError
+from plc.softplc.project import BACKENDS
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.watchdog import CPU_US_PER_OP, cpu_costs, modelled_us
 
@@ -58,6 +59,9 @@ class TaskConfig:
     dialect : str
         How the compiler types untyped real literals: ``codesys`` (the AC500 V3's) or
         ``iec`` (see :mod:`plc.softplc.dialects`).
+    backend : str
+        What runs the scans: ``compiled`` (numba, the default) or ``python`` (the
+        semantic reference; see :func:`plc.softplc.compile_st`).
     """
 
     cycle_ms: int = 50
@@ -72,6 +76,7 @@ class TaskConfig:
     watchdog_sensitivity: int = 3
     seed: int = 0
     dialect: str = DEFAULT_DIALECT
+    backend: str = "compiled"
 
     def __post_init__(self) -> None:
         if int(self.cycle_ms) != self.cycle_ms or self.cycle_ms < 1:
@@ -84,6 +89,8 @@ class TaskConfig:
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0")
         check_dialect(self.dialect)
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
         if self.watchdog_sensitivity < 1:
             raise ValueError("watchdog_sensitivity must be >= 1")
         if self.execution_scale < 0:
@@ -112,6 +119,7 @@ def read_task_config(s: Section) -> TaskConfig:
         "watchdog_sensitivity": s.integer("watchdog_sensitivity", 3, min_value=1),
         "seed": s.integer("seed", 0),
         "dialect": s.text("dialect", DEFAULT_DIALECT, choices=DIALECTS),
+        "backend": s.text("backend", "compiled", choices=BACKENDS),
     }
     if s.has("watchdog_ms"):
         fields["watchdog_ms"] = s.number("watchdog_ms", positive=True)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import time
 
 from .errors import StWatchdogError
-from .runtime import Faults
+from .runtime import Faults, Site
 from .values import unpack_ops
 
 CPU_US_PER_OP = {"PM591": {"binary": 0.002, "word": 0.004, "float": 0.004}}
@@ -88,13 +88,17 @@ class ScanBudget:
         ns["_TICK"] = TICK_WORK
         if self.spent_ms() <= self.limit_ms:
             return
-        site = self._faults.sites[site_id]
-        clock = "wall-clock" if self.costs is None else "modelled"
-        raise StWatchdogError(
-            f"scan ran past its watchdog budget of {self.limit_ms:g} ms ({clock}) in a "
-            f"{site.what} of {site.pou}",
-            site.pou,
-            site.pos.file,
-            site.pos.line,
-            site.pos.column,
-        )
+        raise watchdog_error(self._faults.sites[site_id], self.limit_ms, self.costs)
+
+
+def watchdog_error(site: Site, limit_ms: float, costs: Costs | None) -> StWatchdogError:
+    """The error of a scan stopped past ``limit_ms`` at the loop of ``site``."""
+    clock = "wall-clock" if costs is None else "modelled"
+    return StWatchdogError(
+        f"scan ran past its watchdog budget of {limit_ms:g} ms ({clock}) in a "
+        f"{site.what} of {site.pou}",
+        site.pou,
+        site.pos.file,
+        site.pos.line,
+        site.pos.column,
+    )
