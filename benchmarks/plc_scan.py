@@ -6,10 +6,11 @@ allocation switching, saturation, the moving average filling. Each input
 frame is then fed to a fresh ST instance and a fresh reference, and each
 scan (write, scan, read) or step is timed; then to a SIL-ST link, one frame
 per 50 ms cycle, timing the whole exchange (task, I/O image, one scan) as the
-runner sees it. The compile is timed cold (an empty compile cache) and cached
-(the second compile of the same sources). The soft-PLC has one backend, the
-Python one, so ``st_scan_us_p50`` (the default backend) and
-``st_scan_python_us_p50`` are the same figure. The last line printed is JSON.
+runner sees it. ``st_scan_us_p50`` is the scan alone on the compiled backend (the
+default), ``st_scan_python_us_p50`` on the Python one; ``st_step_*`` add writing the
+inputs and reading the outputs through the tag conversion. The compile is timed cold
+(an empty compile cache: parse, Python and numba code, numba's compile) and cached (a
+new process loading it all from the cache). The last line printed is JSON.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -29,7 +32,6 @@ from hil_bench.scenario import load_scenario
 from plc.reference import Regulator
 from plc.softplc import compile_st
 from plc.softplc.compile_cache import ENV_DIR
-from plc.softplc.project import BACKEND
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import TaskConfig
 from plc.tags import load_tags
@@ -52,55 +54,110 @@ def record_inputs(seconds: float) -> list[dict[str, float]]:
     return frames
 
 
+CACHED_COMPILE = """
+import time
+from plc.softplc import compile_st
+from plc.softplc.numba_helpers import _r32
+_r32(1.0)  # numba's own start-up, paid once by any process using it (the vessel's kernels)
+t = time.perf_counter()
+compile_st("plc/st").instance("DP_MAIN", cycle_ms=50)
+print(time.perf_counter() - t)
+"""
+
+
+def cold_and_cached_compile() -> tuple[float, float]:
+    """Seconds to compile and instantiate the regulator on the default (compiled) backend:
+    with an empty compile cache, then in a new process from the cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, ENV_DIR: cache}
+        os.environ[ENV_DIR] = cache
+        t0 = time.perf_counter()
+        project = compile_st("plc/st")
+        project.instance("DP_MAIN", cycle_ms=50)
+        cold_s = time.perf_counter() - t0
+        del os.environ[ENV_DIR]
+        if project.backend != "compiled" or not any(Path(cache).glob("*.py")):
+            raise SystemExit(f"the compiled backend did not compile: {project.fallback}")
+        out = subprocess.run([sys.executable, "-c", CACHED_COMPILE], env=env, check=True,
+                             capture_output=True, text=True).stdout  # fmt: skip
+    return cold_s, float(out.split()[-1])
+
+
+def step_us(program, frames: list[dict]) -> np.ndarray:
+    """Microseconds of each write, scan, read of ``program`` (a TaggedProgram)."""
+    us = np.empty(len(frames))
+    clock = time.perf_counter
+    for k, frame in enumerate(frames):
+        a = clock()
+        program.step(frame)
+        us[k] = (clock() - a) * 1e6
+    return us
+
+
+def scan_us(instance, program, frames: list[dict]) -> np.ndarray:
+    """Microseconds of each scan alone of ``instance``, its inputs written untimed."""
+    us = np.empty(len(frames))
+    clock = time.perf_counter
+    for k, frame in enumerate(frames):
+        program.write(frame)
+        a = clock()
+        instance.scan()
+        us[k] = (clock() - a) * 1e6
+    return us
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sim-s", type=float, default=600.0, help="recorded simulated seconds")
     args = parser.parse_args()
     frames = record_inputs(args.sim_s)
     tags = load_tags()
-    with tempfile.TemporaryDirectory() as cache:
-        os.environ[ENV_DIR] = cache  # an empty compile cache: the first compile is cold
-        t0 = time.perf_counter()
-        compile_st("plc/st")
-        t1 = time.perf_counter()
-        project = compile_st("plc/st")
-        t2 = time.perf_counter()
-        del os.environ[ENV_DIR]
-        if not any(Path(cache).glob("*.pickle")):
-            raise SystemExit("the compile cache was not written: compile_cached_s timed nothing")
-    compile_s, compile_cached_s = t1 - t0, t2 - t1
-    st = TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags)
+    compile_s, compile_cached_s = cold_and_cached_compile()
+    figures = {}
+    for backend in ("compiled", "python"):
+        project = compile_st("plc/st", backend=backend)
+        instance = project.instance("DP_MAIN", cycle_ms=50)
+        program = TaggedProgram(instance, tags)
+        figures[backend] = (
+            scan_us(instance, program, frames),
+            step_us(TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags), frames),
+        )
     ref = Regulator()
-    st_us = np.empty(len(frames))
     ref_us = np.empty(len(frames))
     clock = time.perf_counter
     for k, frame in enumerate(frames):
         a = clock()
-        st.step(frame)
-        b = clock()
         ref.step(frame)
-        c = clock()
-        st_us[k] = (b - a) * 1e6
-        ref_us[k] = (c - b) * 1e6
+        ref_us[k] = (clock() - a) * 1e6
     link = SoftPlcLink(tags, TaskConfig(cycle_ms=50))
     link_us = np.empty(len(frames))
     for k, frame in enumerate(frames):
         a = clock()
         link.exchange((k + 1) * 0.05, frame)
         link_us[k] = (clock() - a) * 1e6
-    p50_st = float(np.percentile(st_us, 50))
-    p50_ref = float(np.percentile(ref_us, 50))
-    print(f"{len(frames)} scans of the paper's case; ST/reference p50 ratio {p50_st / p50_ref:.2f}")
+
+    def p(values: np.ndarray, q: float = 50) -> float:
+        return round(float(np.percentile(values, q)), 2)
+
+    scan, step = figures["compiled"]
+    scan_py, step_py = figures["python"]
+    p50_ref = p(ref_us)
+    print(f"{len(frames)} scans of the paper's case; compiled scan p50 {p(scan)} us, "
+          f"python {p(scan_py)} us, reference step {p50_ref} us")  # fmt: skip
     print(
         json.dumps(
             {
-                "backend": BACKEND,
-                "st_scan_us_p50": round(p50_st, 1),
-                "st_scan_us_p99": round(float(np.percentile(st_us, 99)), 1),
-                "st_scan_python_us_p50": round(p50_st, 1),
-                "reference_step_us_p50": round(p50_ref, 1),
-                "reference_step_us_p99": round(float(np.percentile(ref_us, 99)), 1),
-                "st_exchange_us_p50": round(float(np.percentile(link_us, 50)), 1),
+                "backend": link.backend,
+                "st_scan_us_p50": p(scan),
+                "st_scan_us_p99": p(scan, 99),
+                "st_scan_python_us_p50": p(scan_py),
+                "st_step_us_p50": p(step),
+                "st_step_python_us_p50": p(step_py),
+                "reference_step_us_p50": p50_ref,
+                "reference_step_us_p99": p(ref_us, 99),
+                "compiled_to_reference": round(p(scan) / p50_ref, 3),
+                "python_to_reference": round(p(scan_py) / p50_ref, 3),
+                "st_exchange_us_p50": p(link_us),
                 "compile_s": round(compile_s, 3),
                 "compile_cached_s": round(compile_cached_s, 3),
                 "scans": len(frames),

@@ -21,7 +21,6 @@ sys.path.insert(0, str(ROOT))
 
 from hil_bench.scenario import load_scenario  # noqa: E402
 from hil_bench.suite import run_suite, scenario_files  # noqa: E402
-from plc.softplc.project import BACKEND  # noqa: E402
 
 
 def main() -> None:
@@ -43,7 +42,8 @@ def main() -> None:
     verdicts = {case.name: case.verdict for case in results}
     print(json.dumps({"wall_s": round(wall_s, 2), "sim_s": sim_s,
                       "sim_s_per_wall_s": round(sim_s / wall_s, 1), "cases": len(results),
-                      "workers": args.workers, "backend": BACKEND,
+                      "workers": args.workers,
+                      "backends": sorted({s.plc.backend for s in scenarios}),
                       "verdicts": verdicts}))  # fmt: skip
     broken = [name for name, verdict in verdicts.items() if verdict == "BROKEN"]
     if broken or len(results) != len(scenarios):

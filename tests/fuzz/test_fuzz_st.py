@@ -49,6 +49,7 @@ import re
 import resource
 import shutil
 import string
+import struct
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -143,7 +144,7 @@ def compile_checked(spec: str | Path, texts: dict[str, str]):
     """The project compiled from ``spec``, or ``None`` after a located StError."""
     try:
         with time_limit(COMPILE_S):
-            return compile_st(spec)
+            return compile_st(spec, backend="python")  # the front end and the reference
     except StError as err:
         check_located(err, texts)
         note(f"compile error: {err}")
@@ -679,6 +680,50 @@ def test_typed_program(body):
     src += body + "\nEND_PROGRAM\n"
     note(src)
     event(check_text(src, scans=5))
+
+
+def outcome_trace(project, scans: int) -> list[tuple]:
+    """Every variable after each of ``scans`` scans, the counts, and how the run ended."""
+    trace: list[tuple] = []
+    for name in project.programs:
+        prog = project.instance(name, cycle_ms=50)
+        paths = list(prog.variables())
+        try:
+            for _ in range(scans):
+                prog.scan()
+                values = tuple(_bits(prog[p]) for p in paths)
+                trace.append((name, prog.last_scan_counts, values))
+        except StError as err:
+            trace.append((name, type(err).__name__, err.file, err.line, err.column, err.message))
+    return trace
+
+
+def _bits(value: object) -> object:
+    """A value compared bit for bit (a float by its bytes, every NaN alike)."""
+    if isinstance(value, float):
+        return "nan" if value != value else struct.pack("<d", value)
+    return (type(value).__name__, value)
+
+
+@fuzz(200)
+@given(body=typed_statements())
+def test_typed_program_on_both_backends(body):
+    """A well-typed program the compiled backend takes runs on it bit for bit as on the
+    Python backend: every variable after every scan, the operation counts, the faults."""
+    src = PRELUDE + "END_VAR\nVAR CONSTANT K1 : INT := 1; K2 : INT := 2; END_VAR\n"
+    src += body + "\nEND_PROGRAM\n"
+    note(src)
+    try:
+        slow = compile_st(src, backend="python")
+    except StError:
+        event("compile error")
+        return
+    fast = compile_st(src, backend="compiled")
+    if fast.backend != "compiled":
+        event(f"the Python backend only: {re.sub(r'^.*?:[0-9]+:[0-9]+: ', '', fast.fallback)}")
+        return
+    event("compared")
+    assert outcome_trace(fast, 5) == outcome_trace(slow, 5)
 
 
 # ---- deep nesting ---------------------------------------------------------------------------

@@ -10,6 +10,7 @@ import pytest
 
 from plc.softplc import StRuntimeError, compile_cache, compile_st
 from plc.softplc import compiler as compiler_module
+from plc.softplc import project as project_module
 from plc.softplc.compile_cache import ENV_DIR
 
 SRC = """PROGRAM Main
@@ -62,12 +63,28 @@ def _trace(project, scans: int) -> list[tuple]:
     return rows
 
 
-def test_second_compile_is_loaded_not_parsed(st_file, monkeypatch):
-    seen = _parses(monkeypatch)
-    fresh = compile_st(st_file)
+def _generates(monkeypatch) -> list[str]:
+    """Records every generation of a compiled backend's module."""
+    made: list[str] = []
+    real = project_module.generate
+
+    def spy(compiled, folder, name):
+        made.append(name)
+        return real(compiled, folder, name)
+
+    monkeypatch.setattr(project_module, "generate", spy)
+    return made
+
+
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_second_compile_is_loaded_not_parsed(st_file, monkeypatch, backend):
+    seen, made = _parses(monkeypatch), _generates(monkeypatch)
+    fresh = compile_st(st_file, backend=backend)
     assert seen == [str(st_file)]
-    cached = compile_st(st_file)
+    cached = compile_st(st_file, backend=backend)
     assert seen == [str(st_file)]  # nothing parsed the second time
+    assert len(made) == (backend == "compiled")  # nor generated
+    assert cached.backend == fresh.backend == backend
     assert cached.python_source == fresh.python_source
     assert cached.variables("Main") == fresh.variables("Main")
     trace = _trace(cached, 40)
@@ -87,15 +104,15 @@ def test_changed_source_is_compiled_again(st_file, monkeypatch):
 
 
 def test_corrupt_entry_is_compiled_again(st_file, monkeypatch):
-    compile_st(st_file)
+    compile_st(st_file, backend="python")
     (entry,) = (st_file.parent / "cache").glob("*.pickle")
     entry.write_bytes(b"\x80\x05truncated")
     seen = _parses(monkeypatch)
-    project = compile_st(st_file)
+    project = compile_st(st_file, backend="python")
     assert seen == [str(st_file)]
     assert project.instance("Main") is not None
     seen.clear()
-    compile_st(st_file)  # rewritten by the recompile
+    compile_st(st_file, backend="python")  # rewritten by the recompile
     assert seen == []
 
 
@@ -105,9 +122,10 @@ def test_source_text_is_not_cached(tmp_path, monkeypatch):
     assert not (tmp_path / "cache").exists()
 
 
-def test_cached_runtime_error_names_the_place(st_file):
-    compile_st(st_file)
-    prog = compile_st(st_file).instance("Main")
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_cached_runtime_error_names_the_place(st_file, backend):
+    compile_st(st_file, backend=backend)
+    prog = compile_st(st_file, backend=backend).instance("Main")
     prog["d"] = 0
     with pytest.raises(StRuntimeError) as info:
         prog.scan()
@@ -125,15 +143,15 @@ def test_cache_keeps_the_most_recently_used_entries(tmp_path, monkeypatch):
         path.write_text(SRC.replace("n + 7", f"n + {k}"))
         paths.append(path)
     for path in paths[:3]:
-        compile_st(path)
+        compile_st(path, backend="python")
     entries = sorted((tmp_path / "cache").glob("*.pickle"), key=lambda p: p.stat().st_mtime)
     for age, entry in enumerate(entries):  # distinct ages without waiting for the clock
         os.utime(entry, (1000.0 + age, 1000.0 + age))
-    compile_st(paths[0])  # used again: now the newest
-    compile_st(paths[3])  # a fourth entry: the least recently used one (P1) goes
+    compile_st(paths[0], backend="python")  # used again: now the newest
+    compile_st(paths[3], backend="python")  # a fourth entry: the least recently used one (P1) goes
     seen = _parses(monkeypatch)
     for path in (paths[0], paths[2], paths[3], paths[1]):
-        compile_st(path)
+        compile_st(path, backend="python")
     assert seen == [str(paths[1])]
     assert len(list((tmp_path / "cache").glob("*.pickle"))) == 3
 
@@ -146,7 +164,10 @@ def test_unwritable_cache_still_compiles(tmp_path, monkeypatch):
     path.write_text(SRC)
     seen = _parses(monkeypatch)
     for _ in range(2):
-        prog = compile_st(path).instance("Main")
+        project = compile_st(path)
+        prog = project.instance("Main")
         prog.scan()
         assert prog["n"] == 7
     assert seen == [str(path), str(path)]  # nothing cached: compiled each time
+    assert project.backend == "python"  # no folder for the compiled module
+    assert "cache" in project.fallback
