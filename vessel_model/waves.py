@@ -80,8 +80,10 @@ def _interp_heading(table: np.ndarray, beta_rad: float) -> np.ndarray:
     return (1.0 - w) * table[..., j] + w * table[..., (j + 1) % nb]
 
 
+@functools.lru_cache(maxsize=256)
 def spectrum_band(tp_s: float, gamma: float) -> tuple[float, float]:
-    """Frequency band (rad/s) where a JONSWAP spectrum exceeds 0.1 % of its peak."""
+    """Frequency band (rad/s) where a JONSWAP spectrum exceeds 0.1 % of its peak (kept: a
+    capability study asks it of each table step from every heading)."""
     w = np.linspace(0.01, 12.0, 12000)
     s = jonswap(w, 1.0, tp_s, gamma)
     keep = w[s > 1e-3 * s.max()]
