@@ -209,8 +209,8 @@ def _spectra(ax: Axes, runs: Styled, thruster: str) -> None:
         note(ax, f"{thruster}: no demand logged over 60 s graded")
     for f_hz in sorted(peaks):
         ax.axvline(f_hz, color="green", linestyle=":", linewidth=1.0, gid=WAVE_PEAK_GID)
-        ax.annotate(f"wave peak {f_hz:.3g} Hz", xy=(f_hz, 1.0), xycoords=ax.get_xaxis_transform(),
-                    xytext=(3.0, -10.0), textcoords="offset points", fontsize=7,
+        ax.annotate(f"wave peak {f_hz:.3g} Hz", xy=(f_hz, 0.0), xycoords=ax.get_xaxis_transform(),
+                    xytext=(3.0, 4.0), textcoords="offset points", fontsize=7,
                     color="green")  # fmt: skip
     ax.set_xlim(0.0, FMAX_HZ)
     ax.set_title(f"{thruster} thrust demand", fontsize=9)
