@@ -158,9 +158,10 @@ def report(plc: SoftPlc, console: Console) -> None:
         console.print(f"[red]{escape(st.fault)}[/]")
 
 
-def banner(config: SoftPlcConfig) -> str:
-    """What the soft-PLC serves, in one line: program, task, speed, tag file, ports with the
-    Modbus word order, and the OPC UA PKI folder (what a bench must agree with)."""
+def banner(config: SoftPlcConfig, backend: str) -> str:
+    """What the soft-PLC serves, in one line: program, task, the ST backend running it,
+    speed, tag file, ports with the Modbus word order, and the OPC UA PKI folder (what a
+    bench must agree with)."""
     served = []
     if config.modbus is not None:
         host, port = config.modbus
@@ -170,7 +171,8 @@ def banner(config: SoftPlcConfig) -> str:
         security = "SignAndEncrypt only" if options.get("secure") else "security None or signed"
         served.append(f"OPC UA {config.opcua} ({security}; PKI {options.get('pki_dir', PKI_DIR)})")
     return (
-        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms at speed {config.speed:g}x, "
+        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms ({backend} ST backend) "
+        f"at speed {config.speed:g}x, "
         f"tags {config.tags_path}; serving {', '.join(served) or 'nothing'}"
     )
 
@@ -244,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
     except (ParameterError, StError) as exc:
         err.print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
         return 2
-    console.print(escape(banner(config)), **ONE_LINE)
+    console.print(escape(banner(config, plc.backend)), **ONE_LINE)
     try:
         asyncio.run(plc.run(report=lambda p: report(p, console)))
     except OSError as exc:

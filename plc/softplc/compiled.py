@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -295,6 +296,46 @@ class CompiledInstance:
 
     def variables(self) -> dict[str, str]:
         return self.project.variables(self._program.name)
+
+    def scatter_reals(self, paths: list[str]) -> Callable[[list[float]], None]:
+        """As :meth:`ProgramInstance.scatter_reals`, in one array store."""
+        index = np.array([self.slot(path)[1] for path in paths], np.int64)
+        F = self.F
+
+        def put(values: list[float]) -> None:
+            with np.errstate(over="ignore"):  # beyond the REAL range: an infinity, as f32
+                F[index] = np.array(values, np.float64).astype(np.float32)
+
+        return put
+
+    def scatter_bools(self, paths: list[str]) -> Callable[[list[bool]], None]:
+        """As :meth:`ProgramInstance.scatter_bools`, in one array store."""
+        index = np.array([self.slot(path)[1] for path in paths], np.int64)
+        B = self.B
+
+        def put(values: list[bool]) -> None:
+            B[index] = values
+
+        return put
+
+    def gather(self, paths: list[str]) -> tuple[list[str], Callable[[], list]]:
+        """As :meth:`ProgramInstance.gather`: REALs, then BOOLs, then integers, each kind
+        read in one call, then any STRING."""
+        kinds: dict[str, list[tuple[str, int]]] = {"F": [], "B": [], "K": [], "S": []}
+        for path in paths:
+            holder, slot, _ = self.slot(path)
+            view = next(k for k, v in self._views.items() if v is holder)
+            kinds[view].append((path, slot))
+        order = [path for view in "FBKS" for path, _ in kinds[view]]
+        iF, iB, iK = (np.array([s for _, s in kinds[v]], np.int64) for v in "FBK")
+        F, B, K, strings = self.F, self.B, self.K, self._views["S"]
+        texts = [s for _, s in kinds["S"]]
+
+        def values() -> list:
+            out = F[iF].tolist() + B[iB].tolist() + K[iK].tolist()
+            return out + [strings[s] for s in texts] if texts else out
+
+        return order, values
 
     def slot(self, path: str) -> tuple[object, int, t.IecType]:
         """As :meth:`ProgramInstance.slot`: ``holder[key]`` is the scalar ``path``."""

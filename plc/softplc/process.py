@@ -64,6 +64,8 @@ class SoftPlc:
         if project.fallback:
             _log.warning("the compiled ST backend does not take this program (%s): "
                          "the Python backend runs it", project.fallback)  # fmt: skip
+        self.backend = project.backend
+        """The ST backend running the scans (``python`` where the compiled one refused)."""
         instance = project.instance(config.program, cycle_ms=config.task.cycle_ms)
         check_against_program(self.tags, instance.variables(), where=str(config.tags_path))
         check_program_cycle(instance, config.task.cycle_ms, "cycle_ms (--cycle-ms)")

@@ -14,7 +14,7 @@ from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError, StNameError, StTypeError
 from .numba_lang import NotCompilableError
 from .paths import Location, resolve, scalar_paths
-from .runtime import helpers
+from .runtime import helpers, round_real
 from .source import is_source_text, load_sources
 from .symbols import PouInfo, key
 from .values import unpack_ops
@@ -261,6 +261,31 @@ class ProgramInstance:
             setattr(obj, item, coerced)
         else:
             obj[item] = coerced
+
+    def scatter_reals(self, paths: list[str]) -> Callable[[list[float]], None]:
+        """A function storing floats into the REAL variables ``paths``, rounded to float32."""
+        slots = [self.slot(path)[:2] for path in paths]
+
+        def put(values: list[float]) -> None:
+            for (holder, item), value in zip(slots, values, strict=True):
+                holder[item] = round_real(value)
+
+        return put
+
+    def scatter_bools(self, paths: list[str]) -> Callable[[list[bool]], None]:
+        """A function storing truth values into the BOOL variables ``paths``."""
+        slots = [self.slot(path)[:2] for path in paths]
+
+        def put(values: list[bool]) -> None:
+            for (holder, item), value in zip(slots, values, strict=True):
+                holder[item] = bool(value)
+
+        return put
+
+    def gather(self, paths: list[str]) -> tuple[list[str], Callable[[], list]]:
+        """The scalar ``paths`` in the order a function then returns their values."""
+        slots = [self.slot(path)[:2] for path in paths]
+        return list(paths), lambda: [holder[item] for holder, item in slots]
 
     def slot(self, path: str) -> tuple[object, str | int, t.IecType]:
         """Where scalar ``path`` lives, for fast repeated I/O: ``holder[key]`` is the variable.

@@ -34,6 +34,15 @@ def f32(x: float) -> float:
         return math.copysign(math.inf, x)
 
 
+def round_real(x: float) -> float:
+    """``x`` rounded to float32 as a REAL input is (the inline split, else :func:`f32`;
+    non-finite values kept)."""
+    c = x * SPLIT
+    if TINY2 <= c * c <= HUGE2 or x == 0.0:
+        return c - (c - x)
+    return f32(x) if math.isfinite(x) else x
+
+
 def f32_code(code: str, small_exact: bool = False) -> str:
     """Python expression rounding the value of expression ``code`` to float32 inline.
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 from plc.softplc import iectypes as t
 from plc.softplc.project import ProgramInstance, coerce
-from plc.softplc.runtime import HUGE2, SPLIT, TINY2, f32
+from plc.softplc.runtime import round_real
 from plc.tags import FROM_PLC, TO_PLC, Tag
 
 INTEGER_TYPES = ("INT", "UINT", "WORD", "DINT", "UDINT")
@@ -41,22 +40,41 @@ class TaggedProgram:
         self.inputs = {t.tag: t for t in tags if t.direction == TO_PLC and not t.runtime}
         self.outputs = [t.tag for t in tags if t.direction == FROM_PLC and not t.runtime]
         self._plan = {name: _plan(tag, *instance.slot(name)) for name, tag in self.inputs.items()}
-        self._get = [(name, *instance.slot(name)[:2]) for name in self.outputs]
+        kinds = {name: plan[0] for name, plan in self._plan.items()}
+        self._reals = [name for name, kind in kinds.items() if kind == _REAL]
+        self._bools = [name for name, kind in kinds.items() if kind == _BOOL]
+        self._rest = [name for name, kind in kinds.items() if kind not in (_REAL, _BOOL)]
+        self._put_reals = instance.scatter_reals(self._reals)
+        self._put_bools = instance.scatter_bools(self._bools)
+        self._out_names, self._gather = instance.gather(self.outputs)
 
     def write(self, inputs: dict[str, float]) -> None:
         """Copy input values into the program's I/O image (unknown names are an error).
 
         Values convert as :func:`to_iec` and then to the variable's type (REAL: rounded
-        to float32), exactly as item assignment on the instance does.
+        to float32), exactly as item assignment on the instance does. A whole frame (every
+        input) goes by kind, each kind in one call.
         """
+        if len(inputs) == len(self._plan):
+            try:
+                reals = [float(inputs[name]) for name in self._reals]
+                bools = [inputs[name] != 0.0 for name in self._bools]
+                rest = [(name, inputs[name]) for name in self._rest]
+            except (KeyError, TypeError, ValueError):  # the item by item path names it
+                pass
+            else:
+                self._put_reals(reals)
+                self._put_bools(bools)
+                self._write_items(rest)
+                return
+        self._write_items(inputs.items())
+
+    def _write_items(self, items: Iterable[tuple[str, float]]) -> None:
         plan = self._plan
-        for name, value in inputs.items():
+        for name, value in items:
             kind, holder, item, lo, hi, typ = plan[name]
             if kind == _REAL:
-                x = float(value)
-                c = x * SPLIT  # float32 rounding, as in the generated code
-                fast = TINY2 <= c * c <= HUGE2 or x == 0.0
-                holder[item] = c - (c - x) if fast else _f32_any(x)
+                holder[item] = round_real(float(value))
             elif kind == _BOOL:
                 holder[item] = bool(value != 0.0)  # a bool even from NumPy values
             elif kind == _INT and type(n := round(value)) is int and lo <= n <= hi:
@@ -66,7 +84,7 @@ class TaggedProgram:
 
     def read(self) -> dict[str, float]:
         """The output image by tag name."""
-        return {name: holder[item] for name, holder, item in self._get}
+        return dict(zip(self._out_names, self._gather(), strict=True))
 
     def step(self, inputs: dict[str, float]) -> dict[str, float]:
         """One scan: the same call as :meth:`plc.reference.Regulator.step`."""
@@ -91,8 +109,3 @@ def _plan(tag: Tag, holder: object, item: str | int, typ: t.IecType) -> tuple:
     else:
         kind = _REAL if base == t.REAL else _OTHER
     return kind, holder, item, 0, 0, typ
-
-
-def _f32_any(x: float) -> float:
-    """Float32 rounding of a REAL input outside the normal range (non-finite values kept)."""
-    return f32(x) if math.isfinite(x) else x

@@ -24,6 +24,7 @@ from hil_bench.runner import run
 from hil_bench.scenario import load_scenario
 from hil_bench.suite import run_suite
 from plc.softplc import StError, compile_st
+from plc.softplc.tagged import TaggedProgram
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -50,16 +51,18 @@ def projects():
 
 
 def drive(projects, frames, full_every: int) -> int:
-    """Scan both backends through ``frames`` (path → value per scan); compare the counts
-    and the GVL_IO variables every scan, every variable every ``full_every`` scans."""
+    """Scan both backends through ``frames`` (tag → bench value per scan, written as the
+    bench writes them); compare the counts and the GVL_IO variables every scan, every
+    variable every ``full_every`` scans."""
     fast, slow = (p.instance("DP_MAIN", cycle_ms=50) for p in projects)
     paths = list(slow.variables())
     assert list(fast.variables()) == paths
     io = [p for p in paths if p.startswith("GVL_IO.")]
+    tags = load_tags()
+    writers = [TaggedProgram(fast, tags), TaggedProgram(slow, tags)]
     for k, inputs in enumerate(frames):
-        for path, value in inputs.items():
-            fast[path] = value
-            slow[path] = value
+        for writer in writers:
+            writer.write(inputs)
         fast.scan()
         slow.scan()
         assert fast.last_scan_counts == slow.last_scan_counts, f"scan {k}: operation counts"
@@ -111,7 +114,7 @@ def test_backends_agree_under_every_dp2_fault(dp2_logs, k):
     assert fast.summary["verdict"] == slow.summary["verdict"]
     names = [c for c in slow.columns if not c.startswith("timing.")]
     assert sorted(fast.columns) == sorted(slow.columns)
-    assert len(slow.columns["t"]) > 1000
+    assert len(slow.columns["t_s"]) > 1000
     for name in names:
         a, b = fast.columns[name], slow.columns[name]
         assert np.array_equal(a, b, equal_nan=True), f"{name} differs"
@@ -141,17 +144,17 @@ END_CASE;
 END_PROGRAM
 """
 WHAT = {
-    1: (7, "division by zero"),
-    2: (8, "division by zero"),
-    3: (9, "index [5] outside the bounds [1..3] of array 'a'"),
-    4: (10, "index [5, 4] outside the bounds [0..2, 1..2] of array 'm'"),
-    5: (11, "index [5] outside the bounds [0..2] of MUX"),
-    6: (12, "arithmetic fault (math domain error)"),
-    7: (13, "arithmetic fault (math domain error)"),
-    8: (14, "arithmetic fault (math range error)"),
-    9: (15, "division by zero"),
-    10: (16, "division by zero"),
-    12: (18, "scan ran past its watchdog budget of 30 ms (modelled) in a WHILE loop"),
+    1: (8, "division by zero"),
+    2: (9, "division by zero"),
+    3: (10, "index [5] outside the bounds [1..3] of array 'a'"),
+    4: (11, "index [5, 4] outside the bounds [0..2, 1..2] of array 'm'"),
+    5: (12, "index [5] outside the bounds [0..2] of MUX"),
+    6: (13, "arithmetic fault (math domain error)"),
+    7: (14, "arithmetic fault (math domain error)"),
+    8: (15, "arithmetic fault (math range error)"),
+    9: (16, "division by zero"),
+    10: (17, "division by zero"),
+    12: (19, "scan ran past its watchdog budget of 30 ms (modelled) in a WHILE loop"),
 }
 
 
