@@ -45,6 +45,28 @@ def wait_for_port(
     raise TimeoutError(f"soft-PLC did not open port {port}")
 
 
+COMPILE_LIMIT_S = 900.0
+"""The longest wait for a soft-PLC to compile its ST: the first run of an ST source pays
+the compiled backend's numba compile (about 2 minutes of the regulator on a loaded 2-core
+machine); later runs load it from the compile cache."""
+
+
+def wait_for_banner(
+    output: IO[bytes], process: subprocess.Popen, timeout_s: float = COMPILE_LIMIT_S
+) -> None:
+    """Return once the child has written its banner (``soft-PLC: ...``: its ST compiled);
+    :class:`SoftPlcExitError` as soon as it ends, TimeoutError after ``timeout_s``."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        output.seek(0)
+        if any(line.startswith(b"soft-PLC: ") for line in output.read().splitlines()):
+            return
+        if process.poll() is not None:
+            raise SoftPlcExitError(f"soft-PLC exited with status {process.returncode}")
+        time.sleep(0.05)
+    raise TimeoutError(f"soft-PLC did not compile its ST in {timeout_s:g} s")
+
+
 def last_line(output: IO[bytes]) -> str:
     """The last non-blank line written to ``output`` (a file the child writes), or ''."""
     output.seek(0)
@@ -77,7 +99,7 @@ def softplc(
     ports.setdefault("opcua", free_port() if opcua else None)
     modbus_arg = f"127.0.0.1:{ports['modbus']}" if ports["modbus"] else "off"
     opcua_arg = f"opc.tcp://127.0.0.1:{ports['opcua']}/dp" if ports["opcua"] else "off"
-    cmd = [sys.executable, "-m", "plc.softplc", "--report-s", "3600", *args,
+    cmd = [sys.executable, "-u", "-m", "plc.softplc", "--report-s", "3600", *args,
            "--modbus", modbus_arg, "--opcua", opcua_arg]  # fmt: skip
     with open(log, "w+b") if log is not None else tempfile.TemporaryFile() as output:
         # its own process group: a terminal's Ctrl-C is for the bench, which then stops it
@@ -86,6 +108,7 @@ def softplc(
         )
         try:
             try:
+                wait_for_banner(output, proc)
                 for key in ("modbus", "opcua"):
                     if ports[key] is not None:
                         wait_for_port(ports[key], process=proc)
