@@ -83,25 +83,14 @@ def cold_and_cached_compile() -> tuple[float, float]:
     return cold_s, float(out.split()[-1])
 
 
-def step_us(program, frames: list[dict]) -> np.ndarray:
-    """Microseconds of each write, scan, read of ``program`` (a TaggedProgram)."""
+def timed_us(frames: list[dict], before, timed) -> np.ndarray:
+    """Microseconds of ``timed(frame)`` for each frame, ``before(frame)`` untimed first."""
     us = np.empty(len(frames))
     clock = time.perf_counter
     for k, frame in enumerate(frames):
+        before(frame)
         a = clock()
-        program.step(frame)
-        us[k] = (clock() - a) * 1e6
-    return us
-
-
-def scan_us(instance, program, frames: list[dict]) -> np.ndarray:
-    """Microseconds of each scan alone of ``instance``, its inputs written untimed."""
-    us = np.empty(len(frames))
-    clock = time.perf_counter
-    for k, frame in enumerate(frames):
-        program.write(frame)
-        a = clock()
-        instance.scan()
+        timed(frame)
         us[k] = (clock() - a) * 1e6
     return us
 
@@ -118,23 +107,17 @@ def main() -> None:
         project = compile_st("plc/st", backend=backend)
         instance = project.instance("DP_MAIN", cycle_ms=50)
         program = TaggedProgram(instance, tags)
+        stepped = TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags)
         figures[backend] = (
-            scan_us(instance, program, frames),
-            step_us(TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags), frames),
+            timed_us(frames, program.write, lambda frame, scan=instance.scan: scan()),
+            timed_us(frames, lambda frame: None, stepped.step),
         )
     ref = Regulator()
-    ref_us = np.empty(len(frames))
-    clock = time.perf_counter
-    for k, frame in enumerate(frames):
-        a = clock()
-        ref.step(frame)
-        ref_us[k] = (clock() - a) * 1e6
+    ref_us = timed_us(frames, lambda frame: None, ref.step)
     link = SoftPlcLink(tags, TaskConfig(cycle_ms=50))
-    link_us = np.empty(len(frames))
-    for k, frame in enumerate(frames):
-        a = clock()
-        link.exchange((k + 1) * 0.05, frame)
-        link_us[k] = (clock() - a) * 1e6
+    times = iter(range(1, len(frames) + 1))
+    link_us = timed_us(frames, lambda frame: None,
+                       lambda frame: link.exchange(next(times) * 0.05, frame))  # fmt: skip
 
     def p(values: np.ndarray, q: float = 50) -> float:
         return round(float(np.percentile(values, q)), 2)

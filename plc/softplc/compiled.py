@@ -9,6 +9,7 @@ file in the compile cache, and numba caches its machine code beside it.
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -76,7 +77,7 @@ def generate(compiled: CompiledCode, folder: Path, name: str) -> CompiledModule:
     ranks = {s: i for i, s in enumerate(strings)}
     state = _state(gen.layout, values, ranks)
     path = folder / f"{name}.py"
-    tmp = path.with_suffix(".tmp")
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")  # workers may write it at once
     tmp.write_text(gen.header(ranks) + body, encoding="utf-8")
     tmp.replace(path)
     return CompiledModule(gen.layout, gen.faults, strings, state, path)

@@ -101,54 +101,34 @@ def _domain(K, site, r, x, can_overflow):
     return r
 
 
-@jit
-def _m_sqrt(K, site, x):
-    return _domain(K, site, math.sqrt(x), x, False)
+MATH = ("sqrt", "log", "log10", "exp", "sin", "cos", "tan", "asin", "acos", "atan")
+"""The functions of :mod:`math` the ST's standard functions are, by their index in ``_math``."""
 
 
 @jit
-def _m_log(K, site, x):
-    return _domain(K, site, math.log(x), x, False)
-
-
-@jit
-def _m_log10(K, site, x):
-    return _domain(K, site, math.log10(x), x, False)
-
-
-@jit
-def _m_exp(K, site, x):
-    return _domain(K, site, math.exp(x), x, True)
-
-
-@jit
-def _m_sin(K, site, x):
-    return _domain(K, site, math.sin(x), x, False)
-
-
-@jit
-def _m_cos(K, site, x):
-    return _domain(K, site, math.cos(x), x, False)
-
-
-@jit
-def _m_tan(K, site, x):
-    return _domain(K, site, math.tan(x), x, False)
-
-
-@jit
-def _m_asin(K, site, x):
-    return _domain(K, site, math.asin(x), x, False)
-
-
-@jit
-def _m_acos(K, site, x):
-    return _domain(K, site, math.acos(x), x, False)
-
-
-@jit
-def _m_atan(K, site, x):
-    return math.atan(x)
+def _math(K, site, fn, x):
+    """``math.<MATH[fn]>(x)`` with CPython's errors (``fn`` a constant of each call site)."""
+    if fn == 0:
+        r = math.sqrt(x)
+    elif fn == 1:
+        r = math.log(x)
+    elif fn == 2:
+        r = math.log10(x)
+    elif fn == 3:
+        r = math.exp(x)
+    elif fn == 4:
+        r = math.sin(x)
+    elif fn == 5:
+        r = math.cos(x)
+    elif fn == 6:
+        r = math.tan(x)
+    elif fn == 7:
+        r = math.asin(x)
+    elif fn == 8:
+        r = math.acos(x)
+    else:
+        r = math.atan(x)
+    return _domain(K, site, r, x, fn == 3)
 
 
 @jit
@@ -330,10 +310,7 @@ FOLD: dict[str, object] = {
     "_pmin": lambda a, b: b if a > b else a,
     "_pmax": lambda a, b: b if a < b else a,
     "_ix1": _index_twin,
-    **{
-        f"_m_{fn}": (lambda f: lambda K, site, x: f(x))(getattr(math, fn))
-        for fn in ("sqrt", "log", "log10", "exp", "sin", "cos", "tan", "asin", "acos", "atan")
-    },
+    "_math": lambda K, site, fn, x: getattr(math, MATH[fn])(x),
 }
 """Python twins of the helpers, for constant folding (the Python backend's semantics)."""
 

@@ -28,7 +28,7 @@ from .layout import (
     by_reference,
     is_scalar,
 )
-from .numba_helpers import FOLD
+from .numba_helpers import FOLD, MATH
 from .runtime import Faults, Site
 from .symbols import PouInfo, Var
 from .values import Value, const_code, magnitude, unpack_ops, wrap_code
@@ -163,7 +163,7 @@ class NumbaLang(PyLang):
         return f"_pow(K, {self._site('power')}, {a}, {b})"
 
     def math(self, fn: str, arg: str) -> str:
-        return f"_m_{fn}(K, {self._site(fn)}, {arg})"
+        return f"_math(K, {self._site(fn)}, {MATH.index(fn)}, {arg})"
 
     def round_int(self, code: str) -> str:
         return f"_round(K, {self._site('conversion')}, {code})"

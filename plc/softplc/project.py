@@ -264,21 +264,18 @@ class ProgramInstance:
 
     def scatter_reals(self, paths: list[str]) -> Callable[[list[float]], None]:
         """A function storing floats into the REAL variables ``paths``, rounded to float32."""
-        slots = [self.slot(path)[:2] for path in paths]
-
-        def put(values: list[float]) -> None:
-            for (holder, item), value in zip(slots, values, strict=True):
-                holder[item] = round_real(value)
-
-        return put
+        return self._scatter(paths, round_real)
 
     def scatter_bools(self, paths: list[str]) -> Callable[[list[bool]], None]:
         """A function storing truth values into the BOOL variables ``paths``."""
+        return self._scatter(paths, bool)
+
+    def _scatter(self, paths: list[str], convert: Callable) -> Callable[[list], None]:
         slots = [self.slot(path)[:2] for path in paths]
 
-        def put(values: list[bool]) -> None:
+        def put(values: list) -> None:
             for (holder, item), value in zip(slots, values, strict=True):
-                holder[item] = bool(value)
+                holder[item] = convert(value)
 
         return put
 

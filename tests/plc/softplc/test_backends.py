@@ -3,8 +3,8 @@ bit, in outputs, state, operation counts and error messages.
 
 Three drives of the real regulator (``plc/st``): the 10,000-scan walk of the equivalence
 harness, the recorded inputs of the paper's case (a SIL closed loop), and every DP-2
-scenario run whole through the bench (SIL-ST), whose logs must be the same file for file
-but for the wall-clock timing columns. The fuzzer's well-typed programs run on both in
+scenario through the bench (SIL-ST, its failure at 600 s and 100 s after), whose logs
+must be the same column for column but for the wall-clock timing columns. The fuzzer's well-typed programs run on both in
 ``tests/fuzz/test_fuzz_st.py``.
 """
 
@@ -95,13 +95,15 @@ def test_backends_agree_on_the_paper_case_recorded_inputs(projects):
 
 @pytest.fixture(scope="module")
 def dp2_logs(tmp_path_factory):
-    """Every DP-2 scenario, whole, in SIL-ST on each backend: {backend: [run folders]}."""
+    """Every DP-2 scenario in SIL-ST on each backend, cut at 700 s as ``test_dp2.py`` cuts
+    them (every failure is at 600 s): {backend: [run folders]}."""
     folder = tmp_path_factory.mktemp("dp2_backends")
     scenarios = []
     for backend in ("compiled", "python"):
         for path in DP2:
             copy = folder / f"{path.stem}_{backend}.yaml"
-            copy.write_text(f"extends: {path}\nplc:\n  backend: {backend}\n", encoding="utf-8")
+            text = f"extends: {path}\nduration_s: 700\nplc:\n  backend: {backend}\n"
+            copy.write_text(text, encoding="utf-8")
             scenarios.append(load_scenario(copy))
     results = run_suite(scenarios, folder / "runs", workers=2)
     folders = [Path(r.folder) for r in results]
@@ -114,7 +116,7 @@ def test_backends_agree_under_every_dp2_fault(dp2_logs, k):
     assert fast.summary["verdict"] == slow.summary["verdict"]
     names = [c for c in slow.columns if not c.startswith("timing.")]
     assert sorted(fast.columns) == sorted(slow.columns)
-    assert len(slow.columns["t_s"]) > 1000
+    assert slow.columns["t_s"][-1] >= 699.0
     for name in names:
         a, b = fast.columns[name], slow.columns[name]
         assert np.array_equal(a, b, equal_nan=True), f"{name} differs"
