@@ -4,8 +4,8 @@ bit, in outputs, state, operation counts and error messages.
 Three drives of the real regulator (``plc/st``): the 10,000-scan walk of the equivalence
 harness, the recorded inputs of the paper's case (a SIL closed loop), and every DP-2
 scenario through the bench (SIL-ST, its failure at 600 s and 100 s after), whose logs
-must be the same column for column but for the wall-clock timing columns. The fuzzer's well-typed programs run on both in
-``tests/fuzz/test_fuzz_st.py``.
+must be the same column for column but for the wall-clock timing columns. The fuzzer's
+well-typed programs run on both in ``tests/fuzz/test_fuzz_st.py``.
 """
 
 from __future__ import annotations
