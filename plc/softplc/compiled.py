@@ -24,6 +24,7 @@ from .coercion import coerce
 from .compiler import CompiledCode
 from .emitter import Emitter
 from .errors import StError, StRuntimeError, StTypeError
+from .instance import ScanCounts
 from .layout import (
     COST_BIN,
     COST_FLOAT,
@@ -228,7 +229,7 @@ class _Strings(_Ints):
         self.a[i] = rank
 
 
-class CompiledInstance:
+class CompiledInstance(ScanCounts):
     """A running PROGRAM on the compiled backend; the interface of ``ProgramInstance``."""
 
     def __init__(self, project, program: PouInfo, cycle_ms: int, module: CompiledModule) -> None:
@@ -281,14 +282,6 @@ class CompiledInstance:
         if isinstance(exc, ZeroDivisionError):
             return self._faults.at_site(site_id, "division by zero")
         return self._faults.at_site(site_id, f"arithmetic fault ({exc})")
-
-    def set_budget(self, limit_ms: float, costs: Costs | None) -> None:
-        """As :meth:`ProgramInstance.set_budget`."""
-        self.budget.limit_ms, self.budget.costs = limit_ms, costs
-
-    @property
-    def last_scan_ops(self) -> dict[str, int]:
-        return dict(zip(("binary", "word", "float"), self.last_scan_counts, strict=True))
 
     @property
     def last_scan_counts(self) -> tuple[int, int, int]:

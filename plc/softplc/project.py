@@ -12,13 +12,14 @@ from .compiled import CompiledInstance, CompiledModule, generate
 from .compiler import CompiledCode, compile_sources
 from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError, StNameError, StTypeError
+from .instance import ScanCounts
 from .numba_lang import NotCompilableError
 from .paths import Location, resolve, scalar_paths
 from .runtime import helpers, round_real
 from .source import is_source_text, load_sources
 from .symbols import PouInfo, key
 from .values import unpack_ops
-from .watchdog import Costs, ScanBudget, cpu_costs
+from .watchdog import ScanBudget, cpu_costs
 
 _TIME_MASK = 0xFFFFFFFF
 BACKENDS = ("compiled", "python")
@@ -168,7 +169,7 @@ def _typed_paths(model, prefix: str, typ: t.IecType) -> dict[str, str]:
     return {path: str(t.base_of(leaf)) for path, leaf in scalar_paths(model, prefix, typ)}
 
 
-class ProgramInstance:
+class ProgramInstance(ScanCounts):
     """A running PROGRAM with its own globals, FB states and PLC clock.
 
     ``scan()`` first advances ``time_ms`` by ``cycle_ms``, then executes the program once
@@ -212,16 +213,6 @@ class ProgramInstance:
             raise self._faults.translate(exc) from None
         finally:
             self._ops = ns["_OPS"]
-
-    def set_budget(self, limit_ms: float, costs: Costs | None) -> None:
-        """Stop a scan past ``limit_ms``: of modelled time at ``costs`` (µs per binary,
-        word and float operation), or of wall time if ``costs`` is None."""
-        self.budget.limit_ms, self.budget.costs = limit_ms, costs
-
-    @property
-    def last_scan_ops(self) -> dict[str, int]:
-        """Operations executed by the last scan, by category: binary, word, float."""
-        return dict(zip(("binary", "word", "float"), self.last_scan_counts, strict=True))
 
     @property
     def last_scan_counts(self) -> tuple[int, int, int]:
