@@ -17,6 +17,13 @@ from .values import const_code
 _DEFAULTS = {"bool": False, "int": 0, "real": 0.0, "time": 0, "string": ""}
 
 
+def default_value(typ: t.Elementary | t.EnumType) -> object:
+    """The default (zero) value of a scalar of ``typ``: an enumeration's first value."""
+    if isinstance(typ, t.EnumType):
+        return next(iter(typ.values.values()))
+    return _DEFAULTS[typ.kind]
+
+
 def struct_class(typ: t.StructType) -> str:
     return f"S_{key(typ.name)}"
 
@@ -41,7 +48,7 @@ class Generator:
         self.out.origin, self.out.label = None, label(None)
         for gvl in self.model.gvls.values():
             for var in gvl.vars.values():
-                self._declare(0, var.py, var)
+                self.declare(0, var.py, var)
         for pou in self.model.pous.values():
             if pou.kind == "PROGRAM":
                 self.out.line(0, f"prg_{key(pou.name)} = {pou.py}()")
@@ -50,10 +57,8 @@ class Generator:
     # ---- values ---------------------------------------------------------------
     def new_code(self, typ: t.IecType) -> str:
         """Expression creating the default (zero) value of ``typ``."""
-        if isinstance(typ, t.EnumType):
-            return const_code(next(iter(typ.values.values())))
-        if isinstance(typ, t.Elementary):
-            return const_code(_DEFAULTS[typ.kind])
+        if isinstance(typ, (t.Elementary, t.EnumType)):
+            return const_code(default_value(typ))
         if isinstance(typ, t.StructType):
             return f"{struct_class(typ)}()"
         if isinstance(typ, t.PouType):
@@ -63,7 +68,8 @@ class Generator:
             return f"[{element}] * {typ.size}"
         return f"[{element} for _ in range({typ.size})]"
 
-    def _declare(self, indent: int, target: str, var: Var) -> None:
+    def declare(self, indent: int, target: str, var: Var) -> None:
+        """Lines declaring ``var`` as ``target``, with its initial value."""
         typ = self.model.var_type(var)
         self.model.size(typ, var.decl.pos)
         init = var.decl.init
@@ -157,7 +163,7 @@ class Generator:
         self.out.line(1, f"__slots__ = {tuple(v.py for v in members)!r}")
         self.out.line(1, "def __init__(s):")
         for var in members:
-            self._declare(2, f"s.{var.py}", var)
+            self.declare(2, f"s.{var.py}", var)
         if not members:
             self.out.line(2, "pass")
         self.out.origin = pou.node.pos
@@ -191,6 +197,6 @@ class Generator:
                 self.out.line(indent, f"{var.py} = {clone_code(var.py, typ)}")
         for var in pou.vars.values():
             if var.kind == "VAR_TEMP" or (self_code is None and var.kind == "VAR"):
-                self._declare(indent, var.py, var)
+                self.declare(indent, var.py, var)
         StatementCompiler(expr, self.out, ret).block(pou.node.body, indent)
         self.out.fill(globals_line, PY.globals_line(sorted(scope.stored_globals)))

@@ -28,7 +28,6 @@ from .instance import ScanCounts
 from .layout import (
     COST_BIN,
     COST_FLOAT,
-    COST_WORD,
     INDEX,
     LIMIT_MS,
     NOW,
@@ -48,7 +47,7 @@ from .numba_helpers import ScanWatchdogError
 from .paths import Location, resolve
 from .runtime import Faults, helpers
 from .symbols import PouInfo, key
-from .watchdog import TICK_WORK, Costs, cpu_costs, watchdog_error
+from .watchdog import TICK_WORK, Costs, cpu_costs, modelled_us, watchdog_error
 
 _TIME_MASK = 0xFFFFFFFF
 _SIGNATURE = "void(float64[::1], int64[::1], boolean[::1], int64)"
@@ -94,7 +93,7 @@ def _initial_values(layout: Layout, compiled: CompiledCode, ns: dict) -> dict[in
     for var, (_, slot) in layout.frames.items():
         gen = Generator(compiled.model, compiled.faults)
         gen.out = Emitter()
-        gen._declare(1, "x", var)
+        gen.declare(1, "x", var)
         exec("def _initial():\n" + "\n".join(gen.out.lines) + "\n    return x\n", ns)
         _flatten(layout, layout.model.var_type(var), ns["_initial"](), slot, values)
     return values
@@ -186,9 +185,9 @@ class CompiledBudget:
         K = self._K
         if self._F[WALL]:
             return (time.perf_counter() - self._F[START_S]) * 1000.0
-        ops = K[OPS_BIN] * self._F[COST_BIN] + K[OPS_WORD] * self._F[COST_WORD]
-        ops += K[OPS_FLOAT] * self._F[COST_FLOAT]
-        return max(ops, (K[WORK] + TICK_WORK - K[TICK]) * self._F[COST_WORD]) / 1000.0
+        costs = self.costs
+        ops_us = modelled_us((K[OPS_BIN], K[OPS_WORD], K[OPS_FLOAT]), costs)
+        return max(ops_us, (K[WORK] + TICK_WORK - K[TICK]) * costs[1]) / 1000.0
 
 
 class _Ints:

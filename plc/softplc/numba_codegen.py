@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from . import iectypes as t
 from . import nodes as n
+from .codegen import default_value
 from .emitter import Emitter
 from .expressions import ExprCompiler, initial_code
 from .layout import Layout, is_scalar
@@ -20,7 +21,6 @@ from .scope import Scope
 from .statements import StatementCompiler
 from .symbols import Model, PouInfo, Var, label
 
-_DEFAULTS = {"bool": False, "int": 0, "real": 0.0, "time": 0, "string": ""}
 HELPERS = "plc.softplc.numba_helpers"
 
 
@@ -61,9 +61,7 @@ class NumbaGenerator:
         return "\n".join(lines) + "\n"
 
     def _default(self, typ: t.IecType) -> str:
-        if isinstance(typ, t.EnumType):
-            return self.lang.const(next(iter(typ.values.values())))
-        return self.lang.const(_DEFAULTS[typ.kind])
+        return self.lang.const(default_value(typ))
 
     def _body(self, pou: PouInfo, self_code: str | None, ret: str) -> None:
         lang, model = self.lang, self.model
