@@ -7,6 +7,7 @@ validation error can name the file, the line and the key.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Hashable
 from pathlib import Path
 from typing import Any
@@ -30,7 +31,17 @@ class LineDict(dict):
     line: int | None = None
 
 
-class _LineLoader(yaml.SafeLoader):
+MAX_DEPTH = 64
+"""The deepest nesting of mappings and lists a file may have (ours have under ten)."""
+_EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9][0-9_]*)[eE][-+]?[0-9]+$")
+"""A float written with an exponent, as ``1e300`` or ``1.5E-3``: YAML 1.2 reads it as a
+number, where YAML 1.1 wants a dot and a signed exponent (``1.0e+300``)."""
+_TOO_DEEP = "nested too deeply"
+_LIBYAML_TOO_DEEP = "exceeded maximum nesting depth"
+"""libyaml's own message for its nesting limit (1000 levels), given as :data:`_TOO_DEEP`."""
+
+
+class _LineConstructor(yaml.constructor.SafeConstructor):
     def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
         """As the base class, but a scalar it cannot convert is a YAML error at its node."""
         try:
@@ -44,7 +55,7 @@ class _LineLoader(yaml.SafeLoader):
             ) from None
 
 
-def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> LineDict:
+def _construct_mapping(loader: _LineConstructor, node: yaml.MappingNode) -> LineDict:
     loader.flatten_mapping(node)
     out = LineDict()
     out.lines = {}
@@ -64,11 +75,58 @@ def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> LineDict:
     return out
 
 
-_LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+def line_loader(base: type) -> type:
+    """A loader on the parser of ``base`` (``yaml.CSafeLoader``: libyaml's, or
+    ``yaml.SafeLoader``) with our constructor: mappings as :class:`LineDict`, exponent
+    floats as numbers."""
+    loader = type("LineLoader", (base, _LineConstructor), {})
+    loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+    loader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, list("-+.0123456789"))
+    return loader
+
+
+_LIBYAML = getattr(yaml, "CSafeLoader", None)
+"""PyYAML's loader on libyaml's parser, or None where PyYAML was built without it."""
+LOADER = line_loader(_LIBYAML or yaml.SafeLoader)
+"""The loader :func:`load_yaml` uses: on libyaml's parser where PyYAML has it."""
+
+
+def _check_tree(node: yaml.Node, text: str) -> None:
+    """Refuse an alias (a node met twice: expanding it could take without bound) and
+    nesting deeper than :data:`MAX_DEPTH`, before anything is constructed.
+
+    Raises
+    ------
+    yaml.YAMLError
+        At the first alias, or at the node too deep.
+    """
+    seen: set[int] = set()
+    stack = [(node, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if id(node) in seen:
+            alias = next(e for e in yaml.parse(text, LOADER) if isinstance(e, yaml.AliasEvent))
+            raise yaml.composer.ComposerError(
+                None,
+                None,
+                f"alias *{alias.anchor}: aliases are not allowed in bench files; "
+                "write the value out",
+                alias.start_mark,
+            )
+        seen.add(id(node))
+        if depth > MAX_DEPTH:
+            raise yaml.composer.ComposerError(None, None, _TOO_DEEP, node.start_mark)
+        if isinstance(node, yaml.MappingNode):
+            stack.extend((child, depth + 1) for pair in node.value for child in pair)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((child, depth + 1) for child in node.value)
 
 
 def load_yaml(path: str | Path) -> Any:
     """Read a YAML file; mappings come back as :class:`LineDict`.
+
+    Aliases are refused (see :func:`_check_tree`), and so is nesting deeper than
+    :data:`MAX_DEPTH`.
 
     Raises
     ------
@@ -88,25 +146,34 @@ def load_yaml(path: str | Path) -> Any:
         raise ParameterError(
             f"{path}:{line}: not UTF-8 text (byte 0x{data[exc.start]:02x})"
         ) from None
+    cls, loader = LOADER, None
     try:
-        loader = _LineLoader(text)
+        loader = cls(text)
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_tree(node, text)
+        return loader.construct_document(node)
     except yaml.reader.ReaderError as exc:  # a control character: no mark, a position
-        line = text.count("\n", 0, exc.position) + 1
+        # libyaml counts the position in bytes of UTF-8, PyYAML's reader in characters
+        c_parser = _LIBYAML is not None and issubclass(cls, _LIBYAML)
+        before = data[: exc.position].decode(errors="ignore") if c_parser else text[: exc.position]
+        line = before.count("\n") + 1
         raise ParameterError(
             f"{path}:{line}: invalid YAML (character #x{exc.character:04x} is not allowed)"
         ) from None
-    try:
-        return loader.get_single_data()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
         problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
+        problem = _TOO_DEEP if problem == _LIBYAML_TOO_DEEP else problem
         raise ParameterError(f"{where}: invalid YAML ({problem})") from None
-    except RecursionError:  # where the reader had got to: the depth that was too deep
+    except RecursionError:  # PyYAML's own composer: where its reader had got to
         line = loader.get_mark().line + 1
-        raise ParameterError(f"{path}:{line}: invalid YAML (nested too deeply)") from None
+        raise ParameterError(f"{path}:{line}: invalid YAML ({_TOO_DEEP})") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _finite(v: Any) -> bool:
