@@ -10,7 +10,7 @@ from lark.exceptions import VisitError
 
 from . import nodes as n
 from .errors import StError, StSyntaxError
-from .source import Source, strip_comments
+from .source import Source, check_size, strip_comments
 from .transformer import AstBuilder
 
 _TOKEN_NAMES = {
@@ -33,8 +33,10 @@ def parse_source(src: Source) -> list[n.Item]:
     Raises
     ------
     StSyntaxError
-        With the position of the first token the grammar does not accept.
+        With the position of the first token the grammar does not accept, or of the first
+        limit of :mod:`.source` the text passes.
     """
+    check_size(src)
     text = strip_comments(src)
     try:
         tree = _parser().parse(text)

@@ -8,8 +8,16 @@ from pathlib import Path
 
 from .errors import StSyntaxError
 
+MAX_SOURCE = 4_000_000
+"""Characters of one source (file or text); the regulator's largest file has 16,000."""
+MAX_STRING = 65_535
+"""Characters of a string literal between its quotes (CODESYS' longest STRING)."""
+MAX_NAME = 255
+"""Characters of a name or a number literal: a run of letters, digits, ``_``, ``#``, ``.``."""
+
 _TOKEN = re.compile(r"\(\*|\*\)|//|\{|'|\"")
 _NOT_NEWLINE = re.compile(r"[^\n]")
+_LONG_WORD = re.compile(rf"[\w#.]{{{MAX_NAME + 1},}}")
 
 
 @dataclass(frozen=True)
@@ -50,7 +58,15 @@ def is_source_text(spec: str | Path) -> bool:
 
 
 def _read(path: Path) -> Source:
-    return Source(str(path), path.stem, path.read_text(encoding="utf-8-sig"))
+    with path.open(encoding="utf-8-sig") as f:
+        text = f.read(MAX_SOURCE + 1)  # never more: the file may be a device or huge
+    return Source(str(path), path.stem, text)
+
+
+def check_size(src: Source) -> None:
+    """Raise StSyntaxError at the first line of ``src`` if it is longer than ``MAX_SOURCE``."""
+    if len(src.text) > MAX_SOURCE:
+        raise StSyntaxError(f"source longer than {MAX_SOURCE} characters", src.name, 1, 1)
 
 
 def strip_comments(src: Source) -> str:
@@ -58,6 +74,12 @@ def strip_comments(src: Source) -> str:
 
     Every blanked character becomes a space, newlines are kept, so positions reported by
     the parser are those of the original text.
+
+    Raises
+    ------
+    StSyntaxError
+        At an unclosed comment or pragma, at a string literal longer than ``MAX_STRING``
+        or a name or number longer than ``MAX_NAME`` (before the lexer reads it).
     """
     text = src.text
     out: list[str] = []
@@ -65,9 +87,9 @@ def strip_comments(src: Source) -> str:
     while True:
         m = _TOKEN.search(text, pos)
         if m is None:
-            out.append(text[pos:])
+            out.append(_checked_code(text, pos, len(text), src))
             return "".join(out)
-        out.append(text[pos : m.start()])
+        out.append(_checked_code(text, pos, m.start(), src))
         tok, start = m.group(), m.start()
         if tok == "//":
             end = text.find("\n", start)
@@ -80,6 +102,9 @@ def strip_comments(src: Source) -> str:
                 raise _unclosed(text, start, src, "pragma '{'")
         elif tok in "'\"":
             end = _string_end(text, start, tok)
+            if end - start > MAX_STRING + 2:
+                message = f"string literal longer than {MAX_STRING} characters"
+                raise StSyntaxError(message, src.name, *_position(text, start))
             out.append(text[start:end])
             pos = end
             continue
@@ -109,8 +134,21 @@ def _string_end(text: str, start: int, quote: str) -> int:
     return min(pos + 1, len(text))
 
 
-def _unclosed(text: str, start: int, src: Source, what: str) -> StSyntaxError:
+def _checked_code(text: str, start: int, end: int, src: Source) -> str:
+    """``text[start:end]`` (code between comments and strings), refused at a name or
+    number longer than ``MAX_NAME``."""
+    m = _LONG_WORD.search(text, start, end)
+    if m is not None:
+        message = f"name or literal longer than {MAX_NAME} characters"
+        raise StSyntaxError(message, src.name, *_position(text, m.start()))
+    return text[start:end]
+
+
+def _position(text: str, start: int) -> tuple[int, int]:
     line = text.count("\n", 0, start) + 1
-    column = start - (text.rfind("\n", 0, start) + 1) + 1
+    return line, start - (text.rfind("\n", 0, start) + 1) + 1
+
+
+def _unclosed(text: str, start: int, src: Source, what: str) -> StSyntaxError:
     message = what if what.startswith("'") else f"unclosed {what}"
-    return StSyntaxError(message, src.name, line, column)
+    return StSyntaxError(message, src.name, *_position(text, start))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from . import iectypes as t
 from . import nodes as n
 from .builtins import compile_call
@@ -12,6 +14,9 @@ from .forloops import ForCount, ForLoops
 from .runtime import Site
 from .symbols import PouInfo, error_at, key
 from .values import WORD, Value, op_class
+
+CHAIN = 64
+"""Arms of an IF or CASE in one Python ``if``/``elif`` statement (see ``_chain``)."""
 
 
 class StatementCompiler(ForLoops):
@@ -202,19 +207,15 @@ class StatementCompiler(ForLoops):
 
     # ---- control flow -------------------------------------------------------------
     def _if(self, s: n.If, indent: int) -> None:
-        hoist, blocks = bool(s.orelse) and not self._exits, []
-        for i, (cond, body) in enumerate(s.branches):
-            self.out.origin = cond.pos
-            code = self.expr.condition(cond, "IF condition")
-            self.out.line(indent, f"{'if' if i == 0 else 'elif'} {code}:")
-            blocks.append(self._open(body, indent + 1))
-        if s.orelse:
-            self.out.line(indent, "else:")
-            blocks.append(self._open(s.orelse, indent + 1))
-        self._branches(blocks, hoist)
+        hoist = bool(s.orelse) and not self._exits
+        arms = [
+            (cond.pos, lambda cond=cond: self.expr.condition(cond, "IF condition"), body)
+            for cond, body in s.branches
+        ]
+        self._branches(self._chain(arms, s.orelse, indent), hoist)
 
     def _case(self, s: n.Case, indent: int) -> None:
-        hoist, blocks = bool(s.orelse) and not self._exits, []
+        hoist = bool(s.orelse) and not self._exits
         sel = self.expr.value(s.selector)
         if not t.is_kind(sel.type, "int"):
             raise error_at(StTypeError, f"CASE selector must be an integer, not {sel.type}", s.pos)
@@ -223,26 +224,56 @@ class StatementCompiler(ForLoops):
         if not var.replace(".", "_").isidentifier():
             var = self.expr.temp()
             self.out.line(indent, f"{var} = {sel.code}")
-        for i, branch in enumerate(s.branches):
-            tests, singles = [], []
-            for lo, hi in branch.labels:
-                low = self._label(lo)
-                if hi is None:
-                    singles.append(str(low))
-                else:
-                    tests.append(f"{low} <= {var} <= {self._label(hi)}")
-            if len(singles) == 1:
-                tests.insert(0, f"{var} == {singles[0]}")
-            elif singles:
-                tests.insert(0, f"{var} in ({', '.join(singles)})")
-            self.expr.ops += WORD * len(branch.labels)
-            self.out.origin = branch.pos
-            self.out.line(indent, f"{'if' if i == 0 else 'elif'} {' or '.join(tests)}:")
-            blocks.append(self._open(branch.body, indent + 1))
-        if s.orelse:
-            self.out.line(indent, "else:" if s.branches else "if True:")
-            blocks.append(self._open(s.orelse, indent + 1))
-        self._branches(blocks, hoist)
+        arms = [(b.pos, lambda b=b: self._case_test(b, var), b.body) for b in s.branches]
+        self._branches(self._chain(arms, s.orelse, indent), hoist)
+
+    def _case_test(self, branch: n.CaseBranch, var: str) -> str:
+        """The test of one CASE branch's labels on the selector ``var``."""
+        tests, singles = [], []
+        for lo, hi in branch.labels:
+            low = self._label(lo)
+            if hi is None:
+                singles.append(str(low))
+            else:
+                tests.append(f"{low} <= {var} <= {self._label(hi)}")
+        if len(singles) == 1:
+            tests.insert(0, f"{var} == {singles[0]}")
+        elif singles:
+            tests.insert(0, f"{var} in ({', '.join(singles)})")
+        self.expr.ops += WORD * len(branch.labels)
+        return " or ".join(tests)
+
+    def _chain(
+        self,
+        arms: list[tuple[n.Pos, Callable[[], str], list[n.Stmt]]],
+        orelse: list[n.Stmt],
+        indent: int,
+    ) -> list[tuple[int, int, bool]]:
+        """The arms (position, test, body) of an IF or CASE as ``if``/``elif``, then the
+        ELSE; the blocks opened, for :meth:`_branches`.
+
+        Python's compile recurses once per ``elif``: past ``CHAIN`` arms the chain goes on
+        in further ``if`` statements, each entered by a flag its predecessor sets when
+        none of its arms ran, so that no nesting grows with the number of arms.
+        """
+        flag = self.expr.temp() if len(arms) > CHAIN else None
+        if flag is not None:
+            self.out.line(indent, f"{flag} = False")
+        blocks, inner = [], indent
+        for i, (pos, test, body) in enumerate(arms):
+            if i and not i % CHAIN:
+                self.out.line(inner, "else:")
+                self.out.line(inner + 1, f"{flag} = True")
+                inner = indent + 1
+                self.out.line(indent, f"if {flag}:")
+                self.out.line(inner, f"{flag} = False")
+            self.out.origin = pos
+            self.out.line(inner, f"{'elif' if i % CHAIN else 'if'} {test()}:")
+            blocks.append(self._open(body, inner + 1))
+        if orelse:
+            self.out.line(inner, "else:" if arms else "if True:")
+            blocks.append(self._open(orelse, inner + 1))
+        return blocks
 
     def _label(self, e: n.Expr) -> int:
         value = self.expr.constant(e).const

@@ -314,16 +314,17 @@ def test_python_limits_are_located_errors(decls, body, position, limit):
 
 
 def test_duration_literal_overflowing_a_float():
-    """Was an OverflowError (round of an infinite float) in the transformer."""
+    """Was an OverflowError (round of an infinite float) in the transformer; a float
+    overflows past 308 digits, refused now by the length of a literal."""
     err = compile_error(main("tm : TIME;", "tm := T#" + "9" * 400 + "d;"))
     assert isinstance(err, StSyntaxError) and where(err) == (6, 7)
-    assert err.message.startswith("malformed literal 'T#999")
+    assert err.message == "name or literal longer than 255 characters"
 
 
 @pytest.mark.parametrize(
     ("body", "position", "message"),
     [
-        ("r := " + "9" * 400 + ";", (6, 6), "integer literal exceeds 128 bits"),
+        ("r := " + "9" * 200 + ";", (6, 6), "integer literal exceeds 128 bits"),
         ("li := 16#FFFFFFFF * 16#FFFFFFFF * 16#FFFFFFFF * 16#FFFFFFFF * 16#FFFFFFFF;", (6, 61),
          "constant expression exceeds 128 bits"),
     ],
