@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from dpkit.options import SPEED_RANGE
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
@@ -27,6 +28,15 @@ reference in-process (SIL), the ST on the soft-PLC engine in-process (SIL-ST). A
 PLC is named by URL: one of :data:`hil_bench.links.SCHEMES`."""
 MIN_DT_S = 0.001
 """The shortest fixed step (s): a PLC task cycle is a whole number of milliseconds."""
+MAX_DURATION_S = 7 * 86400.0
+"""The longest run (s): a week, a soak test's length."""
+MAX_LOG_ROWS = 1_000_000
+"""The most rows a run's log may have (``duration_s / log_interval_s``): the grader and the
+report hold them in memory (a day at the default 0.1 s is 864,000)."""
+MAX_PREROLL_S = 7200.0
+"""The longest settling pre-roll (s)."""
+MAX_LINK_SPEED = 100.0
+"""The fastest wall-clock factor of a PLC (``link.speed``, ``plc.speed``)."""
 
 
 def check_target(target: str) -> str | None:
@@ -60,7 +70,7 @@ def _plc_timing(s: Section) -> TaskConfig:
 def _embedded_speed(s: Section) -> float:
     """The ``plc`` section's ``speed``: the wall-clock factor of the soft-PLC the bench starts
     itself (``embedded``), and so the default ``link.speed`` of that target (default 1)."""
-    return s.number("speed", 1.0, positive=True, max_value=100.0)
+    return s.number("speed", 1.0, min_value=SPEED_RANGE[0], max_value=MAX_LINK_SPEED)
 
 
 def _check_cycle(s: Section, task: TaskConfig, st_path: Path) -> None:
@@ -93,7 +103,8 @@ def _link_options(s: Section, default_speed: float) -> dict:
     def path(key: str) -> Path:
         return Path(s.where_of(key)).parent / s.text(key)
 
-    out: dict = {"speed": s.number("speed", default_speed, positive=True, max_value=100.0)}
+    speed = s.number("speed", default_speed, min_value=SPEED_RANGE[0], max_value=MAX_LINK_SPEED)
+    out: dict = {"speed": speed}
     if s.has("tags"):
         out["tags"] = path("tags")
     if s.has("word_order"):
@@ -270,13 +281,16 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
     except ParameterError as exc:
         raise root.error("vessel", str(exc)) from None
     dt = root.number("dt_s", 0.05, min_value=MIN_DT_S, max_value=1.0)
-    duration = root.number("duration_s", positive=True)
+    duration = root.number("duration_s", positive=True, max_value=MAX_DURATION_S)
     if duration < dt:
         raise root.error("duration_s", f"shorter than one step ({dt:g} s)")
     log_interval = root.number("log_interval_s", max(dt, 0.1), positive=True, max_value=60.0)
     steps = log_interval / dt
     if round(steps) < 1 or abs(steps - round(steps)) > 1e-6:
         raise root.error("log_interval_s", f"must be a whole number of steps ({dt:g} s)")
+    if (rows := duration / log_interval) > MAX_LOG_ROWS:
+        raise root.error("log_interval_s", f"{log_interval:g} s gives {rows:.3g} log rows in "
+                         f"{duration:g} s; at most {MAX_LOG_ROWS:,}")  # fmt: skip
     env_section = root.section("environment", {})
     environment = Environment.from_dict(env_section.data, env_section.where, "environment")
     init = root.section("initial", {})
@@ -354,7 +368,7 @@ def _preroll(init: Section) -> Preroll | None:
             if init.has(key):
                 raise init.error(key, "only for a settled start (state: settled)")
         return None
-    preroll_s = init.number("preroll_s", PREROLL_S, positive=True, max_value=7200.0)
+    preroll_s = init.number("preroll_s", PREROLL_S, positive=True, max_value=MAX_PREROLL_S)
     ramp_s = init.number("ramp_s", min(RAMP_S, preroll_s), min_value=0.0)
     if ramp_s > preroll_s:
         raise init.error("ramp_s", f"{ramp_s:g} s is longer than the pre-roll ({preroll_s:g} s)")

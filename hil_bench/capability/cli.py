@@ -9,6 +9,7 @@ from pathlib import Path
 
 from rich.console import Console
 
+from dpkit.options import WORKERS_RANGE, within
 from dpkit.yamlfile import ParameterError, load_yaml
 from hil_bench.capability.capacity import capacity
 from hil_bench.capability.optimal import allocate_optimal
@@ -25,6 +26,7 @@ from hil_bench.capability.study import (
 from hil_bench.capability.table import DEFAULT_TABLE, read_table
 from hil_bench.capability.time_domain import CRITERIA
 from hil_bench.provenance import sha256_file
+from hil_bench.scenario import MAX_DURATION_S, MAX_PREROLL_S
 from plc.reference.params import load_parameters
 from vessel_model.params import resolve_vessel_path
 from vessel_model.vessel import Vessel, load_vessel
@@ -61,6 +63,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--headings-step",
         type=float,
         default=10.0,
+        action=within(1.0, 180.0),
         help="heading step (deg); headings are where the weather comes FROM, relative "
         "to the bow: 0 head-on, 90 from starboard",
     )
@@ -71,26 +74,37 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="environment table YAML (name; steps of number, wind_m_s, hs_m, tp_s, current_m_s)",
     )
     p.add_argument(
-        "--dynamic-allowance", type=float, default=1.25, help="factor on the summed mean loads"
+        "--dynamic-allowance",
+        type=float,
+        default=1.25,
+        action=within(1.0, 10.0),
+        help="factor on the summed mean loads",
     )
     p.add_argument(
         "--power-reserve",
         type=float,
         default=0.10,
+        action=within(0.0, 1.0, high_open=True),
         help="fraction of each island's generator rating held in reserve",
     )
     p.add_argument(
-        "--seeds", type=int, default=1, help="time-domain: seeds per step (all must hold)"
+        "--seeds",
+        type=int,
+        default=1,
+        action=within(1, 1000),
+        help="time-domain: seeds per step (all must hold)",
     )
     p.add_argument(
         "--duration-s",
         type=float,
         default=1200.0,
+        action=within(0.0, MAX_DURATION_S, low_open=True),
         help="time-domain: each trial's duration (s); the failure comes at a quarter of it",
     )
     p.add_argument(
         "--preroll-s",
         type=float,
+        action=within(0.0, MAX_PREROLL_S, low_open=True),
         help="time-domain: each trial's settling pre-roll before t = 0 (s) (default: the "
         "bench's, as initial.preroll_s)",
     )
@@ -107,7 +121,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "in this process (default: an embedded LocalCluster, one worker per core)",
     )
     p.add_argument(
-        "--workers", type=int, help="time-domain: LocalCluster worker processes (default: cores)"
+        "--workers",
+        type=int,
+        action=within(*WORKERS_RANGE),
+        help="time-domain: LocalCluster worker processes (default: cores)",
     )
     p.add_argument(
         "--overlay",
@@ -138,10 +155,6 @@ def _vessel_of(arg: str) -> Path:
 
 def run(args: argparse.Namespace, console: Console) -> int:
     """Run the study and write its outputs; 0 on success."""
-    if args.dynamic_allowance < 1.0:
-        raise ParameterError(f"--dynamic-allowance {args.dynamic_allowance}: must be >= 1")
-    if not 0.0 <= args.power_reserve < 1.0:
-        raise ParameterError(f"--power-reserve {args.power_reserve}: must be in [0, 1)")
     try:
         heading_list = headings(args.headings_step)
     except ValueError as exc:

@@ -16,6 +16,7 @@ from rich.markup import escape
 
 from dpkit import terminal
 from dpkit.certs import config_dir
+from dpkit.options import SPEED_RANGE, within
 from dpkit.yamlfile import ParameterError, Section, load_yaml
 from plc.softplc.dialect_check import check_project
 from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS
@@ -57,11 +58,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: PKI/trusted)")  # fmt: skip
     parser.add_argument("--users", type=Path, help="OPC UA: YAML file of user: password "
                         "(default: none, anonymous sessions)")  # fmt: skip
-    parser.add_argument("--speed", type=float, default=1.0,
+    parser.add_argument("--speed", type=float, default=1.0, action=within(*SPEED_RANGE),
                         help="PLC time runs this much faster than the wall clock")  # fmt: skip
-    parser.add_argument("--cycle-ms", type=int, default=None,
+    parser.add_argument("--cycle-ms", type=int, default=None, action=within(1, 60000),
                         help="task interval (ms) (default: the config's, else 50)")  # fmt: skip
-    parser.add_argument("--report-s", type=float, default=5.0, help="status line interval (s)")
+    parser.add_argument("--report-s", type=float, default=5.0,
+                        action=within(0.0, 3600.0, low_open=True),
+                        help="status line interval (s)")  # fmt: skip
     parser.add_argument("--dialect", choices=DIALECTS, default=None,
                         help="how untyped real literals are typed (default: the config's, "
                         f"else {DEFAULT_DIALECT})")  # fmt: skip
