@@ -28,6 +28,8 @@ reference in-process (SIL), the ST on the soft-PLC engine in-process (SIL-ST). A
 PLC is named by URL: one of :data:`hil_bench.links.SCHEMES`."""
 MIN_DT_S = 0.001
 """The shortest fixed step (s): a PLC task cycle is a whole number of milliseconds."""
+MAX_NAME = 100
+"""The longest scenario ``name`` (characters): it names the run folder."""
 MAX_DURATION_S = 7 * 86400.0
 """The longest run (s): a week, a soak test's length."""
 MAX_LOG_ROWS = 1_000_000
@@ -37,6 +39,22 @@ MAX_PREROLL_S = 7200.0
 """The longest settling pre-roll (s)."""
 MAX_LINK_SPEED = 100.0
 """The fastest wall-clock factor of a PLC (``link.speed``, ``plc.speed``)."""
+
+
+def _name(s: Section) -> str:
+    """The ``name``: it names the run folder, so one line of printable characters, with no
+    path separator, no space at either end, at most :data:`MAX_NAME` long."""
+    name = s.text("name")
+    if not name.strip():
+        raise s.error("name", "must not be empty")
+    bad = next((c for c in name if not c.isprintable() or c in "/\\"), None)
+    if bad is not None:
+        raise s.error("name", f"must not hold {bad!r}: it names the run folder")
+    if name != name.strip():
+        raise s.error("name", "must not begin or end with a space")
+    if len(name) > MAX_NAME:
+        raise s.error("name", f"must be at most {MAX_NAME} characters, got {len(name)}")
+    return name
 
 
 def check_target(target: str) -> str | None:
@@ -333,7 +351,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         Defaults(duration, params.tables.lpp_m, roles.alarms, plc, preroll is not None),
     )
     scenario = Scenario(
-        name=root.text("name"),
+        name=_name(root),
         description=str(root.raw("description", "")).strip(),
         vessel=vessel,
         duration_s=duration,
