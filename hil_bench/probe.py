@@ -14,7 +14,9 @@ looks wrong, since an idle PLC reads 0 in every REAL whatever the word order:
   low word, read as the high one: 99352576 is 1516 × 65536);
 - a REAL must be finite;
 - a value must be within its tag's ``range`` (:attr:`plc.tags.Tag.plausible`), if the
-  tag file declares one.
+  tag file declares one;
+- the PLC's count of requests its servers failed to answer (its ``status:comm_faults``
+  role) must be 0.
 """
 
 from __future__ import annotations
@@ -148,6 +150,7 @@ def inspect(
     dt_s = (t1 + rtt1 / 2) - (t0 + rtt0 / 2)  # between the middles of the reads
     warnings = _heartbeat_warnings(tags, first, second, dt_s, cycle_ms, speed, order)
     warnings += value_warnings(tags, second, order)
+    warnings += _comm_fault_warnings(tags, second)
     where = {t.tag: _where(t, order) for t in tags}
     return Probed(second, rtt1, dt_s, where, order, warnings)
 
@@ -157,6 +160,17 @@ def _where(t: Tag, word_order: str | None) -> str:
     if word_order is None:
         return t.opcua
     return str(t.modbus) if t.registers == 1 else f"{t.modbus}..{t.modbus + t.registers - 1}"
+
+
+def _comm_fault_warnings(tags: list[Tag], values: dict[str, float]) -> list[str]:
+    """Requests the PLC's own protocol servers failed to answer (role
+    ``status:comm_faults``): a server that fails inside answers some clients nothing."""
+    tag = TagRoles.of(tags).status.get("comm_faults")
+    failed = values.get(tag, 0.0) if tag is not None else 0.0
+    if not failed:
+        return []
+    return [f"{tag}: the PLC's servers failed {failed:.0f} requests inside themselves "
+            "(their log names the cause); a link to them may be dead"]  # fmt: skip
 
 
 def _heartbeat_warnings(

@@ -15,7 +15,8 @@
 # names works unchanged: plc_heartbeat, bench_heartbeat, alarm:NAME (the alarm name that
 # criteria.expected_alarms uses; alarm:watchdog feeds no_watchdog_trip), demand:THRUSTER
 # (the thrust demand of a thruster of the vessel file, drawn in the report), status:NAME
-# (a runtime status: scans, cycle_min_ms, cycle_mean_ms, cycle_max_ms, overruns, stopped;
+# (a runtime status: scans, cycle_min_ms, cycle_mean_ms, cycle_max_ms, overruns, stopped,
+# comm_faults, the requests its protocol servers failed to answer;
 # and mode, the regulator's mode 0 standby, 1 auto, 2 safe, which the bench waits on),
 # estimate:NAME (what the estimator gives, drawn in the report's wave-filtering figure:
 # north_m, east_m, heading_deg; bias_x_kn, bias_y_kn, bias_n_knm, the bias estimate as
@@ -119,3 +120,4 @@ tags:
   - {tag: SYS.rCycleMaxMs, type: REAL, dir: from_plc, unit: "ms", modbus: 262, runtime: true, role: status:cycle_max_ms, range: [0, 60000]}
   - {tag: SYS.udiOverruns, type: UDINT, dir: from_plc, unit: "count", modbus: 264, runtime: true, role: status:overruns}
   - {tag: SYS.xStopped, type: BOOL, dir: from_plc, unit: "", modbus: 282, runtime: true, role: status:stopped}
+  - {tag: SYS.udiCommFaults, type: UDINT, dir: from_plc, unit: "count", modbus: 290, runtime: true, role: status:comm_faults}

@@ -149,7 +149,8 @@ def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfi
 
 
 def report(plc: SoftPlc, console: Console) -> None:
-    """One status line: scans, cycle times, overruns, watchdog."""
+    """One status line: scans, cycle times, overruns, watchdog; and a line for each server
+    that failed requests inside itself."""
     st = plc.task.stats
     state = "[red]STOPPED (E2)[/]" if st.stopped else "[green]running[/]"
     console.print(
@@ -159,6 +160,12 @@ def report(plc: SoftPlc, console: Console) -> None:
     )
     if st.fault:
         console.print(f"[red]{escape(st.fault)}[/]")
+    for server in plc.servers:
+        if getattr(server, "failures", 0):
+            console.print(
+                f"[red]{type(server).__name__}: {server.failures} requests failed inside the "
+                f"server, the latest: {escape(server.last_failure)}[/]"
+            )
 
 
 def banner(config: SoftPlcConfig, backend: str) -> str:

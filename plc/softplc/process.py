@@ -34,6 +34,8 @@ from plc.tags import TAGS_FILE, check_against_program, load_tags
 _log = logging.getLogger(__name__)
 
 ST_DIR = Path(__file__).resolve().parents[1] / "st"
+COMM_FAULTS = "SYS.udiCommFaults"
+"""The runtime status tag of :attr:`SoftPlc.comm_faults` (role ``status:comm_faults``)."""
 
 
 @dataclass
@@ -75,6 +77,14 @@ class SoftPlc:
         self._stop = threading.Event()
         self._t0 = time.perf_counter()
         self.on_publish = None  # called (in the task thread) after each publication
+        self.servers: list = []
+        """The protocol servers, while :meth:`run` serves."""
+
+    @property
+    def comm_faults(self) -> int:
+        """Requests the servers failed to answer inside themselves (not refused as the
+        protocol says: failed)."""
+        return sum(getattr(s, "failures", 0) for s in self.servers)
 
     def plc_time(self, wall_s: float) -> float:
         """PLC time (s) of a ``time.perf_counter`` instant."""
@@ -90,7 +100,11 @@ class SoftPlc:
         for came_in, frame in self.image.take_inputs():
             task.write_inputs(self.plc_time(came_in), frame)
         task.advance(now_plc_s)
-        self.image.publish({**task.read_outputs(now_plc_s), **task.status(now_plc_s)})
+        self.image.publish({
+            **task.read_outputs(now_plc_s),
+            **task.status(now_plc_s),
+            COMM_FAULTS: self.comm_faults % 4294967296,
+        })  # fmt: skip
         if self.on_publish is not None:
             self.on_publish()
 
@@ -112,7 +126,7 @@ class SoftPlc:
 
     async def run(self, report=None) -> None:
         """Start the servers and the task; serve until :meth:`stop` or a signal."""
-        servers = await self._start_servers()
+        servers = self.servers = await self._start_servers()
         # The compiled program, the grammar and the address space are half a million objects
         # that live as long as the process: a full collection over them takes ~140 ms, and
         # scans and answers stop meanwhile (the bench sees the heartbeat stand). Kept out of

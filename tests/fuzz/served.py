@@ -32,21 +32,13 @@ SENTINEL = {t.tag: _sentinel(k, t.iec_type) for k, t in enumerate(INPUTS)}
 SENTINEL["GVL_IO.iModeCmd"] = 0.0  # the DP stays in standby
 
 
-class ServedPlc(SoftPlc):
-    """A SoftPlc that keeps its servers where the test can see them."""
-
-    async def _start_servers(self) -> list:
-        self.servers = await super()._start_servers()
-        return self.servers
-
-
 @contextlib.contextmanager
-def serving(loop_thread, config: SoftPlcConfig) -> Iterator[ServedPlc]:
+def serving(loop_thread, config: SoftPlcConfig) -> Iterator[SoftPlc]:
     """The soft-PLC running on ``loop_thread`` until the block ends."""
-    plc = ServedPlc(config)
+    plc = SoftPlc(config)
     run = asyncio.run_coroutine_threadsafe(plc.run(), loop_thread.loop)
     deadline = time.monotonic() + 30.0
-    while not hasattr(plc, "servers"):
+    while not plc.servers:
         assert time.monotonic() < deadline and not run.done(), "the soft-PLC did not start"
         time.sleep(0.01)
     try:
@@ -59,7 +51,7 @@ def serving(loop_thread, config: SoftPlcConfig) -> Iterator[ServedPlc]:
 class Checks:
     """Counts every write into the PLC's image, and checks a well-behaved ``link``."""
 
-    def __init__(self, plc: ServedPlc, link) -> None:
+    def __init__(self, plc: SoftPlc, link) -> None:
         self.plc = plc
         self.writes = 0
         write_inputs = plc.image.write_inputs

@@ -50,11 +50,11 @@ from plc.modbus_codec import RegisterMap, plan_blocks
 from plc.softplc import modbus_server
 from plc.softplc.image import IoImage
 from plc.softplc.modbus_server import INBOX_BYTES, WRITE_BUFFER_BYTES, ModbusServer
-from plc.softplc.process import SoftPlcConfig
+from plc.softplc.process import SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig
 from plc.tags import FROM_PLC
 
-from .served import FUZZ, INPUTS, SENTINEL, TAGS, Checks, ServedPlc, serving
+from .served import FUZZ, INPUTS, SENTINEL, TAGS, Checks, serving
 
 pytestmark = [pytest.mark.network]
 
@@ -347,7 +347,7 @@ def cut_points(data_size: int) -> st.SearchStrategy[list[int]]:
 class Bench(Checks):
     """The running PLC, its Modbus server, the well-behaved client, and the checks."""
 
-    def __init__(self, plc: ServedPlc) -> None:
+    def __init__(self, plc: SoftPlc) -> None:
         self.server: ModbusServer = plc.servers[0]
         self.port = self.server.port
         link = ModbusLink(TAGS, "127.0.0.1", self.port, timeout_s=1.0, period_s=0.05,
@@ -803,5 +803,87 @@ def test_a_closed_connection_that_never_reads_is_let_go(loop_thread):
                 assert time.monotonic() < deadline, "the closed connection still holds its socket"
                 time.sleep(0.05)
         s.close()
+    finally:
+        loop_thread.run(server.stop())
+
+
+def still_open(s: socket.socket) -> bool:
+    """Whether the server still holds ``s``'s connection (no EOF or reset waiting)."""
+    s.setblocking(False)
+    try:
+        return s.recv(1, socket.MSG_PEEK) != b""
+    except BlockingIOError:
+        return True
+    except OSError:
+        return False
+    finally:
+        s.setblocking(True)
+
+
+def test_a_burst_of_connections_leaves_no_more_than_the_limit_open(loop_thread):
+    """200 connections opened at once left 161 open against a limit of 16: the limit held
+    only for connections made one after another."""
+    server = ModbusServer(IoImage(TAGS), "127.0.0.1", 0)
+    loop_thread.run(server.start())
+    burst = []
+    try:
+        for _ in range(200):
+            s = socket.socket()
+            s.setblocking(False)
+            with contextlib.suppress(BlockingIOError):
+                s.connect(("127.0.0.1", server.port))
+            burst.append(s)
+        deadline = time.monotonic() + ANSWER_S
+        while sum(map(still_open, burst)) > server.max_connections:
+            assert time.monotonic() < deadline, f"{sum(map(still_open, burst))} open"
+            time.sleep(0.05)
+        time.sleep(0.2)  # settled
+        assert sum(map(still_open, burst)) <= server.max_connections
+        assert len(server.connections) <= server.max_connections
+        assert server.dropped >= 200 - server.max_connections
+    finally:
+        for s in burst:
+            s.close()
+        loop_thread.run(server.stop())
+
+
+class FailingImage(IoImage):
+    """An image whose reads fail, as a bug inside the server would make them."""
+
+    def read(self, names):
+        raise RuntimeError("the image is broken")
+
+
+def test_a_failure_inside_the_server_is_answered_counted_and_logged_once(loop_thread, caplog):
+    """pymodbus 3.16.3 made every request fail inside the server: the client timed out, the
+    failure went to an unawaited task's "exception was never retrieved", and nothing else
+    showed it. Now the request gets SERVER DEVICE FAILURE, its connection closes, the
+    failure is counted with its cause and logged once, and writes still land."""
+    image = FailingImage(TAGS)
+    server = ModbusServer(image, "127.0.0.1", 0)
+    loop_thread.run(server.start())
+    caplog.set_level(logging.WARNING)
+    try:
+        for tid in (1, 2):
+            raw = frame(tid, struct.pack(">BHH", 3, 0, 2))
+            with connection(server.port) as s:
+                s.sendall(raw)
+                answers, closed = read_answers(s, 1)
+                assert answers, "no answer to a request that failed inside the server"
+                assert answers[0][7:] == bytes((0x83, 0x04))
+                assert struct.unpack_from(">H", answers[0])[0] == tid
+                assert closed or closed_soon(s)
+        assert server.failures == 2
+        assert server.last_failure == "RuntimeError: the image is broken"
+        warnings = [r for r in caplog.records if "failed inside the server" in r.getMessage()]
+        assert len(warnings) == 1 and "RuntimeError: the image is broken" in warnings[0].message
+        assert not [r for r in caplog.records if "never retrieved" in r.getMessage()]
+        word = struct.pack(">H", 3)
+        raw = frame(3, struct.pack(">BHHB", 16, 48, 1, 2) + word)  # iPosRef1Quality := 3
+        with connection(server.port) as s:
+            s.sendall(raw)
+            answers, _ = read_answers(s, 1)
+        check_answer(answers[0], raw, Written(16))
+        assert image.take_inputs()[-1][1] == {"GVL_IO.iPosRef1Quality": 3.0}
     finally:
         loop_thread.run(server.stop())

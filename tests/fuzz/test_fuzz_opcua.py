@@ -51,10 +51,10 @@ from dpkit.ua_codec import VARIANT_TYPES, node_id
 from hil_bench.links.opcua import OpcUaLink
 from hil_bench.local_plc import free_port
 from plc.softplc.opcua_server import CHUNK_BYTES, MAX_MESSAGE_BYTES
-from plc.softplc.process import SoftPlcConfig
+from plc.softplc.process import SoftPlc, SoftPlcConfig
 from plc.softplc.task import TaskConfig
 
-from .served import FUZZ, INPUTS, OUTPUTS, SENTINEL, TAGS, Checks, ServedPlc, serving
+from .served import FUZZ, INPUTS, OUTPUTS, SENTINEL, TAGS, Checks, serving
 
 pytestmark = [pytest.mark.network]
 
@@ -176,7 +176,7 @@ def carried(tag: str, value: float) -> object:
 class Bench(Checks):
     """The running PLC, its OPC UA server, the well-behaved and the raw client, the checks."""
 
-    def __init__(self, plc: ServedPlc, url: str) -> None:
+    def __init__(self, plc: SoftPlc, url: str) -> None:
         self.server = plc.servers[0]
         self.aspace = self.server._server.iserver.aspace
         self.url = url

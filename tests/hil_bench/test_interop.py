@@ -10,15 +10,17 @@ both; elsewhere the tests skip, saying what is missing.
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from hil_bench.local_plc import softplc
+from hil_bench.local_plc import free_port, softplc, wait_for_port
 from hil_bench.probe import probe
 from plc.tags import TO_PLC, TagRoles, load_tags
 
@@ -85,8 +87,16 @@ def _polled(out: subprocess.CompletedProcess, register: int) -> float:
     return float(found.group(1))
 
 
-@pytest.mark.skipif(shutil.which("mbpoll") is None, reason="mbpoll is not installed (apt mbpoll)")
+def _need_mbpoll() -> None:
+    """Skip without mbpoll, except in CI, which installs it: there its absence fails."""
+    if shutil.which("mbpoll") is None:
+        if os.environ.get("CI"):
+            pytest.fail("mbpoll is not installed, and .ci/run installs it (apt mbpoll)")
+        pytest.skip("mbpoll is not installed (apt mbpoll)")
+
+
 def test_mbpoll_reads_the_heartbeat_writes_an_input_and_is_refused_an_output(plc):
+    _need_mbpoll()
     first = _polled(_mbpoll(plc, HEARTBEAT.modbus, "int"), HEARTBEAT.modbus)
     time.sleep(0.5)
     second = _polled(_mbpoll(plc, HEARTBEAT.modbus, "int"), HEARTBEAT.modbus)
@@ -100,3 +110,39 @@ def test_mbpoll_reads_the_heartbeat_writes_an_input_and_is_refused_an_output(plc
     seen = _read_back(plc, "opcua")  # through the other protocol: the image itself
     assert seen[INPUT.tag] == 7.25
     assert seen[HEARTBEAT.tag] > second  # the refused write of 0 changed nothing
+
+
+def test_mbpoll_against_hil_bench_plc_on_the_installed_pymodbus(tmp_path):
+    """The soft-PLC as a user starts it (the ``hil-bench plc`` command of this install):
+    mbpoll reads the heartbeat counting, writes a set-point and reads it back, and the
+    soft-PLC logs no failure. On pymodbus 3.16.3 every request died inside the old server,
+    which kept scanning: mbpoll timed out."""
+    _need_mbpoll()
+    sp = next(t for t in TAGS if t.tag == "GVL_IO.rSpNorth")
+    port = free_port()
+    exe = Path(sys.executable).with_name("hil-bench")
+    log = tmp_path / "plc.log"
+    with open(log, "wb") as out:
+        proc = subprocess.Popen(
+            [str(exe), "plc", "--modbus", f"127.0.0.1:{port}", "--opcua", "off",
+             "--backend", "python", "--report-s", "0.5"],
+            stdout=out, stderr=subprocess.STDOUT,
+        )  # fmt: skip
+        try:
+            wait_for_port(port, 120.0, proc)
+            served = {"modbus": port}
+            first = _polled(_mbpoll(served, HEARTBEAT.modbus, "int"), HEARTBEAT.modbus)
+            time.sleep(0.5)
+            second = _polled(_mbpoll(served, HEARTBEAT.modbus, "int"), HEARTBEAT.modbus)
+            wrote = _mbpoll(served, sp.modbus, "float", "13.75")
+            assert wrote.returncode == 0 and "Written 1 references" in wrote.stdout, wrote.stderr
+            back = _polled(_mbpoll(served, sp.modbus, "float"), sp.modbus)
+            time.sleep(1.0)  # a status line or two
+        finally:
+            proc.terminate()
+            proc.wait(timeout=30)
+    assert second > first >= 0
+    assert back == 13.75
+    said = log.read_text()
+    assert "failed inside the server" not in said and "Traceback" not in said, said[-3000:]
+    assert "never retrieved" not in said, said[-3000:]

@@ -180,10 +180,11 @@ def test_block_plan_of_the_real_tag_file():
     reads = plan_blocks(outputs, MAX_READ_REGISTERS)
     # By hand from tags.yaml: the 32-bit inputs come first from register 0 (all on even
     # registers), the 16-bit ones after, with no gap: 0..65 is one run. The outputs, the
-    # runtime's status included, fill 200..283 the same way, and the bias estimate's three
-    # REALs 284..289 after: one run, under the 125 a read carries.
+    # runtime's status included, fill 200..283 the same way, the bias estimate's three
+    # REALs 284..289 after, and the runtime's count of failed requests 290..291: one run,
+    # under the 125 a read carries.
     assert [(b.start, b.end - 1) for b in writes] == [(0, 65)]
-    assert [(b.start, b.end - 1) for b in reads] == [(200, 289)]
+    assert [(b.start, b.end - 1) for b in reads] == [(200, 291)]
     assert sum(len(b.tags) for b in writes) == len(inputs)
     assert sum(len(b.tags) for b in reads) == len(outputs)
     # Servers that map every register (an AC500's %MW) could take each side in one request.

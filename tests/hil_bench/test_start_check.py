@@ -147,7 +147,7 @@ def test_a_register_map_moved_by_1000_is_broken_at_start(tmp_path) -> None:
     for res in (ran, probed):
         assert res.returncode == 3, res.stdout + res.stderr
         line = _one_line(res.stderr)
-        assert "refused the read of registers 200..289" in line
+        assert "refused the read of registers 200..291" in line
         assert "ILLEGAL DATA ADDRESS; does its map match the tag file?" in line
 
 
