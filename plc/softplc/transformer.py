@@ -38,18 +38,22 @@ class AstBuilder(Transformer):
     def start(self, meta, items):
         return items
 
-    def _pou(self, meta, kind, name, ret, sections, body):
+    def _pou(self, kind, name, ret, sections, body, end):
+        """A POU; refused at its name if its ``END_`` keyword is missing (the grammar lets
+        a POU end where the next begins, so that this says which keyword)."""
+        if end is None:
+            raise StSyntaxError(f"{kind} {name} without END_{kind}", *_where(self._tok(name)))
         decls = [d for section in sections for d in section]
         return n.Pou(self._tok(name), kind, str(name), ret, decls, body)
 
     def program(self, meta, c):
-        return self._pou(meta, "PROGRAM", c[0], None, c[1:-1], c[-1])
+        return self._pou("PROGRAM", c[0], None, c[1:-2], c[-2], c[-1])
 
     def function_block(self, meta, c):
-        return self._pou(meta, "FUNCTION_BLOCK", c[0], None, c[1:-1], c[-1])
+        return self._pou("FUNCTION_BLOCK", c[0], None, c[1:-2], c[-2], c[-1])
 
     def function(self, meta, c):
-        return self._pou(meta, "FUNCTION", c[0], c[1], c[2:-1], c[-1])
+        return self._pou("FUNCTION", c[0], c[1], c[2:-2], c[-2], c[-1])
 
     def global_block(self, meta, c):
         decls = c[0]
