@@ -21,7 +21,7 @@ from dpkit.options import SPEED_RANGE, WORKERS_RANGE, within
 from dpkit.yamlfile import ParameterError
 from hil_bench.capability import cli as capability_cli
 from hil_bench.grading import PASSING
-from hil_bench.junit import CaseResult, write_junit
+from hil_bench.junit import INVALID, CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.overrides import override
@@ -30,7 +30,14 @@ from hil_bench.readiness import FRESH_S
 from hil_bench.scenario import MAX_DURATION_S, Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
-from hil_bench.suite import SuiteInterrupted, case_of, iter_cases, run_suite, scenario_files
+from hil_bench.suite import (
+    SuiteInterrupted,
+    case_of,
+    iter_cases,
+    load_suite,
+    run_suite,
+    scenario_files,
+)
 from hil_bench.targets import BrokenRunError, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
@@ -127,9 +134,11 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 
 
 def _suite(args: argparse.Namespace, console: Console) -> int:
-    # every file loads and validates first, so that a typo stops the suite before any run
-    scenarios = [_overrides(args, load_scenario(f)) for f in scenario_files(args.scenarios)]
+    # every file loads and validates first; one that cannot is an INVALID case, the rest run
+    files = scenario_files(args.scenarios)
+    scenarios = load_suite(files, lambda f: _overrides(args, load_scenario(f)))
     speed = _speed(args)
+    errors = terminal.console(stderr=True)
     out = args.out or Path("runs") / "suite"
     with Progress(
         TextColumn("{task.description}"),
@@ -144,6 +153,9 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
             progress.advance(task)
             progress.console.print(f"{escape(case.name)}: {verdict_text(case.verdict)}",
                                    highlight=False)  # fmt: skip
+            if case.verdict == INVALID:  # each broken file named, as it is found
+                errors.print(f"[red]error:[/] {escape(case.message)}", highlight=False,
+                             soft_wrap=True)  # fmt: skip
 
         try:
             results = run_suite(scenarios, out, speed, args.workers, done, args.scheduler)
@@ -153,13 +165,15 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
     if args.junit is not None:
         console.print(f"JUnit: {write_junit(results, args.junit)}")
     if len(results) < len(scenarios):  # Ctrl-C: what is done is kept, the rest not run
-        terminal.console(stderr=True).print(
+        errors.print(
             f"[yellow]interrupted:[/] {len(results)} of {len(scenarios)} scenarios done; "
             f"their run folders are in {escape(str(out))}",
             highlight=False,
             soft_wrap=True,
         )
         return INTERRUPTED
+    if any(c.verdict == INVALID for c in results):
+        return BAD_INPUT
     if any(c.verdict == "BROKEN" for c in results):
         return BROKEN
     return PASSED if all(c.verdict in PASSING for c in results) else FAILED

@@ -8,6 +8,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+INVALID = "INVALID"
+"""The verdict of a scenario that could not be loaded, or whose ST could not be compiled."""
+ERRORS = ("BROKEN", INVALID)
+"""Verdicts written as a JUnit ``<error>``: the case could not be tested."""
+
 
 @dataclass(frozen=True)
 class CaseResult:
@@ -22,7 +27,9 @@ class CaseResult:
     target : str
         What it ran against.
     verdict : str
-        PASS, XFAIL, FAIL, XPASS, INCOMPLETE, or BROKEN when the run could not go on.
+        PASS, XFAIL, FAIL, XPASS, INCOMPLETE, BROKEN when the run could not go on, or
+        INVALID when the scenario could not be loaded or its ST compiled (the name is
+        then the file's stem, the target empty if it was not read).
     wall_s : float
         Wall time of the run (s).
     message : str
@@ -48,11 +55,11 @@ class CaseResult:
 def write_junit(cases: Sequence[CaseResult], path: str | Path, suite: str = "hil-bench") -> Path:
     """Write ``cases`` as a JUnit ``<testsuites>`` document.
 
-    FAIL, XPASS and INCOMPLETE become ``<failure>``, BROKEN an ``<error>``; XFAIL
-    passes, with the prediction in its ``system-out``.
+    FAIL, XPASS and INCOMPLETE become ``<failure>``, BROKEN and INVALID an ``<error>``
+    with the one-line message; XFAIL passes, with the prediction in its ``system-out``.
     """
     failures = sum(c.verdict in ("FAIL", "XPASS", "INCOMPLETE") for c in cases)
-    errors = sum(c.verdict == "BROKEN" for c in cases)
+    errors = sum(c.verdict in ERRORS for c in cases)
     total = sum(c.wall_s for c in cases)
     counts = {
         "tests": str(len(cases)),
@@ -69,7 +76,7 @@ def write_junit(cases: Sequence[CaseResult], path: str | Path, suite: str = "hil
             "testcase",
             {
                 "classname": suite,
-                "name": f"{c.name} [{c.target}]",
+                "name": f"{c.name} [{c.target}]" if c.target else c.name,
                 "file": c.source,
                 "time": f"{c.wall_s:.3f}",
             },
@@ -78,8 +85,8 @@ def write_junit(cases: Sequence[CaseResult], path: str | Path, suite: str = "hil
             ET.SubElement(
                 case, "failure", {"message": f"{c.verdict}: {c.message}", "type": c.verdict}
             ).text = c.message
-        elif c.verdict == "BROKEN":
-            ET.SubElement(case, "error", {"message": c.message, "type": "BROKEN"}).text = c.message
+        elif c.verdict in ERRORS:
+            ET.SubElement(case, "error", {"message": c.message, "type": c.verdict}).text = c.message
         out = f"verdict {c.verdict}" + (f"; run folder {c.folder}" if c.folder else "")
         if c.verdict == "XFAIL":
             out += "; station keeping lost, as the scenario predicts"

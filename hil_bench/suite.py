@@ -17,16 +17,17 @@ import math
 import os
 import socket
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from urllib.parse import urlsplit
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.cluster import SERIAL, Cluster
-from hil_bench.junit import CaseResult
+from hil_bench.junit import INVALID, CaseResult
 from hil_bench.scenario import Scenario
 from hil_bench.session import run_scenario
 from hil_bench.targets import MODES, BrokenRunError
+from plc.softplc.errors import StError
 
 PLC_SEMAPHORE = "hil-bench-plc-{host}"
 """The name of a network PLC's semaphore on the scheduler."""
@@ -54,6 +55,29 @@ def scenario_files(pattern: str) -> list[Path]:
     if not files:
         raise ParameterError(f"{pattern}: no scenario files (*.yaml) there")
     return files
+
+
+def invalid_case(name: str, source: str, target: str, exc: Exception) -> CaseResult:
+    """An INVALID case: a scenario that could not be loaded, or whose ST could not be
+    compiled; its message is ``exc``'s on one line, beginning with the scenario file."""
+    message = " ".join(str(exc).split())
+    if not message.startswith(source):
+        message = f"{source}: {message}"
+    return CaseResult(name, source, target, INVALID, 0.0, message)
+
+
+def load_suite(
+    files: Sequence[Path], load: Callable[[Path], Scenario]
+) -> list[Scenario | CaseResult]:
+    """Each of ``files`` as ``load`` reads it, in order; a file it refuses (a
+    :class:`ParameterError`) is an INVALID case in its place, so that the others run."""
+    out: list[Scenario | CaseResult] = []
+    for path in files:
+        try:
+            out.append(load(path))
+        except ParameterError as exc:
+            out.append(invalid_case(path.stem, str(path), "", exc))
+    return out
 
 
 def plc_host(target: str) -> str | None:
@@ -86,11 +110,14 @@ def case_of(
 
 
 def run_case(scenario: Scenario, out: Path, speed: float | None = None) -> CaseResult:
-    """Run one scenario of a suite into ``out``; a broken run is a result, not an exception."""
+    """Run one scenario of a suite into ``out``; a broken run, or a program that does not
+    compile, is a result, not an exception."""
     began = time.time()
     start = time.perf_counter()
     try:
         result = run_scenario(scenario, out, speed=speed)
+    except (ParameterError, StError) as exc:
+        return invalid_case(scenario.name, scenario.source, scenario.target, exc)
     except BrokenRunError as exc:
         wall = time.perf_counter() - start
         return CaseResult(scenario.name, scenario.source, scenario.target, "BROKEN", wall,
@@ -119,7 +146,7 @@ def run_task(scenario: Scenario, out: Path, speed: float | None, plc: str | None
 
 
 def run_suite(
-    scenarios: list[Scenario],
+    scenarios: Sequence[Scenario | CaseResult],
     out: Path,
     speed: float | None = None,
     workers: int | None = None,
@@ -130,6 +157,9 @@ def run_suite(
 
     Parameters
     ----------
+    scenarios : sequence of Scenario or CaseResult
+        What to run; a :class:`CaseResult` in it (an INVALID case of :func:`load_suite`)
+        is a result already, told to ``on_done`` first.
     speed : float, optional
         Real-time factor of every run (see :func:`~hil_bench.session.run_scenario`).
     workers : int, optional
@@ -160,26 +190,30 @@ def run_suite(
     def in_order() -> list[CaseResult]:
         return [results[k] for k in sorted(results)]
 
+    pending = {k: s for k, s in enumerate(scenarios) if isinstance(s, Scenario)}
+    for k, case in enumerate(scenarios):
+        if isinstance(case, CaseResult):
+            done(k, case)
     try:
         if scheduler == SERIAL:
-            for k, s in enumerate(scenarios):
+            for k, s in pending.items():
                 done(k, run_case(s, folder(k), speed))
-        else:
-            _on_cluster(scenarios, folder, speed, workers, scheduler, done)
+        elif pending:
+            _on_cluster(pending, folder, speed, workers, scheduler, done)
     except KeyboardInterrupt:
         raise SuiteInterrupted(in_order()) from None
     return in_order()
 
 
 def _on_cluster(
-    scenarios: list[Scenario],
+    scenarios: dict[int, Scenario],
     folder: Callable[[int], Path],
     speed: float | None,
     workers: int | None,
     scheduler: str | None,
     done: Callable[[int, CaseResult], None],
 ) -> None:
-    """Every scenario as a task in ``folder(k)``; ``done(k, case)`` as each finishes."""
+    """Every scenario ``k`` as a task in ``folder(k)``; ``done(k, case)`` as each finishes."""
     from distributed import KilledWorker, as_completed
 
     n_local = max(1, min(len(scenarios), workers or os.cpu_count() or 1))
@@ -190,7 +224,7 @@ def _on_cluster(
                 run_task, s, folder(k).resolve(), speed, plc_host(s.target), pure=False,
                 key=f"scenario-{k:02d}-{s.name}-{time.time_ns()}",
             ): k
-            for k, s in enumerate(scenarios)
+            for k, s in scenarios.items()
         }  # fmt: skip
         for future in as_completed(futures):
             k = futures[future]
