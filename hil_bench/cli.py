@@ -38,7 +38,7 @@ from hil_bench.suite import (
     run_suite,
     scenario_files,
 )
-from hil_bench.targets import BrokenRunError, mode_of
+from hil_bench.targets import BrokenRunError, check_st, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE, load_tags
@@ -184,6 +184,7 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
     for path in args.scenarios:
         try:
             s = load_scenario(path)
+            check_st(s)
         except ParameterError as exc:
             terminal.console(stderr=True).print(
                 f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True

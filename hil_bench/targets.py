@@ -23,6 +23,7 @@ from hil_bench.scenario import Scenario
 from plc.param_schema import ESTIMATORS
 from plc.reference import Regulator
 from plc.reference.params import load_parameters
+from plc.softplc import StError, compile_st
 from plc.tags import Tag
 
 MODES = {"sil": "SIL", "softplc": "SIL-ST"}
@@ -36,6 +37,27 @@ class BrokenRunError(RuntimeError):
 def mode_of(target: str) -> str:
     """``SIL``, ``SIL-ST`` or ``HIL``."""
     return MODES.get(target, "HIL")
+
+
+ST_TARGETS = ("softplc", "embedded")
+"""The targets that compile and run the scenario's ST (``plc.st``) themselves."""
+
+
+def check_st(scenario: Scenario) -> None:
+    """Compile the ST a soft-PLC target of ``scenario`` runs, on the Python backend (a
+    check; cached for files, as the soft-PLC's own compile is); nothing for other targets.
+
+    Raises
+    ------
+    ParameterError
+        With the ST's file:line:column and the compiler's message: a configuration error
+        found before the run (exit 2), on the in-process and the embedded target alike.
+    """
+    if scenario.target in ST_TARGETS:
+        try:
+            compile_st(scenario.st_path, scenario.plc.dialect, "python")
+        except StError as exc:
+            raise ParameterError(str(exc)) from None
 
 
 ESTIMATOR_VAR = "GVL_PAR.iEstimator"
@@ -95,9 +117,12 @@ def open_target(
 
     Raises
     ------
+    ParameterError
+        If the ST of a soft-PLC target does not compile (see :func:`check_st`).
     BrokenRunError
         If the PLC cannot be reached, or the soft-PLC does not start.
     """
+    check_st(scenario)
     target = scenario.target
     fast = FastClock(speed)
     if target in MODES:
