@@ -11,6 +11,7 @@ from . import iectypes as t
 from . import nodes as n
 from .errors import StNameError, StTypeError
 from .lang import PyLang
+from .recursion import record_call
 from .runtime import Faults, Site
 from .scope import Scope
 from .symbols import Model, PouInfo, error_at, key
@@ -95,6 +96,7 @@ def _arguments(c: CallCompiler, call: n.Call, params: tuple[str, ...] | None) ->
 
 
 def _user_function(c: CallCompiler, pou: PouInfo, call: n.Call) -> Value:
+    record_call(c.model, c.scope.pou, pou, call.pos)
     inputs = pou.inputs
     if any(a.output for a in call.args):
         raise error_at(

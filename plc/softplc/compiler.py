@@ -13,6 +13,7 @@ from .dialects import DEFAULT_DIALECT, check_dialect
 from .errors import StError
 from .expressions import ExprCompiler
 from .parser import parse_source
+from .recursion import check_recursion
 from .runtime import CODE_FILE, Faults
 from .scope import Scope
 from .source import Source
@@ -59,6 +60,7 @@ def compile_sources(sources: list[Source], dialect: str = DEFAULT_DIALECT) -> Co
     attach_evaluator(model, faults)
     generator = Generator(model, faults)
     source = generator.generate()
+    check_recursion(model)
     for number, origin in enumerate(generator.out.origins, start=1):
         if origin is not None:
             faults.lines[number] = origin

@@ -11,6 +11,7 @@ from .emitter import Emitter
 from .errors import StNameError, StTypeError
 from .expressions import ExprCompiler, Target, describe
 from .forloops import ForCount, ForLoops
+from .recursion import record_call
 from .runtime import Site
 from .symbols import PouInfo, error_at, key
 from .values import WORD, Value, op_class
@@ -162,6 +163,7 @@ class StatementCompiler(ForLoops):
 
     def _bind(self, code: str, pou: PouInfo, s: n.CallStmt, indent: int) -> None:
         """An FB (or PROGRAM) call: inputs, the body, then outputs."""
+        record_call(self.expr.model, self.expr.scope.pou, pou, s.pos)
         inst = code
         if not code.isidentifier():  # bind a computed instance (array element, member) once
             inst = self.expr.temp()

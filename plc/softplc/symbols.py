@@ -94,6 +94,7 @@ class Model:
         self.enum_values: dict[str, list[tuple[t.EnumType, int]]] = {}
         self.evaluate: ConstEvaluator | None = None
         self.dialect = "codesys"  # how untyped real literals are typed (dialects.py)
+        self.calls: dict[str, dict[str, n.Pos]] = {}  # caller -> callee -> first call
         self._type_defs: dict[str, n.TypeDef] = {}
         self._types: dict[str, t.IecType] = {}
         self._resolving: set[int] = set()
