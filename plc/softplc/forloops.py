@@ -20,6 +20,7 @@ from . import iectypes as t
 from . import nodes as n
 from .errors import StTypeError
 from .expressions import LoopRange, Target
+from .runtime import for_check
 from .scope import VarRef
 from .symbols import Var, error_at
 from .values import WORD
@@ -52,14 +53,17 @@ class ForLoops:
             bounds.append((self.expr.coerce(v, typ, e.pos, "in FOR"), v.const))
         (start, first), (stop, last) = bounds
         rng = self.expr.temp()
-        step, sign = None, 0
+        step, sign, step_const = None, 0, 1
         if s.step is not None:
             step_value = self.expr.value(s.step)
             step = self.expr.coerce(step_value, typ, s.step.pos, "in FOR")
-            if step_value.const == 0:
+            step_const = step_value.const
+            if step_const == 0:
                 raise error_at(StTypeError, "FOR step must not be 0", s.step.pos)
-            if step_value.const is not None:
-                sign = 1 if step_value.const > 0 else -1
+            if step_const is not None:
+                sign = 1 if step_const > 0 else -1
+        if typ.bits == 64 and not _countable(first, last, step_const):
+            start, stop, step = self._checked_range(start, stop, step, indent)
         for line in self.lang.for_range(rng, (start, stop, step), sign, self.expr.temp):
             self.out.line(indent, line)
         self.expr.ops += 2 * WORD
@@ -71,6 +75,21 @@ class ForLoops:
             self._exits = exits
             folded = self._loop(s, var, rng, (first, last), plain, indent)
         self.expr.ops += folded
+
+    def _checked_range(
+        self, start: str, stop: str, step: str | None, indent: int
+    ) -> tuple[str, str, str | None]:
+        """Bind a 64-bit FOR's bounds once, in order, and check they can be counted (see
+        :func:`~plc.softplc.runtime.for_check`); the codes of the bound values."""
+        codes = []
+        for code in (start, stop, step):
+            if code is not None and not code.lstrip("-").isdigit():
+                tmp = self.expr.temp()
+                self.out.line(indent, f"{tmp} = {code}")
+                code = tmp
+            codes.append(code)
+        self.out.line(indent, self.lang.for_check(codes[0], codes[1], codes[2] or "1"))
+        return codes[0], codes[1], codes[2]
 
     def _plain(self, name: n.Name) -> Var | None:
         """The loop variable if only this body can assign it (an own VAR or VAR_TEMP)."""
@@ -192,3 +211,14 @@ class ForLoops:
         self._exits = exits
         self._loop(s, var, rng, bounds, plain, indent + 1)
         return folded
+
+
+def _countable(first: int | None, last: int | None, step: int | None) -> bool:
+    """Whether constant bounds are known to pass :func:`~plc.softplc.runtime.for_check`."""
+    if first is None or last is None or step is None:
+        return False
+    try:
+        for_check(first, last, step)
+    except OverflowError:
+        return False
+    return True

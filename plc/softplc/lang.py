@@ -188,6 +188,10 @@ class PyLang:
         end = f"{stop} + (1 if ({tmp} := {step}) > 0 else -1)"
         return [f"{rng} = range({start}, {end}, {tmp})"]
 
+    def for_check(self, start: str, stop: str, step: str) -> str:
+        """Statement refusing a 64-bit FOR range that cannot be counted (``runtime.for_check``)."""
+        return f"_forck({start}, {stop}, {step})"
+
     def for_head(self, target: str, rng: str, temp: Callable[[], str]) -> tuple[str, str | None]:
         """The ``for`` line over ``rng`` and the first line of its body, if any."""
         return f"for {target} in {rng}:", None

@@ -205,6 +205,28 @@ def _step(K, site, step):
 
 
 @jit
+def _forck(K, site, start, stop, step):
+    """``runtime.for_check`` in 64 bits: the distances as uint64, which holds them exactly."""
+    top = np.uint64(9223372036854775808)
+    if step > 0:
+        over = stop == 9223372036854775807
+        size = np.uint64(step)
+    else:
+        over = stop == -9223372036854775808
+        size = np.uint64(0) - np.uint64(step)
+    if not over:
+        end = stop + 1 if step > 0 else stop - 1
+        if end >= start:
+            span = np.uint64(end) - np.uint64(start)
+        else:
+            span = np.uint64(start) - np.uint64(end)
+        over = span >= top - size
+    if over:
+        K[SITE] = site
+        raise OverflowError("FOR range beyond 64 bits")
+
+
+@jit
 def _pmin(a, b):
     return b if a > b else a
 

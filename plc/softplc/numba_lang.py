@@ -224,6 +224,9 @@ class NumbaLang(PyLang):
             f"{rng} = range({a}, {b} + (1 if {c} > 0 else -1), {c})",
         ]
 
+    def for_check(self, start: str, stop: str, step: str) -> str:
+        return f"_forck(K, {self._site('FOR loop')}, {start}, {stop}, {step})"
+
     def for_head(self, target: str, rng: str, temp: Callable[[], str]) -> tuple[str, str | None]:
         k = temp()
         return f"for {k} in {rng}:", f"{target} = {k}"

@@ -67,6 +67,21 @@ def imod(a: int, b: int) -> int:
     return r - b if r and (a < 0) != (b < 0) else r
 
 
+def for_check(start: int, stop: int, step: int) -> None:
+    """Refuse a FOR range that 64-bit integers cannot count: the value after its last one
+    (``end``: ``stop`` plus the step's sign) outside a LINT, or ``|end - start| + |step|``
+    (what a 64-bit range computes its length with) beyond a LINT.
+
+    Raises
+    ------
+    OverflowError
+        ``FOR range beyond 64 bits`` (an arithmetic fault at the FOR).
+    """
+    end = stop + (1 if step > 0 else -1)
+    if not -(2**63) <= end < 2**63 or abs(end - start) + abs(step) >= 2**63:
+        raise OverflowError("FOR range beyond 64 bits")
+
+
 def assign(dst: list | object, src: list | object) -> None:
     """Copy an array or STRUCT value into ``dst`` in place (deep for nested values)."""
     if isinstance(dst, list):
@@ -163,6 +178,7 @@ def helpers(faults: Faults) -> dict[str, object]:
         "_assign": assign,
         "_clone": clone,
         "_oob": faults.out_of_bounds,
+        "_forck": for_check,
         "_pow": math.pow,
         "_math": math,
         "_NOW": 0,
