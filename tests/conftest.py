@@ -1,9 +1,12 @@
-"""Shared test fixtures."""
+"""Shared test fixtures; failure reports that cannot take the runner down
+(:mod:`failure_report`)."""
 
 from __future__ import annotations
 
 import pytest
 from loopthread import LoopThread
+
+pytest_plugins = ["failure_report", "pytester"]
 
 
 @pytest.fixture(scope="module")
