@@ -8,6 +8,7 @@ criteria, 2 a usage or configuration error, 3 the run broke or the PLC cannot be
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 from pathlib import Path
@@ -17,28 +18,20 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from dpkit import terminal
-from dpkit.options import SPEED_RANGE, WORKERS_RANGE, within
 from dpkit.yamlfile import ParameterError
 from hil_bench.capability import cli as capability_cli
 from hil_bench.grading import PASSING
-from hil_bench.junit import INVALID, CaseResult, write_junit
+from hil_bench.junit import CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.overrides import override
 from hil_bench.probe import inspect
 from hil_bench.readiness import FRESH_S
-from hil_bench.scenario import MAX_DURATION_S, Scenario, load_scenario
+from hil_bench.scenario import Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
-from hil_bench.suite import (
-    SuiteInterrupted,
-    case_of,
-    iter_cases,
-    load_suite,
-    run_suite,
-    scenario_files,
-)
-from hil_bench.targets import BrokenRunError, check_st, mode_of
+from hil_bench.suite import SuiteInterrupted, case_of, iter_cases, run_suite, scenario_files
+from hil_bench.targets import BrokenRunError, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE, load_tags
@@ -60,12 +53,19 @@ def _overrides(args: argparse.Namespace, scenario: Scenario) -> Scenario:
 
 
 def _speed(args: argparse.Namespace) -> float | None:
-    return getattr(args, "speed", None)
+    if getattr(args, "speed", None) is None:
+        return None
+    if not 0 < args.speed <= 1000:
+        raise ParameterError(f"--speed must be in (0, 1000], got {args.speed:g}")
+    return args.speed
 
 
 def _show(result: RunResult, console: Console) -> None:
     console.print(verdict_table(result.summary))
     console.print(f"verdict: {verdict_text(result.verdict)}")
+    if result.summary.get("incomplete"):
+        console.print(f"[yellow]incomplete:[/] {escape(result.summary['incomplete'])}",
+                      highlight=False, soft_wrap=True)  # fmt: skip
     for warning in result.summary.get("warnings", []):
         console.print(f"[yellow]warning:[/] {escape(warning)}", highlight=False)
     console.print(f"run folder: {escape(str(result.folder))}", highlight=False)
@@ -134,11 +134,9 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 
 
 def _suite(args: argparse.Namespace, console: Console) -> int:
-    # every file loads and validates first; one that cannot is an INVALID case, the rest run
-    files = scenario_files(args.scenarios)
-    scenarios = load_suite(files, lambda f: _overrides(args, load_scenario(f)))
+    # every file loads and validates first, so that a typo stops the suite before any run
+    scenarios = [_overrides(args, load_scenario(f)) for f in scenario_files(args.scenarios)]
     speed = _speed(args)
-    errors = terminal.console(stderr=True)
     out = args.out or Path("runs") / "suite"
     with Progress(
         TextColumn("{task.description}"),
@@ -153,9 +151,6 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
             progress.advance(task)
             progress.console.print(f"{escape(case.name)}: {verdict_text(case.verdict)}",
                                    highlight=False)  # fmt: skip
-            if case.verdict == INVALID:  # each broken file named, as it is found
-                errors.print(f"[red]error:[/] {escape(case.message)}", highlight=False,
-                             soft_wrap=True)  # fmt: skip
 
         try:
             results = run_suite(scenarios, out, speed, args.workers, done, args.scheduler)
@@ -165,15 +160,13 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
     if args.junit is not None:
         console.print(f"JUnit: {write_junit(results, args.junit)}")
     if len(results) < len(scenarios):  # Ctrl-C: what is done is kept, the rest not run
-        errors.print(
+        terminal.console(stderr=True).print(
             f"[yellow]interrupted:[/] {len(results)} of {len(scenarios)} scenarios done; "
             f"their run folders are in {escape(str(out))}",
             highlight=False,
             soft_wrap=True,
         )
         return INTERRUPTED
-    if any(c.verdict == INVALID for c in results):
-        return BAD_INPUT
     if any(c.verdict == "BROKEN" for c in results):
         return BROKEN
     return PASSED if all(c.verdict in PASSING for c in results) else FAILED
@@ -184,7 +177,6 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
     for path in args.scenarios:
         try:
             s = load_scenario(path)
-            check_st(s)
         except ParameterError as exc:
             terminal.console(stderr=True).print(
                 f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True
@@ -207,7 +199,24 @@ def _report(args: argparse.Namespace, console: Console) -> int:
         warn.print(f"[yellow]warning:[/] {escape(damage)}; row passed over", highlight=False,
                    soft_wrap=True)  # fmt: skip
     _show(result, console)
-    return PASSED
+    if result.passed:
+        return PASSED
+    return FAILED if result.summary["complete"] else BROKEN
+
+
+def _stale(folder: Path, summary: dict, last_t_s: float | None) -> str | None:
+    """Why the ``summary`` of the run in ``folder`` does not describe its ``log.csv``,
+    whose last row is at ``last_t_s`` (s; None without rows), or None if it does."""
+    said = summary.get("simulated_s")
+    if last_t_s is None:
+        ends = "has no rows"
+    elif not isinstance(said, int | float) or abs(last_t_s - said) > 1e-6 * max(1.0, said):
+        ends = f"ends at t = {last_t_s:g} s"
+    else:
+        return None
+    return (f"{folder / 'summary.json'} is stale: {folder / 'log.csv'} {ends}, but the "
+            f"summary says {said} s were simulated; `hil-bench report {folder}` grades it "
+            "again")  # fmt: skip
 
 
 def _compare(args: argparse.Namespace, console: Console) -> int:
@@ -215,12 +224,16 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
 
     from hil_bench.provenance import input_differences
     from hil_bench.report import metric_differences, write_comparison
+    from hil_bench.report.verdict import last_time_s
     from hil_bench.runlog import read_run
 
     runs = [read_run(d) for d in args.runs]
+    warn = terminal.console(stderr=True)
     for d, run in zip(args.runs, runs, strict=True):
         if run.summary is None:
             run.summary = finish(d, report=False).summary
+        elif (stale := _stale(d, run.summary, last_time_s(run))) is not None:
+            warn.print(f"[yellow]warning:[/] {escape(stale)}", highlight=False, soft_wrap=True)
     differ = input_differences([run.meta for run in runs])
     if differ:
         terminal.console(stderr=True).print(
@@ -263,6 +276,9 @@ def _probe(args: argparse.Namespace, console: Console) -> int:
     tags = load_tags(args.tags)
     if scheme_of(args.url) is None:
         raise ParameterError(f"probe: expected {URL_FORMS}, got {args.url}")
+    for name, value in (("--cycle-ms", args.cycle_ms), ("--speed", args.speed)):
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"probe: {name} must be a positive number, not {value:g}")
     found = inspect(args.url, tags, cycle_ms=args.cycle_ms, speed=args.speed,
                     word_order=args.word_order)  # fmt: skip
     console.print(probe_table(args.url, tags, found.values, found.rtt_s, found.where,
@@ -286,8 +302,6 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario's link.speed for a PLC; in process, as fast as it can)"
     )
     duration_help = "override the duration (s) (default: the scenario's duration_s)"
-    duration = within(0.0, MAX_DURATION_S, low_open=True)
-    speed = within(*SPEED_RANGE)
 
     def command(name: str, what: str) -> argparse.ArgumentParser:
         return sub.add_parser(name, help=what, description=what)
@@ -297,8 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
         p = command(name, what)
         p.add_argument("--target", help=target_help)
         p.add_argument("--out", type=Path, help=out)
-        p.add_argument("--speed", type=float, action=speed, help=speed_help)
-        p.add_argument("--duration-s", type=float, action=duration, help=duration_help)
+        p.add_argument("--speed", type=float, help=speed_help)
+        p.add_argument("--duration-s", type=float, help=duration_help)
         p.add_argument("--tags", type=Path, help="the PLC's tag file, as link.tags (default: "
                        "the scenario's link.tags, else plc/tags.yaml)")  # fmt: skip
         p.add_argument("--word-order", choices=("big", "little"), help="Modbus: the order of "
@@ -314,9 +328,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     suite = runs("suite", "run many scenarios, in parallel on dask (one at a time per network PLC)",
                  "folder of the run folders (default: runs/suite)")  # fmt: skip
-    suite.add_argument("--workers", type=int, action=within(*WORKERS_RANGE),
-                       help="worker processes of the embedded dask LocalCluster (default: "
-                       "one per core)")  # fmt: skip
+    suite.add_argument("--workers", type=int, help="worker processes of the embedded dask "
+                       "LocalCluster (default: one per core)")  # fmt: skip
     suite.add_argument("--scheduler", help="tcp://HOST:PORT of a running dask scheduler, or "
                        "'serial' to run in this process, one at a time (default: an embedded "
                        "LocalCluster); a network PLC is held by one run at a time")  # fmt: skip
@@ -346,17 +359,16 @@ def build_parser() -> argparse.ArgumentParser:
                        help="Modbus: the order of a REAL's two registers (big: high word "
                             "first), as the PLC was configured")  # fmt: skip
     probe.add_argument("--cycle-ms", type=float, default=50.0,
-                       action=within(0.0, 60000.0, low_open=True),
                        help="the PLC's task cycle (ms), which predicts its heartbeat's "
                             "count")  # fmt: skip
-    probe.add_argument("--speed", type=float, default=1.0, action=speed,
+    probe.add_argument("--speed", type=float, default=1.0,
                        help="the PLC's wall-clock factor (a soft-PLC's --speed; 1 for a "
                             "real PLC), which predicts its heartbeat's count")  # fmt: skip
     probe.set_defaults(func=_probe)
 
     sim = command("simulate", "run the vessel alone in a scenario, in fast time")
     sim.add_argument("scenario", help="scenario YAML file")
-    sim.add_argument("--duration-s", type=float, action=duration, help=duration_help)
+    sim.add_argument("--duration-s", type=float, help=duration_help)
     sim.set_defaults(func=_simulate)
 
     capability = command(

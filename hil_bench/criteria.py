@@ -4,7 +4,10 @@ A criterion reads its own key of a scenario's ``criteria`` section (with its def
 feeds on the log block by block (:meth:`Criterion.feed`) and gives its rows of
 ``summary.json`` (:meth:`Criterion.rows`). A row is passed, failed, or *not graded*
 (``passed`` null, with a ``note`` saying why: a fast-time run for ``realtime_held``, a
-log without the column it needs); a row not graded counts neither way.
+log without the column it needs); a row not graded counts neither way. A criterion
+that watches a PLC state also sees the run's events (:meth:`Criterion.event`): the bench
+saw every step, the log only every ``log_interval_s``. A cell without a number (NaN) where
+a criterion needs a value is a damaged row, and fails it.
 
 Adding a criterion is one class here, one entry in :data:`CRITERIA` (the order of the
 rows) and its key in the README's criteria table.
@@ -15,13 +18,13 @@ from __future__ import annotations
 import copy
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
 import numpy as np
 
-from dpkit.yamlfile import Section
+from dpkit.yamlfile import ParameterError, Section
 from hil_bench.quantiles import QuantileSketch
 from plc.reference.params import load_parameters
 from plc.softplc.task import TaskConfig
@@ -35,6 +38,19 @@ LIMIT_MARGIN = 1.001
 LATE_FRACTION = 0.01
 """Default share of log intervals that may hold a step later than one PLC task cycle."""
 FAST_TIME = "not graded: fast time"
+
+
+def number(value: Any) -> float:
+    """``value`` as a float, if it is a number (not a bool, not text).
+
+    Raises
+    ------
+    TypeError
+        If it is not.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"expected a number, got {value!r}")
+    return float(value)
 
 
 def alarm_tags(tags: list[Tag]) -> dict[str, str]:
@@ -176,6 +192,10 @@ class Criterion:
         """Take the next rows."""
         raise NotImplementedError
 
+    def event(self, t_s: float, kind: str, detail: str) -> None:
+        """See an event of the run at ``t_s`` (s), as ``events.csv`` has it; most
+        criteria read the rows only."""
+
     def rows(self) -> list[dict]:
         """The rows of ``summary.json``."""
         raise NotImplementedError
@@ -194,6 +214,30 @@ class _Flag(Criterion):
 
     def value(self) -> Any:
         return True
+
+
+# ------------------------------------------------------------- counting rows
+class _Count:
+    """How many rows a condition held, and when first."""
+
+    def __init__(self) -> None:
+        self.n = 0
+        self.at_s: float | None = None
+
+    def add(self, t: np.ndarray, on: np.ndarray) -> None:
+        n = int(on.sum())
+        if n and self.at_s is None:
+            self.at_s = float(t[np.argmax(on)])
+        self.n += n
+
+    def row(self, name: str) -> dict:
+        return row(name, None, self.n, self.at_s, self.n == 0)
+
+
+def damaged_note(damaged: _Count) -> str:
+    """The note of a criterion failed by its damaged rows (a NaN where it needs a value)."""
+    return (f"{damaged.n} damaged rows (no number where a value is needed), first at "
+            f"t = {damaged.at_s:g} s")  # fmt: skip
 
 
 # ------------------------------------------------------------- station keeping
@@ -216,25 +260,39 @@ class _WorstValue(Criterion):
 
     @classmethod
     def from_value(cls, value: Any) -> Criterion | None:
-        return cls(float(value))
+        return cls(number(value))
 
     def value(self) -> Any:
         return self.limit
 
     def start(self, log: Log) -> None:
-        self._k = log.columns[self.column]
+        self._k = log.columns.get(self.column)
         self._worst = -math.inf
         self._at_s: float | None = None
         self._settle_s = log.settle_s
         self._settled = 0
+        self._damaged = _Count()
 
     def _values(self, rows: Rows) -> np.ndarray:
+        """The settled rows' absolute values; a NaN among them is a damaged row."""
+        if self._k is None:
+            return np.empty(0)
         self._settled += int(rows.settled.sum())
-        return np.abs(rows.data[rows.settled, self._k])
+        x = np.abs(rows.data[rows.settled, self._k])
+        self._damaged.add(rows.t[rows.settled], np.isnan(x))
+        return x
+
+    def _row(self, value: float, at_s: float | None, ok: bool) -> dict:
+        """The row of ``value``; failed, whatever it is, if a row was damaged."""
+        if self._damaged.n:
+            return row(self.key, self.limit, value, at_s, False, damaged_note(self._damaged))
+        return row(self.key, self.limit, value, at_s, ok)
 
     def _unsettled(self) -> dict | None:
-        """The row of a log that never reached ``settle_s`` (a run stopped before): not
-        graded, neither passed nor failed; None if it did."""
+        """The row of a log without the column, or that never reached ``settle_s`` (a run
+        stopped before): not graded, neither passed nor failed; None if it did."""
+        if self._k is None:
+            return missing(self.key, self.column)
         if self._settled:
             return None
         return row(self.key, self.limit, None, None, None,
@@ -251,7 +309,7 @@ class _WorstValue(Criterion):
         if (out := self._unsettled()) is not None:
             return [out]
         ok = math.isfinite(self._worst) and self._worst <= self.limit  # no number fails
-        return [row(self.key, self.limit, self._worst, self._at_s, ok)]
+        return [self._row(self._worst, self._at_s, ok)]
 
 
 @dataclass
@@ -284,7 +342,7 @@ class PositionP95(PositionMax):
         if (out := self._unsettled()) is not None:
             return [out]
         p95 = self._sketch.percentile(95.0)
-        return [row(self.key, self.limit, p95, None, math.isfinite(p95) and p95 <= self.limit)]
+        return [self._row(p95, None, math.isfinite(p95) and p95 <= self.limit)]
 
 
 @dataclass
@@ -301,27 +359,11 @@ class HeadingMax(_WorstValue):
 
 
 # ------------------------------------------------------------------ the plant
-class _Count:
-    """How many rows a condition held, and when first."""
-
-    def __init__(self) -> None:
-        self.n = 0
-        self.at_s: float | None = None
-
-    def add(self, t: np.ndarray, on: np.ndarray) -> None:
-        n = int(on.sum())
-        if n and self.at_s is None:
-            self.at_s = float(t[np.argmax(on)])
-        self.n += n
-
-    def row(self, name: str) -> dict:
-        return row(name, None, self.n, self.at_s, self.n == 0)
-
-
 @dataclass
 class ThrustersWithinLimits(_Flag):
     """``thrusters_within_limits``: set-points within each thruster's range, and no
-    generator loaded beyond its rating (log rows in breach)."""
+    generator loaded beyond its rating (log rows in breach); a row with no number in one
+    of those columns is damaged, and fails it."""
 
     key: ClassVar[str] = "thrusters_within_limits"
 
@@ -334,26 +376,44 @@ class ThrustersWithinLimits(_Flag):
                 limits.append((f"cmd.{th['name']}_pitch_sp_pct", 100.0))
         limits += [(f"power.{g['name']}_load_kw", g["rated_kw"]) for g in log.vessel["generators"]]
         self._missing = next((n for n, _ in limits if n not in log.columns), None)
-        self._limits = [(log.columns[n], lim * LIMIT_MARGIN) for n, lim in limits
-                        if n in log.columns]  # fmt: skip
+        present = [(log.columns[n], lim * LIMIT_MARGIN) for n, lim in limits
+                   if n in log.columns]  # fmt: skip
+        self._k = [k for k, _ in present]
+        self._limit = np.array([lim for _, lim in present])
         self._count = _Count()
+        self._damaged = _Count()
 
     def feed(self, rows: Rows) -> None:
-        bad = np.zeros(len(rows.t), dtype=bool)
-        for k, limit in self._limits:
-            bad |= np.abs(np.nan_to_num(rows.data[:, k])) > limit
-        self._count.add(rows.t, bad)
+        x = rows.data[:, self._k]
+        self._count.add(rows.t, (np.abs(x) > self._limit).any(axis=1))
+        self._damaged.add(rows.t, np.isnan(x).any(axis=1))
 
     def rows(self) -> list[dict]:
         if self._missing is not None:  # a limit not checked is not a limit met
             return [missing(self.key, self._missing)]
+        if self._damaged.n:
+            return [row(self.key, None, self._count.n, self._count.at_s, False,
+                        damaged_note(self._damaged))]  # fmt: skip
         return [self._count.row(self.key)]
+
+
+def rises(on: np.ndarray, before: bool) -> np.ndarray:
+    """Where the flags ``on`` of a block of rows go up, ``before`` being the last row's."""
+    return on & ~np.concatenate(([before], on[:-1]))
 
 
 @dataclass
 class NoWatchdogTrip(_Flag):
     """``no_watchdog_trip``: neither the PLC's comms watchdog alarm (role ``alarm:watchdog``)
-    rises nor its task stops (E2, role ``status:stopped``), at any time (log rows)."""
+    rises nor its task stops (E2, role ``status:stopped``), at any time.
+
+    The log rows show it (a row where the alarm rose, every row with the task stopped),
+    and so do the events of every step between them: ``alarm_raised watchdog``,
+    ``plc_mode safe`` (the regulator's mode of a lost bench heartbeat) and
+    ``plc_stopped``. The value is the rows in breach plus the trips that only the events
+    saw (one that rose and fell between two rows); a trip the events saw counts once
+    with the first row after it that shows a rise.
+    """
 
     key: ClassVar[str] = "no_watchdog_trip"
 
@@ -361,26 +421,66 @@ class NoWatchdogTrip(_Flag):
         self._alarm = log.columns.get(f"plc.{log.alarms.get('watchdog', '')}")
         self._stopped = log.columns.get(f"plc.{log.status.get('stopped', '')}")
         self._before: bool | None = None
+        self._stopped_before = False
+        self._last_t = -math.inf
         self._count = _Count()
+        self._rises: list[tuple[float, float]] = []  # (previous row, row] of each rise row
+        self._tripped: dict[str, bool] = {}  # by source: alarm, mode, stopped
+        self._first_mode = True
+        self._onsets: list[float] = []  # trips the events saw
 
     def feed(self, rows: Rows) -> None:
         """An alarm standing at the first row is the PLC's state before the bench connected
         (no heartbeat yet), not a trip."""
         block = rows.data
         trip = np.zeros(len(block), dtype=bool)
+        rise = np.zeros(len(block), dtype=bool)
         if self._alarm is not None:
             on = np.nan_to_num(block[:, self._alarm]) > 0.5
-            before = self._before if self._before is not None else on[0]
-            trip |= on & ~np.concatenate(([before], on[:-1]))
+            rise |= rises(on, self._before if self._before is not None else on[0])
+            trip |= rise
             self._before = bool(on[-1])
         if self._stopped is not None:
-            trip |= np.nan_to_num(block[:, self._stopped]) > 0.5
+            stopped = np.nan_to_num(block[:, self._stopped]) > 0.5
+            rise |= rises(stopped, self._stopped_before)
+            trip |= stopped
+            self._stopped_before = bool(stopped[-1])
         self._count.add(rows.t, trip)
+        previous = np.concatenate(([self._last_t], rows.t[:-1]))
+        self._rises += zip(previous[rise].tolist(), rows.t[rise].tolist(), strict=True)
+        self._last_t = float(rows.t[-1])
+
+    def event(self, t_s: float, kind: str, detail: str) -> None:
+        """A first ``plc_mode`` (the first step's) or ``alarm_standing`` is the PLC's state
+        before the bench connected, not a trip."""
+        was = any(self._tripped.values())
+        if kind in ("alarm_standing", "alarm_raised", "alarm_cleared") and detail == "watchdog":
+            self._tripped["alarm"] = kind != "alarm_cleared"
+            was |= kind == "alarm_standing"
+        elif kind == "plc_mode":
+            self._tripped["mode"] = detail == "safe"
+            was |= self._first_mode
+            self._first_mode = False
+        elif kind == "plc_stopped":
+            self._tripped["stopped"] = True
+        if not was and any(self._tripped.values()):
+            self._onsets.append(t_s)
+
+    def _unseen(self) -> list[float]:
+        """The trips the events saw that no row's rise did (at most one each)."""
+        left = sorted(self._onsets)
+        for lo, hi in self._rises:
+            seen = next((k for k, t in enumerate(left) if lo < t <= hi + 1e-9), None)
+            if seen is not None:
+                del left[seen]
+        return left
 
     def rows(self) -> list[dict]:
-        if self._alarm is None:
+        if self._alarm is None and not self._onsets:
             return [missing(self.key, "plc.<alarm:watchdog tag>")]
-        return [self._count.row(self.key)]
+        n = self._count.n + len(self._unseen())
+        at = min((t for t in (self._count.at_s, *self._onsets) if t is not None), default=None)
+        return [row(self.key, None, n, at, n == 0)]
 
 
 # ------------------------------------------------------------------ the link
@@ -508,7 +608,11 @@ class RealtimeHeld(Criterion):
 
     @classmethod
     def from_value(cls, value: Any) -> Criterion | None:
-        return cls(**value) if value else None
+        if not value:
+            return None
+        if not isinstance(value, dict):
+            raise TypeError(f"expected a mapping or false, got {value!r}")
+        return cls(**{k: number(v) for k, v in value.items()})
 
     def value(self) -> Any:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -563,8 +667,9 @@ class RealtimeHeld(Criterion):
 class ExpectedAlarms(Criterion):
     """``expected_alarms``: alarms (their ``alarm:NAME`` roles) the faults must raise after
     the first fault; one row each, 1 when raised. Only a rise counts, a row high after a
-    row low (at or after the fault): an alarm standing before it, or already high in the
-    log's first row, was raised by something else and says nothing of the fault."""
+    row low (at or after the fault), or an ``alarm_raised NAME`` event (a rise the bench
+    saw between two rows): an alarm standing before it, or already high in the log's
+    first row, was raised by something else and says nothing of the fault."""
 
     names: tuple[str, ...] = ()
     key: ClassVar[str] = "expected_alarms"
@@ -593,6 +698,7 @@ class ExpectedAlarms(Criterion):
         self._raised = {a: _Count() for a in self.names}
         self._high: dict[str, bool | None] = dict.fromkeys(self.names)  # the last row's
         self._reached = False  # a row at or after the fault
+        self._event_at: dict[str, float] = {}  # the first alarm_raised after the fault
 
     def feed(self, rows: Rows) -> None:
         since = rows.t >= self._from_s - 1e-9
@@ -606,6 +712,11 @@ class ExpectedAlarms(Criterion):
                 self._high[name] = bool(high[-1])
                 self._raised[name].add(rows.t, since & high & ~before)
 
+    def event(self, t_s: float, kind: str, detail: str) -> None:
+        if kind == "alarm_raised" and detail in self.names and t_s >= self._from_s - 1e-9:
+            self._event_at.setdefault(detail, t_s)
+            self._reached = True
+
     def rows(self) -> list[dict]:
         out = []
         for name, raised in self._raised.items():
@@ -616,7 +727,9 @@ class ExpectedAlarms(Criterion):
                                f"not graded: the log ends before the first fault at "
                                f"{self._from_s:g} s"))  # fmt: skip
             else:
-                out.append(row(f"alarm {name}", None, int(raised.n > 0), raised.at_s, raised.n > 0))
+                seen = [t for t in (raised.at_s, self._event_at.get(name)) if t is not None]
+                at = min(seen, default=None)
+                out.append(row(f"alarm {name}", None, int(bool(seen)), at, bool(seen)))
         return out
 
 
@@ -677,10 +790,33 @@ class Criteria:
         return out
 
     @classmethod
-    def from_dict(cls, d: Mapping) -> Criteria:
-        """From ``run.json``; a key it lacks (an older run) is a criterion off."""
-        items = [k.from_value(d[k.key]) for k in CRITERIA if k.key in d]
-        return cls(float(d["settle_s"]), d["expect"], tuple(c for c in items if c is not None))
+    def from_dict(cls, d: Any, where: str = "criteria") -> Criteria:
+        """From ``run.json``'s ``criteria`` (``where`` names it in errors); a key it lacks
+        (an older run) is a criterion off, and no ``expect`` is ``pass``.
+
+        Raises
+        ------
+        ParameterError
+            Naming ``where`` and the key of a value that is missing or of the wrong kind.
+        """
+        if not isinstance(d, Mapping):
+            raise ParameterError(f"{where}: expected a mapping, got {d!r}")
+        if "settle_s" not in d:
+            raise ParameterError(f"{where}.settle_s: missing")
+        expect = d.get("expect", "pass")
+        if expect not in EXPECTS:
+            raise ParameterError(f"{where}.expect: expected one of {', '.join(EXPECTS)}, "
+                                 f"got {expect!r}")  # fmt: skip
+
+        def read(key: str, how: Callable[[Any], Any]) -> Any:
+            try:
+                return how(d[key])
+            except (TypeError, ValueError) as exc:
+                raise ParameterError(f"{where}.{key}: {exc}") from None
+
+        settle = read("settle_s", number)
+        items = [read(k.key, k.from_value) for k in CRITERIA if k.key in d]
+        return cls(settle, expect, tuple(c for c in items if c is not None))
 
 
 def read_criteria(s: Section, d: Defaults) -> Criteria:

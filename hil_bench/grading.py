@@ -1,8 +1,8 @@
 """Grading a run against its criteria: the verdict and the rows of each criterion.
 
-The :class:`Grader` takes the log's rows block by block, as the recorder writes
-them or as they are read back from a run folder, so a finished run and one that
-was killed are graded the same way. Each criterion (:mod:`hil_bench.criteria`) keeps
+The :class:`Grader` takes the log's rows block by block, and the run's events, as the
+recorder writes them or as they are read back from a run folder, so a finished run and
+one that was killed are graded the same way. Each criterion (:mod:`hil_bench.criteria`) keeps
 its own state; percentiles come from bounded sketches, so memory stays flat with
 the run's length.
 """
@@ -97,6 +97,12 @@ class Grader:
         for name, column in self._timing.items():
             self._sketch[name].add(block[:, column])
         self._cycle.feed(block)
+
+    def event(self, t_s: float, kind: str, detail: str) -> None:
+        """Take an event of the run (``events.csv``: time (s), kind, detail), as the bench
+        logs it or as it is read back; the criteria that watch a PLC state count it."""
+        for c in self._items:
+            c.event(t_s, kind, detail)
 
     def result(self) -> tuple[str, list[dict]]:
         """The verdict and the criteria rows.

@@ -4,13 +4,16 @@
 ``plc_mode`` (the mode's name) is logged at the first step and whenever the mode changes;
 ``alarm_standing`` (the alarm's name) for each alarm already high at the first step: it
 was raised before this run, by nothing the run did, and counts for no expected alarm
-(:class:`hil_bench.criteria.ExpectedAlarms` counts rises only).
+(:class:`hil_bench.criteria.ExpectedAlarms` counts rises only). The alarms a criterion
+watches (the watchdog, the expected alarms) are also ``alarm_raised`` and ``alarm_cleared``
+at each change after the first step: the bench sees every step, the log only some, and an
+alarm may rise and fall between two log rows.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel
@@ -30,7 +33,8 @@ def mode_name(value: float) -> str:
 
 
 class PlcStateEvents:
-    """Observer: logs ``plc_mode`` and ``alarm_standing`` through ``log(t_s, kind, detail)``.
+    """Observer: logs ``plc_mode``, ``alarm_standing``, and ``alarm_raised`` and
+    ``alarm_cleared`` of the watched alarms, through ``log(t_s, kind, detail)``.
 
     Parameters
     ----------
@@ -38,12 +42,19 @@ class PlcStateEvents:
         The tag file; without a ``status:mode`` role no mode is logged.
     log : callable
         Records an event (the run's event log and live view).
+    watch : iterable of str, optional
+        The alarms (names of their ``alarm:`` roles) whose every change is an event.
     """
 
-    def __init__(self, tags: list[Tag], log: Callable[[float, str, str], None]) -> None:
+    def __init__(
+        self, tags: list[Tag], log: Callable[[float, str, str], None], watch: Iterable[str] = ()
+    ) -> None:
         roles = TagRoles.of(tags)
         self._mode_tag = roles.status.get("mode")
         self._alarms = sorted(roles.alarms.items())
+        watched = set(watch)
+        self._watched = {name: tag for name, tag in self._alarms if name in watched}
+        self._high: dict[str, bool] = {}  # each watched alarm's, from the first step
         self._log = log
         self._mode = math.nan
         self._first = True
@@ -57,6 +68,12 @@ class PlcStateEvents:
             for name, tag in self._alarms:
                 if outputs.get(tag, 0.0) > 0.5:
                     self._log(t_s, "alarm_standing", name)
+            self._high = {name: outputs.get(tag, 0.0) > 0.5 for name, tag in self._watched.items()}
+        for name, tag in self._watched.items():
+            high = outputs.get(tag, 0.0) > 0.5
+            if high != self._high[name]:
+                self._high[name] = high
+                self._log(t_s, "alarm_raised" if high else "alarm_cleared", name)
         if self._mode_tag is not None:
             mode = outputs.get(self._mode_tag, math.nan)
             if mode == mode and mode != self._mode:  # not NaN, and changed

@@ -87,7 +87,7 @@ class Recorder:
     flush_s : float
         Longest wall time between writes (s).
     grader : Grader, optional
-        Also given each block of rows as it is written.
+        Also given each block of rows as it is written, and every event.
     echo : callable, optional
         Also told of every event, those the recorder raises itself (``plc_lost``,
         ``plc_back``, ...) included, as ``echo(t_s, kind, detail)``: the live view.
@@ -254,6 +254,8 @@ class Recorder:
         """
         if self.echo is not None:  # shown even if the disk then refuses it
             self.echo(t_s, kind, detail)
+        if self.grader is not None:  # graded even if the disk then refuses it
+            self.grader.event(t_s, kind, detail)
         try:
             self._event_rows.writerow((f"{t_s:.6g}", kind, detail))
             self._events.flush()

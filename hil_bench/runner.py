@@ -8,7 +8,9 @@ while the link is down, the thrusters do what the vessel file says on command
 loss), the vessel integrates one step, observers see the result, and the
 clock waits for the next step: at once in fast time, or until its absolute
 deadline on the wall clock. The runner measures each step's lateness and
-compute time, and the real-time factor it achieved.
+compute time, and the real-time factor it achieved. A vessel whose state stops being
+finite (the simulation diverged) ends the run at that step, after the observers saw it
+(:class:`SimulationDivergedError`).
 
 During a comms loss the control path is cut both ways: the PLC's inputs stand
 at their last values (its bench heartbeat too, so its watchdog trips) and its
@@ -32,6 +34,17 @@ from hil_bench.clock import FastClock
 from hil_bench.links.base import NULL_HEALTH, LinkHealth, NullHealth, PlcLink
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel
+
+
+class SimulationDivergedError(RuntimeError):
+    """The vessel's state (pose or velocity) is no longer finite at ``t_s`` (s): the
+    simulation diverged, and the run cannot go on."""
+
+    def __init__(self, t_s: float) -> None:
+        super().__init__(f"the simulation diverged: the vessel's state is not finite at "
+                         f"t = {t_s:g} s")  # fmt: skip
+        self.t_s = t_s
+
 
 Observer = Callable[[float, Vessel, dict[str, float], dict[str, float]], None]
 """Called after each step with (t_s, vessel, PLC inputs, PLC outputs)."""
@@ -161,6 +174,11 @@ def run(
         Shared with the manipulators and observers; made here if not given.
     until : callable, optional
         Asked after each step with the PLC's outputs; the run ends when it says True.
+
+    Raises
+    ------
+    SimulationDivergedError
+        At the first step after which the vessel's state is not finite.
     """
     io = BenchIO(tags, vessel)
     status = TagRoles.of(tags).status.values()
@@ -213,6 +231,8 @@ def run(
             vessel.step(dt_s)
             for obs in observers:
                 obs(vessel.t, vessel, inputs, outputs)
+            if not (np.isfinite(vessel.eta).all() and np.isfinite(vessel.nu).all()):
+                raise SimulationDivergedError(vessel.t)
             compute[k % ring] = bench.compute_s = time.perf_counter() - t_work
             done = k + 1
             lateness[k % ring] = bench.lateness_s = clock.wait()

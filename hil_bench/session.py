@@ -23,12 +23,14 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
 
+from dpkit.yamlfile import ParameterError
 from hil_bench.atomic import write_text_atomic
-from hil_bench.criteria import Criteria, alarm_tags
+from hil_bench.criteria import Criteria, alarm_tags, number
 from hil_bench.faults import Timeline
 from hil_bench.grading import PASSING, Grader, first_fault_s, wallclock_speed
 from hil_bench.live import LiveView
@@ -40,7 +42,7 @@ from hil_bench.provenance import run_inputs
 from hil_bench.readiness import wait_ready
 from hil_bench.recorder import LogWriteError, Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events, read_meta, read_run
-from hil_bench.runner import Bench, Observer, RunStats, run
+from hil_bench.runner import Bench, Observer, RunStats, SimulationDivergedError, run
 from hil_bench.scenario import Scenario
 from hil_bench.start_check import check_start
 from hil_bench.targets import BrokenRunError, mode_of, open_target
@@ -300,7 +302,7 @@ def run_scenario(
         log = recorder.event  # the events file and, through its echo, the live view
 
         log(0.0, "run_start", f"target {scenario.target}")
-        observers.append(PlcStateEvents(tags, log))
+        observers.append(PlcStateEvents(tags, log, watched_alarms(scenario.criteria)))
         gc.collect()  # the phases below run as one: see hil_bench.runner.run
         gc.freeze()
         try:
@@ -332,7 +334,7 @@ def run_scenario(
         except KeyboardInterrupt:
             interrupted = True
             log(vessel.t, "run_stopped", "interrupted")
-        except LogWriteError as exc:
+        except (LogWriteError, SimulationDivergedError) as exc:
             stopped = str(exc)
         finally:
             gc.unfreeze()
@@ -348,8 +350,8 @@ def run_scenario(
     if stopped is not None:  # graded from the log as written, not from what it refused
         try:
             result = finish(folder, wall_s=wall, stats=stats, report=report)
-        except OSError as exc:
-            why = f"{stopped}; no summary either: {exc.strerror or exc}"
+        except (OSError, ParameterError) as exc:
+            why = f"{stopped}; no summary either: {getattr(exc, 'strerror', None) or exc}"
             raise RunStoppedError(why, None) from None
         if result.report_error is not None:
             stopped += f"; {result.report_error}"
@@ -360,9 +362,61 @@ def run_scenario(
     return result
 
 
-def criteria_of(meta: dict) -> Criteria:
-    """The criteria a run's ``run.json`` recorded."""
-    return Criteria.from_dict(meta["criteria"])
+def watched_alarms(criteria: Criteria) -> tuple[str, ...]:
+    """The alarms whose every rise and clear the run logs as events: those its criteria
+    watch (the watchdog, the expected alarms)."""
+    watchdog = ("watchdog",) if "no_watchdog_trip" in criteria else ()
+    return watchdog + criteria.expected_alarms
+
+
+def meta_field(meta: dict, path: Path, key: str) -> Any:
+    """The dotted ``key`` of ``run.json`` (read from ``path``).
+
+    Raises
+    ------
+    ParameterError
+        Naming the file and the key, if it is missing.
+    """
+    node: Any = meta
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise ParameterError(f"{path}: {key}: missing")
+        node = node[part]
+    return node
+
+
+def criteria_of(meta: dict, path: Path) -> Criteria:
+    """The criteria a run's ``run.json`` (read from ``path``) recorded.
+
+    Raises
+    ------
+    ParameterError
+        Naming the file and key of a missing or bad value.
+    """
+    try:
+        return Criteria.from_dict(meta_field(meta, path, "criteria"))
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None
+
+
+def log_gap(meta: dict, path: Path, events: list[tuple[float, str, str]], grader: Grader
+            ) -> str | None:  # fmt: skip
+    """Why a run is incomplete, or None if it is not: it has no ``run_end`` event, or its
+    log does not reach the end that ``run_end`` names with the rows its ``log_interval_s``
+    gives (one every ``round(log_interval_s / dt_s)`` steps of ``dt_s``)."""
+    last = f"t = {grader.last_t_s:g} s" if grader.rows else "no row"
+    end = next((t for t, kind, _ in events if kind == "run_end"), None)
+    if end is None:
+        planned = meta.get("duration_s")
+        of = f" of the {planned:g} s planned" if isinstance(planned, int | float) else ""
+        return f"no run_end event: the run stopped before its end; the log ends at {last}{of}"
+    dt_s = number(meta_field(meta, path, "dt_s"))
+    every = max(1, round(number(meta_field(meta, path, "log_interval_s")) / dt_s))
+    rows = round(end / dt_s) // every
+    if grader.rows == rows and abs(grader.last_t_s - rows * every * dt_s) <= 1e-6 * max(1.0, end):
+        return None
+    return (f"the log ends at {last} with {grader.rows} of {rows} rows, but run_end says the "
+            f"run reached {end:g} s")  # fmt: skip
 
 
 def finish(
@@ -381,21 +435,38 @@ def finish(
         The one that saw the rows as they were recorded; without it the log is read
         back from the folder, block by block.
 
-    A run without a ``run_end`` event (killed, or stopped) is graded as far as it got
-    and marked incomplete.
+    A run without a ``run_end`` event (killed, or stopped), or whose log does not reach
+    it (:func:`log_gap`), is graded as far as it got and marked incomplete.
+
+    Raises
+    ------
+    ParameterError
+        If ``run.json`` lacks a key grading needs or has a bad value (naming the file and
+        the key), or, without ``grader``, ``log.csv`` has no row to grade.
     """
     meta = read_meta(folder)
+    where = folder / "run.json"
+    for key in ("scenario", "target", "mode", "alarms", "vessel.thrusters",
+                "vessel.generators"):  # fmt: skip
+        meta_field(meta, where, key)
     damaged: list[str] = []
     events = read_events(folder, damaged)
     if grader is None:
         names, blocks = iter_log(folder)
-        grader = Grader(names, criteria_of(meta), meta["vessel"], meta["alarms"],
+        if not names:
+            raise ParameterError(f"{folder / 'log.csv'}: no rows to grade (no header line)")
+        grader = Grader(names, criteria_of(meta, where), meta["vessel"], meta["alarms"],
                         first_fault_s(events), wallclock_speed(meta),
                         status_tags(meta))  # fmt: skip
+        for event in events:
+            grader.event(*event)
         for block in blocks:
             grader.feed(block)
+        if not grader.rows:
+            raise ParameterError(f"{folder / 'log.csv'}: no rows to grade (only its header)")
     verdict, rows = grader.result() if grader.rows else ("FAIL", [])
-    complete = any(kind == "run_end" for _, kind, _ in events)
+    gap = log_gap(meta, where, events, grader)
+    complete = gap is None
     stopped = next((detail for _, kind, detail in events if kind == "run_stopped"), None)
     warnings = [
         f"alarm {detail} was already high at the first step (t = {t:g} s): its rise came "
@@ -410,11 +481,12 @@ def finish(
         "mode": meta["mode"],
         "estimator": meta.get("estimator"),
         "complete": complete,
+        "incomplete": gap,
         "stopped": stopped,
         "verdict": verdict if complete else "INCOMPLETE",
         "graded_verdict": verdict,
         "passed": complete and verdict in PASSING,
-        "expect": meta["criteria"]["expect"],
+        "expect": grader.criteria.expect,
         "simulated_s": simulated,
         "wall_s": wall_s,
         "rtf": simulated / wall_s if wall_s else None,

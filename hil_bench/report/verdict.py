@@ -1,5 +1,6 @@
-"""The verdict: a PASS/FAIL banner, a warning when the run did not reach its end, and the
-table of criteria from ``summary.json``."""
+"""The verdict: a PASS/FAIL banner, a warning when the run did not reach its end (with the
+summary's reason: no ``run_end``, or a log short of it), and the table of criteria from
+``summary.json``."""
 
 from __future__ import annotations
 
@@ -39,19 +40,20 @@ def banners(run: RunData) -> str:
     verdict = f'<div class="banner {kind}">{escape(word)}</div>'
     if run.complete:
         return verdict
-    last = last_time_s(run)
-    planned = run.meta.get("duration_s")
-    reached = "no row logged" if last is None else f"the log ends at t = {last:.6g} s"
-    of = f" of the {planned:g} s planned" if isinstance(planned, int | float) else ""
-    graded = (
-        "the verdict covers only what it kept"
-        if run.summary is not None
-        else "run `hil-bench report` on the folder to grade what it kept"
-    )
-    return (
-        f'{verdict}<div class="banner warn">INCOMPLETE RUN: it stopped before its end; '
-        f"{reached}{of}; {graded}.</div>"
-    )
+    if run.summary is not None and run.summary.get("incomplete"):
+        why = f"{escape(run.summary['incomplete'])}; the verdict covers only what it kept"
+    else:
+        last = last_time_s(run)
+        planned = run.meta.get("duration_s")
+        reached = "no row logged" if last is None else f"the log ends at t = {last:.6g} s"
+        of = f" of the {planned:g} s planned" if isinstance(planned, int | float) else ""
+        graded = (
+            "the verdict covers only what it kept"
+            if run.summary is not None
+            else "run `hil-bench report` on the folder to grade what it kept"
+        )
+        why = f"it stopped before its end; {reached}{of}; {graded}"
+    return f'{verdict}<div class="banner warn">INCOMPLETE RUN: {why}.</div>'
 
 
 def verdict_table(run: RunData) -> str:

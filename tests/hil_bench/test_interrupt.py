@@ -89,7 +89,7 @@ def test_an_interrupted_run_is_graded_so_far_and_its_folder_reads_back(tmp_path,
         last_t = [float(r["t_s"]) for r in csv.DictReader(f)][-1]
     assert summary["simulated_s"] == pytest.approx(last_t)
     rep = hil_bench("report", str(out))
-    assert rep.returncode == 0, rep.stderr
+    assert rep.returncode == 3, rep.stderr  # INCOMPLETE
     assert "warning" not in rep.stderr
 
 

@@ -308,7 +308,7 @@ def test_sigkill_keeps_the_log_and_report_grades_it_incomplete(tmp_path):
     assert "run_start" in events and "run_end" not in events
 
     rep = hil_bench("report", str(out))
-    assert rep.returncode == 0, rep.stdout + rep.stderr
+    assert rep.returncode == 3, rep.stdout + rep.stderr  # INCOMPLETE
     assert "Traceback" not in rep.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False

@@ -172,7 +172,7 @@ def test_bench_killed_then_started_again_against_the_same_plc(tmp_path):
         assert values["GVL_IO.xAlmWatchdog"] == 1.0 and plc["process"].poll() is None
 
         report = hil_bench("report", str(first))
-        assert report.returncode == 0, report.stderr
+        assert report.returncode == 3, report.stderr  # INCOMPLETE
         killed = json.loads((first / "summary.json").read_text())
         assert killed["verdict"] == "INCOMPLETE" and killed["complete"] is False
         assert (first / "report.html").exists()
