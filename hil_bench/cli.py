@@ -8,7 +8,6 @@ criteria, 2 a usage or configuration error, 3 the run broke or the PLC cannot be
 from __future__ import annotations
 
 import argparse
-import math
 import signal
 import sys
 from pathlib import Path
@@ -18,20 +17,28 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from dpkit import terminal
+from dpkit.options import SPEED_RANGE, WORKERS_RANGE, within
 from dpkit.yamlfile import ParameterError
 from hil_bench.capability import cli as capability_cli
 from hil_bench.grading import PASSING
-from hil_bench.junit import CaseResult, write_junit
+from hil_bench.junit import INVALID, CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.overrides import override
 from hil_bench.probe import inspect
 from hil_bench.readiness import FRESH_S
-from hil_bench.scenario import Scenario, load_scenario
+from hil_bench.scenario import MAX_DURATION_S, Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
-from hil_bench.suite import SuiteInterrupted, case_of, iter_cases, run_suite, scenario_files
-from hil_bench.targets import BrokenRunError, mode_of
+from hil_bench.suite import (
+    SuiteInterrupted,
+    case_of,
+    iter_cases,
+    load_suite,
+    run_suite,
+    scenario_files,
+)
+from hil_bench.targets import BrokenRunError, check_st, mode_of
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE, load_tags
@@ -53,11 +60,7 @@ def _overrides(args: argparse.Namespace, scenario: Scenario) -> Scenario:
 
 
 def _speed(args: argparse.Namespace) -> float | None:
-    if getattr(args, "speed", None) is None:
-        return None
-    if not 0 < args.speed <= 1000:
-        raise ParameterError(f"--speed must be in (0, 1000], got {args.speed:g}")
-    return args.speed
+    return getattr(args, "speed", None)
 
 
 def _show(result: RunResult, console: Console) -> None:
@@ -134,9 +137,11 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 
 
 def _suite(args: argparse.Namespace, console: Console) -> int:
-    # every file loads and validates first, so that a typo stops the suite before any run
-    scenarios = [_overrides(args, load_scenario(f)) for f in scenario_files(args.scenarios)]
+    # every file loads and validates first; one that cannot is an INVALID case, the rest run
+    files = scenario_files(args.scenarios)
+    scenarios = load_suite(files, lambda f: _overrides(args, load_scenario(f)))
     speed = _speed(args)
+    errors = terminal.console(stderr=True)
     out = args.out or Path("runs") / "suite"
     with Progress(
         TextColumn("{task.description}"),
@@ -151,6 +156,9 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
             progress.advance(task)
             progress.console.print(f"{escape(case.name)}: {verdict_text(case.verdict)}",
                                    highlight=False)  # fmt: skip
+            if case.verdict == INVALID:  # each broken file named, as it is found
+                errors.print(f"[red]error:[/] {escape(case.message)}", highlight=False,
+                             soft_wrap=True)  # fmt: skip
 
         try:
             results = run_suite(scenarios, out, speed, args.workers, done, args.scheduler)
@@ -160,13 +168,15 @@ def _suite(args: argparse.Namespace, console: Console) -> int:
     if args.junit is not None:
         console.print(f"JUnit: {write_junit(results, args.junit)}")
     if len(results) < len(scenarios):  # Ctrl-C: what is done is kept, the rest not run
-        terminal.console(stderr=True).print(
+        errors.print(
             f"[yellow]interrupted:[/] {len(results)} of {len(scenarios)} scenarios done; "
             f"their run folders are in {escape(str(out))}",
             highlight=False,
             soft_wrap=True,
         )
         return INTERRUPTED
+    if any(c.verdict == INVALID for c in results):
+        return BAD_INPUT
     if any(c.verdict == "BROKEN" for c in results):
         return BROKEN
     return PASSED if all(c.verdict in PASSING for c in results) else FAILED
@@ -177,6 +187,7 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
     for path in args.scenarios:
         try:
             s = load_scenario(path)
+            check_st(s)
         except ParameterError as exc:
             terminal.console(stderr=True).print(
                 f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True
@@ -276,9 +287,6 @@ def _probe(args: argparse.Namespace, console: Console) -> int:
     tags = load_tags(args.tags)
     if scheme_of(args.url) is None:
         raise ParameterError(f"probe: expected {URL_FORMS}, got {args.url}")
-    for name, value in (("--cycle-ms", args.cycle_ms), ("--speed", args.speed)):
-        if not (math.isfinite(value) and value > 0):
-            raise ParameterError(f"probe: {name} must be a positive number, not {value:g}")
     found = inspect(args.url, tags, cycle_ms=args.cycle_ms, speed=args.speed,
                     word_order=args.word_order)  # fmt: skip
     console.print(probe_table(args.url, tags, found.values, found.rtt_s, found.where,
@@ -302,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario's link.speed for a PLC; in process, as fast as it can)"
     )
     duration_help = "override the duration (s) (default: the scenario's duration_s)"
+    duration = within(0.0, MAX_DURATION_S, low_open=True)
+    speed = within(*SPEED_RANGE)
 
     def command(name: str, what: str) -> argparse.ArgumentParser:
         return sub.add_parser(name, help=what, description=what)
@@ -311,8 +321,8 @@ def build_parser() -> argparse.ArgumentParser:
         p = command(name, what)
         p.add_argument("--target", help=target_help)
         p.add_argument("--out", type=Path, help=out)
-        p.add_argument("--speed", type=float, help=speed_help)
-        p.add_argument("--duration-s", type=float, help=duration_help)
+        p.add_argument("--speed", type=float, action=speed, help=speed_help)
+        p.add_argument("--duration-s", type=float, action=duration, help=duration_help)
         p.add_argument("--tags", type=Path, help="the PLC's tag file, as link.tags (default: "
                        "the scenario's link.tags, else plc/tags.yaml)")  # fmt: skip
         p.add_argument("--word-order", choices=("big", "little"), help="Modbus: the order of "
@@ -328,8 +338,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     suite = runs("suite", "run many scenarios, in parallel on dask (one at a time per network PLC)",
                  "folder of the run folders (default: runs/suite)")  # fmt: skip
-    suite.add_argument("--workers", type=int, help="worker processes of the embedded dask "
-                       "LocalCluster (default: one per core)")  # fmt: skip
+    suite.add_argument("--workers", type=int, action=within(*WORKERS_RANGE),
+                       help="worker processes of the embedded dask LocalCluster (default: "
+                       "one per core)")  # fmt: skip
     suite.add_argument("--scheduler", help="tcp://HOST:PORT of a running dask scheduler, or "
                        "'serial' to run in this process, one at a time (default: an embedded "
                        "LocalCluster); a network PLC is held by one run at a time")  # fmt: skip
@@ -359,16 +370,17 @@ def build_parser() -> argparse.ArgumentParser:
                        help="Modbus: the order of a REAL's two registers (big: high word "
                             "first), as the PLC was configured")  # fmt: skip
     probe.add_argument("--cycle-ms", type=float, default=50.0,
+                       action=within(0.0, 60000.0, low_open=True),
                        help="the PLC's task cycle (ms), which predicts its heartbeat's "
                             "count")  # fmt: skip
-    probe.add_argument("--speed", type=float, default=1.0,
+    probe.add_argument("--speed", type=float, default=1.0, action=speed,
                        help="the PLC's wall-clock factor (a soft-PLC's --speed; 1 for a "
                             "real PLC), which predicts its heartbeat's count")  # fmt: skip
     probe.set_defaults(func=_probe)
 
     sim = command("simulate", "run the vessel alone in a scenario, in fast time")
     sim.add_argument("scenario", help="scenario YAML file")
-    sim.add_argument("--duration-s", type=float, help=duration_help)
+    sim.add_argument("--duration-s", type=float, action=duration, help=duration_help)
     sim.set_defaults(func=_simulate)
 
     capability = command(
