@@ -150,7 +150,7 @@ def test_process_serves_until_sigterm_and_exits_cleanly():
     [
         (["--modbus", "nohostport"], "--modbus"),
         (["--opcua", "http://x"], "--opcua"),
-        (["--cycle-ms", "0"], "cycle_ms"),
+        (["--cycle-ms", "0"], "--cycle-ms"),
         (["--speed", "0"], "--speed"),
         (["--tags", "no/such/tags.yaml"], "tags.yaml"),
     ],
