@@ -77,6 +77,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     check.add_argument("dir", nargs="?", type=Path, default=ST_DIR,
                        help="ST folder, .st file or PLCopen XML file")  # fmt: skip
+    check.add_argument("--dialect", choices=DIALECTS, default=argparse.SUPPRESS,
+                       help="the compiler to check for: iec also names what a strict IEC "
+                       "compiler (MATIEC) refuses and CODESYS accepts (default: plc's "
+                       f"--dialect, else {DEFAULT_DIALECT})")  # fmt: skip
     export = commands.add_parser(
         "export", help="write the ST as a PLCopen XML project (Automation Builder, CODESYS)"
     )
@@ -206,9 +210,10 @@ def _log_warnings(err: Console) -> None:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    """``check [DIR]``: print each warning; 0 if there is none, 1 if there are, 2 on bad input."""
+    """``check [--dialect D] [DIR]``: print each warning; 0 if there is none, 1 if there are,
+    2 on bad input."""
     try:
-        found = check_project(args.dir)
+        found = check_project(args.dir, args.dialect or DEFAULT_DIALECT)
     except StError as exc:
         Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
         return 2
