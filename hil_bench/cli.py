@@ -24,7 +24,7 @@ from hil_bench.grading import PASSING
 from hil_bench.junit import INVALID, CaseResult, write_junit
 from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
-from hil_bench.overrides import override
+from hil_bench.overrides import option_keys, override
 from hil_bench.probe import inspect
 from hil_bench.readiness import FRESH_S
 from hil_bench.scenario import MAX_DURATION_S, Scenario, load_scenario
@@ -38,7 +38,7 @@ from hil_bench.suite import (
     run_suite,
     scenario_files,
 )
-from hil_bench.targets import BrokenRunError, check_st, mode_of
+from hil_bench.targets import BrokenRunError
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE, load_tags
@@ -79,25 +79,15 @@ def _show(result: RunResult, console: Console) -> None:
 
 
 def _describe(scenario: Scenario) -> str:
-    mode = mode_of(scenario.target)
-    if mode == "SIL":
-        how = "Python reference regulator in process, fast time"
-    elif mode == "SIL-ST":
-        how = f"ST program on the soft-PLC engine in process, {scenario.plc.cycle_ms} ms task"
-    elif scenario.target == "embedded":
-        how = (
-            f"ST program on the embedded soft-PLC over OPC UA, wall clock "
-            f"×{scenario.link['speed']:g}"
-        )
-    else:
-        how = f"the PLC at {scenario.target}, wall clock ×{scenario.link['speed']:g}"
-    return f"vessel {scenario.vessel}, {scenario.duration_s:g} s, {mode}: {how}{_start(scenario)}"
+    kind = scenario.kind
+    how = f"{kind.mode}: {kind.describe(scenario)}{_start(scenario)}"
+    return f"vessel {scenario.vessel}, {scenario.duration_s:g} s, {how}"
 
 
 def _start(scenario: Scenario) -> str:
     """How the run starts: after the wait for a PLC to be ready, and settled or at rest."""
     wait = ""
-    if mode_of(scenario.target) == "HIL":
+    if scenario.kind.wall_clock:
         wait = (f"; first waits for the PLC: standby with its references and gyros admitted "
                 f"for {FRESH_S:g} s of its time, then auto")  # fmt: skip
     p = scenario.preroll
@@ -137,7 +127,9 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 
 
 def _suite(args: argparse.Namespace, console: Console) -> int:
-    # every file loads and validates first; one that cannot is an INVALID case, the rest run
+    # the options once, then every file loads and validates; one that cannot is an INVALID
+    # case, the rest run
+    option_keys(target=args.target, tags=args.tags, word_order=args.word_order)
     files = scenario_files(args.scenarios)
     scenarios = load_suite(files, lambda f: _overrides(args, load_scenario(f)))
     speed = _speed(args)
@@ -187,7 +179,7 @@ def _validate(args: argparse.Namespace, console: Console) -> int:
     for path in args.scenarios:
         try:
             s = load_scenario(path)
-            check_st(s)
+            s.kind.check(s)
         except ParameterError as exc:
             terminal.console(stderr=True).print(
                 f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True

@@ -22,7 +22,6 @@ from hil_bench.links.base import LinkHealth, NullHealth
 from hil_bench.recorder import setpoint_errors
 from hil_bench.runner import Bench
 from hil_bench.scenario import Scenario
-from hil_bench.targets import mode_of
 from vessel_model import Vessel
 
 CHECK_EVERY_STEPS = 20
@@ -230,6 +229,6 @@ def lag_bound_s(scenario: Scenario, speed: float | None = None) -> float | None:
     at ``speed`` (the link's by default); None for a fast-time run or with the criterion
     off."""
     held = scenario.criteria.get(RealtimeHeld.key)
-    if not isinstance(held, RealtimeHeld) or mode_of(scenario.target) != "HIL":
+    if not isinstance(held, RealtimeHeld) or not scenario.kind.wall_clock:
         return None
     return held.lag_max_s(speed or scenario.link["speed"])

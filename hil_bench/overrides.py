@@ -15,8 +15,35 @@ from __future__ import annotations
 from pathlib import Path
 
 from dpkit.yamlfile import ParameterError
-from hil_bench.scenario import Scenario, check_target, load_scenario
-from hil_bench.targets import mode_of
+from hil_bench.scenario import Scenario, load_scenario
+from hil_bench.targets import check_target, target_of
+
+
+def option_keys(
+    *, target: str | None = None, tags: Path | None = None, word_order: str | None = None
+) -> dict[str, object]:
+    """The scenario keys ``--target``, ``--tags`` and ``--word-order`` set, checked once for
+    every scenario they apply to.
+
+    Raises
+    ------
+    ParameterError
+        Naming the option, for a target that is none or a tag file that is not there.
+    """
+    asked: dict[str, object] = {}
+    if tags is not None:
+        if not Path(tags).is_file():
+            raise ParameterError(f"--tags: no such tag file {tags}")
+        asked["link.tags"] = str(Path(tags).resolve())
+    if word_order is not None:
+        if word_order not in ("big", "little"):
+            raise ParameterError(f"--word-order: expected big or little, got {word_order!r}")
+        asked["link.word_order"] = word_order
+    if target is not None:
+        if (problem := check_target(target)) is not None:
+            raise ParameterError(f"--target: {problem}")
+        asked["target"] = target
+    return asked
 
 
 def override(
@@ -37,19 +64,7 @@ def override(
         Naming the option, for a target that is none, a duration shorter than a step or
         one that leaves an event outside the run, or a tag file that is not there.
     """
-    asked: dict[str, object] = {}
-    if tags is not None:
-        if not Path(tags).is_file():
-            raise ParameterError(f"--tags: no such tag file {tags}")
-        asked["link.tags"] = str(Path(tags).resolve())
-    if word_order is not None:
-        if word_order not in ("big", "little"):
-            raise ParameterError(f"--word-order: expected big or little, got {word_order!r}")
-        asked["link.word_order"] = word_order
-    if target is not None:
-        if (problem := check_target(target)) is not None:
-            raise ParameterError(f"--target: {problem}")
-        asked["target"] = target
+    asked = option_keys(target=target, tags=tags, word_order=word_order)
     if duration_s is not None:
         if duration_s < scenario.dt_s:
             raise ParameterError(f"--duration-s must be at least one step ({scenario.dt_s:g} s)")
@@ -62,7 +77,8 @@ def override(
         asked["duration_s"] = duration_s
         if scenario.criteria.settle_s >= duration_s:  # the file's own: half the run instead
             asked["criteria.settle_s"] = 0.5 * duration_s
-    if speed is not None and mode_of(asked.get("target", scenario.target)) == "HIL":
+    kind = target_of(str(asked.get("target", scenario.target)))
+    if speed is not None and kind is not None and kind.wall_clock:
         asked["link.speed"] = speed
     if not asked:
         return scenario

@@ -30,8 +30,6 @@ from plc.reference.params import PARAMS_FILE
 from plc.tags import TAGS_FILE
 from vessel_model.params import resolve_vessel_path
 
-REFERENCE_DIR = Path(__file__).resolve().parents[1] / "plc" / "reference"
-"""The Python reference regulator, the program of a SIL run."""
 ENGINE_DIR = Path(__file__).resolve().parents[1] / "plc" / "softplc"
 """The soft-PLC engine (compiler, runtime, servers): hashed as one input, ``engine``."""
 
@@ -55,31 +53,18 @@ def _engine() -> dict[str, str]:
     return {"path": str(ENGINE_DIR), "sha256": digest.hexdigest()}
 
 
-def _program(scenario: Scenario, mode: str) -> tuple[dict, dict[str, dict[str, str]]]:
-    """Where the program comes from, and its files by label."""
-    target = scenario.target
-    if mode == "SIL":
-        folder, prefix, pattern = REFERENCE_DIR, "reference", "*.py"
-        runs = "the Python reference regulator, in process"
-    else:
-        folder, prefix, pattern = Path(scenario.st_path), "st", "*.st"
-        if folder.is_file():  # one ST file
-            folder, pattern = folder.parent, folder.name
-        runs = {
-            "SIL-ST": "this ST on the soft-PLC engine, in process",
-            "HIL": "this ST on the embedded soft-PLC",
-        }[mode]
-        if target != "embedded":
-            runs = (f"the PLC at {target}: its program cannot be read by the bench, so these "
-                    "are the bench's copy of the ST, which it may or may not run")  # fmt: skip
-    files = {f"{prefix}/{p.name}": _entry(p) for p in sorted(folder.glob(pattern))}
-    if mode == "SIL-ST" or target == "embedded":
+def _program(scenario: Scenario) -> tuple[dict, dict[str, dict[str, str]]]:
+    """Where the program comes from, as its target says, and its files by label."""
+    kind = scenario.kind
+    folder, pattern, runs = kind.program(scenario)
+    files = {f"{kind.program_label}/{p.name}": _entry(p) for p in sorted(folder.glob(pattern))}
+    if kind.hashes_engine:
         files["engine"] = _engine()
     return {"folder": str(folder), "runs": runs}, files
 
 
-def run_inputs(scenario: Scenario, mode: str) -> tuple[dict, dict[str, dict[str, str]]]:
-    """The program's description and every input file of ``scenario`` run in ``mode``.
+def run_inputs(scenario: Scenario) -> tuple[dict, dict[str, dict[str, str]]]:
+    """The program's description and every input file of ``scenario`` on its target.
 
     Returns
     -------
@@ -97,7 +82,7 @@ def run_inputs(scenario: Scenario, mode: str) -> tuple[dict, dict[str, dict[str,
         "vessel": _entry(vessel),
         "hydro": _entry(hydro),
     }
-    program, files = _program(scenario, mode)
+    program, files = _program(scenario)
     return program, {**inputs, **files}
 
 

@@ -8,12 +8,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dpkit.options import SPEED_RANGE
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
-from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.preroll import PREROLL_S, RAMP_S, STATES, Preroll
+from hil_bench.targets import DEFAULT_TARGET, SPEED_BOUNDS, Target, check_target, target_of
 from plc.cycle import check_cycle, shipped_cycle_s
 from plc.param_schema import ESTIMATORS
 from plc.softplc.process import ST_DIR
@@ -22,10 +21,6 @@ from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
 from vessel_model import Environment
 from vessel_model.params import VesselParameters, read_vessel_file
 
-TARGETS = ("embedded", "sil", "softplc")
-"""Targets by name: the soft-PLC as a child process over OPC UA (the default), the Python
-reference in-process (SIL), the ST on the soft-PLC engine in-process (SIL-ST). A network
-PLC is named by URL: one of :data:`hil_bench.links.SCHEMES`."""
 MIN_DT_S = 0.001
 """The shortest fixed step (s): a PLC task cycle is a whole number of milliseconds."""
 MAX_NAME = 100
@@ -37,8 +32,6 @@ MAX_LOG_ROWS = 1_000_000
 report hold them in memory (a day at the default 0.1 s is 864,000)."""
 MAX_PREROLL_S = 7200.0
 """The longest settling pre-roll (s)."""
-MAX_LINK_SPEED = 100.0
-"""The fastest wall-clock factor of a PLC (``link.speed``, ``plc.speed``)."""
 
 
 def _name(s: Section) -> str:
@@ -55,13 +48,6 @@ def _name(s: Section) -> str:
     if len(name) > MAX_NAME:
         raise s.error("name", f"must be at most {MAX_NAME} characters, got {len(name)}")
     return name
-
-
-def check_target(target: str) -> str | None:
-    """Why ``target`` names no target, or None if it does."""
-    if target in TARGETS or scheme_of(target) is not None:
-        return None
-    return f"expected {', '.join(TARGETS)}, {URL_FORMS}; got {target!r}"
 
 
 def needed_roles(params: VesselParameters, criteria: dict) -> list[str]:
@@ -88,7 +74,7 @@ def _plc_timing(s: Section) -> TaskConfig:
 def _embedded_speed(s: Section) -> float:
     """The ``plc`` section's ``speed``: the wall-clock factor of the soft-PLC the bench starts
     itself (``embedded``), and so the default ``link.speed`` of that target (default 1)."""
-    return s.number("speed", 1.0, min_value=SPEED_RANGE[0], max_value=MAX_LINK_SPEED)
+    return s.number("speed", 1.0, min_value=SPEED_BOUNDS[0], max_value=SPEED_BOUNDS[1])
 
 
 def _check_cycle(s: Section, task: TaskConfig, st_path: Path) -> None:
@@ -121,7 +107,7 @@ def _link_options(s: Section, default_speed: float) -> dict:
     def path(key: str) -> Path:
         return Path(s.where_of(key)).parent / s.text(key)
 
-    speed = s.number("speed", default_speed, min_value=SPEED_RANGE[0], max_value=MAX_LINK_SPEED)
+    speed = s.number("speed", default_speed, min_value=SPEED_BOUNDS[0], max_value=SPEED_BOUNDS[1])
     out: dict = {"speed": speed}
     if s.has("tags"):
         out["tags"] = path("tags")
@@ -168,7 +154,7 @@ class Scenario:
     setpoint : tuple of float
         Operator set-point north (m), east (m), heading (deg); auto-position from the start.
     target : str
-        One of :data:`TARGETS` or a PLC's URL.
+        A kind's name or a PLC's URL (:data:`hil_bench.targets.TARGETS`).
     plc : TaskConfig
         Task timing of the emulated PLC (``softplc`` and ``embedded``).
     link : dict
@@ -218,15 +204,22 @@ class Scenario:
     st_path: Path = ST_DIR
     estimator: str | None = None
 
+    @property
+    def kind(self) -> Target:
+        """The kind of unit under test :attr:`target` names."""
+        target = target_of(self.target)
+        assert target is not None, self.target  # checked as the file was read
+        return target
 
-def _estimator(s: Section, target: str) -> str | None:
-    """The ``plc`` section's ``estimator``; only the in-process targets can be switched."""
+
+def _estimator(s: Section, target: Target) -> str | None:
+    """The ``plc`` section's ``estimator``; only some targets can be switched."""
     if not s.has("estimator"):
         return None
     name = s.text("estimator", choices=ESTIMATORS)
-    if target not in ("sil", "softplc"):
-        raise s.error("estimator", f"is set on an in-process regulator: target sil or softplc, "
-                      f"not {target}")  # fmt: skip
+    if not target.switches_estimator:
+        raise s.error("estimator", f"is set on an in-process regulator (target sil or "
+                      f"softplc), not {target.name}")  # fmt: skip
     return name
 
 
@@ -326,14 +319,14 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         sp.number("heading_deg", math.degrees(eta[2]), min_value=0.0, max_value=360.0),
     )
     sp.done()
-    target = root.text("target", "embedded")
+    target = root.text("target", DEFAULT_TARGET)
     if (problem := check_target(target)) is not None:
         raise root.error("target", problem)
+    kind = target_of(target)
     link_section = root.section("link", {})
     # a network PLC runs at 1 (an AC500) unless the link says otherwise; the soft-PLC the
     # bench starts itself runs at the plc section's speed
-    embedded = _embedded_speed(root.section("plc", {})) if target == "embedded" else 1.0
-    link = _link_options(link_section, embedded)
+    link = _link_options(link_section, kind.default_speed(_embedded_speed(root.section("plc", {}))))
     criteria_section = root.section("criteria", {})
     try:  # the roles the bench, the grader and the report rely on
         roles = load_roles(link.get("tags", TAGS_FILE))
@@ -344,8 +337,8 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         raise link_section.error("tags", str(exc)) from None
     plc = _plc_timing(root.section("plc", {}))
     st_path = _st_path(root.section("plc", {}))
-    if target in TARGETS:  # a network PLC's GVL_PAR is its own
-        _check_cycle(root.section("plc", {}), plc, ST_DIR if target == "sil" else st_path)
+    if not kind.by_url:  # a network PLC's GVL_PAR is its own
+        _check_cycle(root.section("plc", {}), plc, st_path if kind.runs_st else ST_DIR)
     criteria = read_criteria(
         criteria_section,
         Defaults(duration, params.tables.lpp_m, roles.alarms, plc, preroll is not None),
@@ -372,7 +365,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         preroll=preroll,
         overrides=dict(overrides or {}),
         st_path=st_path,
-        estimator=_estimator(root.section("plc", {}), target),
+        estimator=_estimator(root.section("plc", {}), kind),
     )
     root.done()
     return scenario

@@ -45,10 +45,9 @@ from hil_bench.runlog import iter_log, read_events, read_meta, read_run
 from hil_bench.runner import Bench, Observer, RunStats, SimulationDivergedError, run
 from hil_bench.scenario import Scenario
 from hil_bench.start_check import check_start
-from hil_bench.targets import BrokenRunError, mode_of, open_target
+from hil_bench.targets import BrokenRunError, open_target
 from plc.param_schema import ESTIMATORS
 from plc.reference.params import load_parameters
-from plc.softplc.process import ST_DIR
 from plc.tags import TAGS_FILE, load_roles, load_tags
 from vessel_model import Vessel, load_vessel
 
@@ -123,8 +122,7 @@ def _estimator_of(scenario: Scenario) -> str | None:
     ST and the reference, that of ``plc/params.yaml``; None for a PLC's own GVL_PAR."""
     if scenario.estimator is not None:
         return scenario.estimator
-    shipped = scenario.target in ("softplc", "embedded") and scenario.st_path == ST_DIR
-    if scenario.target == "sil" or shipped:
+    if scenario.kind.runs_params_file(scenario):
         return ESTIMATORS[load_parameters().estimator]
     return None
 
@@ -140,7 +138,7 @@ def _waves(scenario: Scenario) -> dict | None:
 
 def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
     p = vessel.params
-    program, inputs = run_inputs(scenario, mode_of(scenario.target))
+    program, inputs = run_inputs(scenario)
     return {
         "scenario": scenario.name,
         "description": scenario.description,
@@ -148,7 +146,7 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
         "sources": list(scenario.sources),
         "sha256": scenario.sha256,
         "target": scenario.target,
-        "mode": mode_of(scenario.target),
+        "mode": scenario.kind.mode,
         "estimator": _estimator_of(scenario),
         "overrides": overrides,
         "started_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -268,7 +266,7 @@ def run_scenario(
     BrokenRunError
         If the target cannot be reached at the start.
     """
-    if speed is not None and mode_of(scenario.target) == "HIL":
+    if speed is not None and scenario.kind.wall_clock:
         if scenario.link["speed"] != speed:
             scenario = override(scenario, speed=speed)
         speed = None
@@ -278,7 +276,7 @@ def run_scenario(
     folder = new_run_folder(scenario, out)
     _write_scenario(folder / "scenario.yaml", scenario, overrides)
     tags = load_tags(scenario.link.get("tags", TAGS_FILE))
-    if mode_of(scenario.target) == "HIL":
+    if scenario.kind.wall_clock:
         _warm_up(scenario)
     vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
     vessel.set_state(list(scenario.initial_eta))
@@ -306,12 +304,12 @@ def run_scenario(
         gc.collect()  # the phases below run as one: see hil_bench.runner.run
         gc.freeze()
         try:
-            if mode_of(scenario.target) == "HIL":  # a PLC that was running before the bench
+            if scenario.kind.wall_clock:  # a PLC that was running before the bench
                 log(0.0, "plc_clock", check_start(scenario, link, tags, clock))
                 log(0.0, "plc_ready", wait_ready(scenario, link, tags, clock))
                 start = time.perf_counter()
             if scenario.preroll is not None:  # the same loop, seen by the live view only
-                paced = clock if mode_of(scenario.target) == "HIL" else None  # a PLC's own
+                paced = clock if scenario.kind.wall_clock else None  # a PLC's own
                 run_preroll(scenario.preroll, bench, link, tags, scenario.dt_s,
                             scenario.setpoint, scenario.environment,
                             [] if live is None else [live], paced)  # fmt: skip

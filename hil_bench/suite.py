@@ -2,11 +2,12 @@
 
 Each scenario is one task on the suite's cluster (an embedded LocalCluster, one
 single-threaded worker process per core, or an existing scheduler), or all of them in
-this process one after the other (``serial``). In-process targets (``sil``, ``softplc``)
-and the ``embedded`` soft-PLC (each run starts its own) run side by side. Runs against
-a network PLC hold it one at a time: a run takes the cluster-wide semaphore of the PLC's
-host (:func:`plc_host`) before it starts, waiting for it off the worker's thread so that
-other scenarios run meanwhile; suites of other clients on the same scheduler wait too.
+this process one after the other (``serial``). Targets of their own (in process, or a
+soft-PLC each run starts) run side by side. Runs against a network PLC hold it one at a
+time: a run takes the cluster-wide semaphore of the host its target occupies
+(:meth:`~hil_bench.targets.Target.plc_host`) before it starts, waiting for it off the
+worker's thread so that other scenarios run meanwhile; suites of other clients on the same
+scheduler wait too.
 """
 
 from __future__ import annotations
@@ -15,18 +16,16 @@ import dataclasses
 import glob
 import math
 import os
-import socket
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from urllib.parse import urlsplit
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.cluster import SERIAL, Cluster
 from hil_bench.junit import INVALID, CaseResult
 from hil_bench.scenario import Scenario
 from hil_bench.session import run_scenario
-from hil_bench.targets import MODES, BrokenRunError
+from hil_bench.targets import BrokenRunError
 from plc.softplc.errors import StError
 
 PLC_SEMAPHORE = "hil-bench-plc-{host}"
@@ -78,21 +77,6 @@ def load_suite(
         except ParameterError as exc:
             out.append(invalid_case(path.stem, str(path), "", exc))
     return out
-
-
-def plc_host(target: str) -> str | None:
-    """The network PLC a target talks to, known by its host's address; None in process.
-
-    Two ports of one host are one PLC (its Modbus and its OPC UA server), and a name is
-    resolved, so that ``localhost`` and ``127.0.0.1`` are the same PLC.
-    """
-    if target in MODES or target == "embedded":
-        return None
-    host = (urlsplit(target).hostname or target).lower()
-    try:
-        return socket.gethostbyname(host)
-    except OSError:  # unresolvable here: the run will say so; the name keys it meanwhile
-        return host
 
 
 def case_of(
@@ -221,7 +205,7 @@ def _on_cluster(
     try:
         futures = {
             cluster.client.submit(
-                run_task, s, folder(k).resolve(), speed, plc_host(s.target), pure=False,
+                run_task, s, folder(k).resolve(), speed, s.kind.plc_host(), pure=False,
                 key=f"scenario-{k:02d}-{s.name}-{time.time_ns()}",
             ): k
             for k, s in scenarios.items()

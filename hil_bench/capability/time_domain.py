@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from hil_bench.capability.table import EnvironmentTable
+from hil_bench.targets.softplc import KIND as SIL_ST
 from vessel_model.directions import KNOT_M_S
 from vessel_model.params import RedundancyGroup, VesselParameters
 
@@ -83,7 +84,7 @@ def trial_scenario(
         "vessel": vessel_file,
         "duration_s": duration_s,
         "dt_s": 0.05,
-        "target": "softplc",
+        "target": SIL_ST,
         "environment": {
             "wind": {"speed_kn": s.wind_m_s / KNOT_M_S, "from_deg": heading_deg},
             "current": {"speed_kn": s.current_m_s / KNOT_M_S, "from_deg": heading_deg},

@@ -7,6 +7,7 @@ Hashes are checked against ``hashlib`` over the files the test names itself.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from pathlib import Path
@@ -59,12 +60,12 @@ def test_run_json_hashes_every_input_of_a_sil_st_run(tmp_path):
 
 
 def test_sil_hashes_the_reference_and_a_network_plc_says_what_it_cannot_hash():
-    program, inputs = run_inputs(load_scenario(PAPER), "SIL")
+    program, inputs = run_inputs(dataclasses.replace(load_scenario(PAPER), target="sil"))
     ref = sorted((ROOT / "plc" / "reference").glob("*.py"))
     assert {k for k in inputs if k.startswith("reference/")} == {f"reference/{p.name}" for p in ref}
     assert "Python reference" in program["runs"]
     scenario = load_scenario(ROOT / "scenarios" / "paper_beam_sea_modbus.yaml")
-    program, inputs = run_inputs(scenario, "HIL")
+    program, inputs = run_inputs(scenario)
     assert "cannot be read" in program["runs"] and "engine" not in inputs
     assert any(k.startswith("st/") for k in inputs)
 

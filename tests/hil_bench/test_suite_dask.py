@@ -19,7 +19,8 @@ from liveruns import scenario_file
 
 from hil_bench.local_plc import softplc
 from hil_bench.scenario import load_scenario
-from hil_bench.suite import plc_host, run_suite
+from hil_bench.suite import run_suite
+from hil_bench.targets import target_of
 
 CALM_BOX = ROOT / "scenarios" / "calm_box.yaml"
 PAPER = ROOT / "scenarios" / "paper_beam_sea.yaml"
@@ -50,11 +51,12 @@ def _verdicts(junit: Path) -> dict[str, str]:
 
 
 def test_a_plc_is_known_by_its_host():
-    assert plc_host("sil") is None and plc_host("softplc") is None
-    assert plc_host("embedded") is None
-    assert plc_host("modbus://127.0.0.1:5020") == "127.0.0.1"
-    assert plc_host("opc.tcp://127.0.0.1:4840/dp") == "127.0.0.1"  # the same PLC's other server
-    assert plc_host("opc.tcp://LOCALHOST:4840/dp") == "127.0.0.1"
+    assert target_of("sil").plc_host() is None and target_of("softplc").plc_host() is None
+    assert target_of("embedded").plc_host() is None
+    assert target_of("modbus://127.0.0.1:5020").plc_host() == "127.0.0.1"
+    # the same PLC's other server
+    assert target_of("opc.tcp://127.0.0.1:4840/dp").plc_host() == "127.0.0.1"
+    assert target_of("opc.tcp://LOCALHOST:4840/dp").plc_host() == "127.0.0.1"
 
 
 @pytest.mark.network
