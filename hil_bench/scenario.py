@@ -11,6 +11,7 @@ from pathlib import Path
 from dpkit.yamlfile import LineDict, ParameterError, Section, load_yaml, plain
 from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
+from hil_bench.limits import MAX_DURATION_S, MAX_PREROLL_S
 from hil_bench.preroll import PREROLL_S, RAMP_S, STATES, Preroll
 from hil_bench.targets import DEFAULT_TARGET, SPEED_BOUNDS, Target, check_target, target_of
 from plc.cycle import check_cycle, shipped_cycle_s
@@ -25,13 +26,9 @@ MIN_DT_S = 0.001
 """The shortest fixed step (s): a PLC task cycle is a whole number of milliseconds."""
 MAX_NAME = 100
 """The longest scenario ``name`` (characters): it names the run folder."""
-MAX_DURATION_S = 7 * 86400.0
-"""The longest run (s): a week, a soak test's length."""
 MAX_LOG_ROWS = 1_000_000
 """The most rows a run's log may have (``duration_s / log_interval_s``): the grader and the
 report hold them in memory (a day at the default 0.1 s is 864,000)."""
-MAX_PREROLL_S = 7200.0
-"""The longest settling pre-roll (s)."""
 
 
 def _name(s: Section) -> str:

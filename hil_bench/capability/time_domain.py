@@ -19,17 +19,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from hil_bench.capability.options import CRITERIA
 from hil_bench.capability.table import EnvironmentTable
 from hil_bench.targets.softplc import KIND as SIL_ST
 from vessel_model.directions import KNOT_M_S
 from vessel_model.params import RedundancyGroup, VesselParameters
 
-CRITERIA = {
-    "paper": "the paper's: position within Lpp/4, heading within 15 deg",
-    "l3-secondary": "5 m and 3 deg: a secondary source's reading of DNV-ST-0111 Level 3, "
-    "not confirmed against the standard",
-}
-"""Pass criteria presets (``--criteria``); ``paper`` is the default."""
 FAIL_AT_FRACTION = 0.25
 """The failure is applied at this fraction of the trial's duration."""
 

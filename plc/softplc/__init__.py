@@ -14,7 +14,19 @@ from .errors import (
     StTypeError,
     StWatchdogError,
 )
-from .project import ProgramInstance, Project, compile_st
+
+_LAZY = {"ProgramInstance", "Project", "compile_st"}
+"""Names of :mod:`.project`, imported on first use: the compiler (lark, numba) is not
+loaded by a command that only reads its options or errors."""
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        from . import project
+
+        return getattr(project, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "ProgramInstance",

@@ -9,6 +9,7 @@ import ipaddress
 import logging
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 from urllib.parse import urlparse
 
 from rich.console import Console
@@ -18,14 +19,13 @@ from dpkit import terminal
 from dpkit.certs import config_dir
 from dpkit.options import SPEED_RANGE, within
 from dpkit.yamlfile import ParameterError, Section, load_yaml
-from plc.softplc.dialect_check import check_project
-from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS
+from plc import ST_DIR
+from plc.softplc.dialects import BACKENDS, DEFAULT_DIALECT, DIALECTS
 from plc.softplc.errors import StError
-from plc.softplc.plcopen_files import export_file, import_file
-from plc.softplc.process import ST_DIR, SoftPlc, SoftPlcConfig
-from plc.softplc.project import BACKENDS
-from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import TAGS_FILE
+
+if TYPE_CHECKING:  # the engine is imported by the commands that run it, not by --help
+    from plc.softplc.process import SoftPlc, SoftPlcConfig
 
 ONE_LINE = {"highlight": False, "soft_wrap": True}
 """An error is one line, however narrow the terminal or file (the bench reads the last)."""
@@ -111,6 +111,9 @@ def _is_loopback(host: str) -> bool:
 
 def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfig:
     """Command line (and ``--config`` file) into a :class:`SoftPlcConfig`."""
+    from plc.softplc.process import SoftPlcConfig
+    from plc.softplc.task import TaskConfig, read_task_config
+
     task_config = TaskConfig()
     if args.config is not None:
         root = Section(load_yaml(args.config), str(args.config))
@@ -213,6 +216,8 @@ def run_check(args: argparse.Namespace) -> int:
     """``check [--dialect D] [DIR]``: print each warning; 0 if there is none, 1 if there are,
     2 on bad input."""
     try:
+        from plc.softplc.dialect_check import check_project
+
         found = check_project(args.dir, args.dialect or DEFAULT_DIALECT)
     except StError as exc:
         Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
@@ -226,6 +231,8 @@ def run_check(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     """``export --plcopen FILE.xml [--st DIR]``: 0 when written, 2 on bad input."""
     try:
+        from plc.softplc.plcopen_files import export_file
+
         count = export_file(args.st, args.plcopen, args.program)
     except StError as exc:
         Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
@@ -237,6 +244,8 @@ def run_export(args: argparse.Namespace) -> int:
 def run_import(args: argparse.Namespace) -> int:
     """``import FILE.xml --st DIR``: 0 when written, 2 on bad input."""
     try:
+        from plc.softplc.plcopen_files import import_file
+
         done = import_file(args.xml, args.st)
     except StError as exc:
         Console(stderr=True).print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
@@ -252,6 +261,8 @@ def run(args: argparse.Namespace) -> int:
     command = getattr(args, "command", None)
     if command is not None:
         return {"check": run_check, "export": run_export, "import": run_import}[command](args)
+    from plc.softplc.process import SoftPlc
+
     console = terminal.console()
     err = terminal.console(stderr=True)
     _log_warnings(err)

@@ -22,6 +22,10 @@ from __future__ import annotations
 
 DIALECTS = ("codesys", "iec")
 DEFAULT_DIALECT = "codesys"  # the AC500 V3's compiler is CODESYS V3
+BACKENDS = ("compiled", "python")
+"""What runs the scans: ``compiled``, numba code over flat state (the default for ST read
+from files); ``python``, the semantic reference (the default for ST given as text: a numba
+compile costs seconds, and text is not cached)."""
 
 
 def check_dialect(dialect: str) -> str:

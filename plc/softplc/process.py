@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dpkit.pacer import wait_until
+from plc import ST_DIR
 from plc.cycle import check_program_cycle
 from plc.softplc.image import IoImage
 from plc.softplc.project import compile_st
@@ -33,7 +34,6 @@ from plc.tags import TAGS_FILE, check_against_program, load_tags
 
 _log = logging.getLogger(__name__)
 
-ST_DIR = Path(__file__).resolve().parents[1] / "st"
 COMM_FAULTS = "SYS.udiCommFaults"
 """The runtime status tag of :attr:`SoftPlc.comm_faults` (role ``status:comm_faults``)."""
 

@@ -10,7 +10,7 @@ from . import iectypes as t
 from .coercion import coerce
 from .compiled import CompiledInstance, CompiledModule, generate
 from .compiler import CompiledCode, compile_sources
-from .dialects import DEFAULT_DIALECT, check_dialect
+from .dialects import BACKENDS, DEFAULT_DIALECT, check_dialect
 from .errors import StError, StNameError, StTypeError
 from .instance import ScanCounts
 from .numba_lang import NotCompilableError
@@ -22,10 +22,6 @@ from .values import unpack_ops
 from .watchdog import ScanBudget, cpu_costs
 
 _TIME_MASK = 0xFFFFFFFF
-BACKENDS = ("compiled", "python")
-"""``compiled``: numba code over flat state (the default for ST read from files);
-``python``: the semantic reference (the default for ST given as text: a numba compile
-costs seconds, and text is not cached)."""
 
 
 def compile_st(
