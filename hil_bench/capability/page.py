@@ -28,20 +28,24 @@ def _worst_group(doc: dict, i: int) -> str:
     return doc["cases"]["worst"].get("group", [""] * len(doc["headings_deg"]))[i]
 
 
-def _point_links(doc: dict, case: str, base: Path) -> list[str | None]:
-    """Per heading: the report of the trial at the limit (or the step that failed)."""
-    links = []
+def limiting_runs(doc: dict, case: str) -> list[dict | None]:
+    """Per heading: the trial at the limit of ``case`` (or at the first step, which
+    failed), from a time-domain study's ``runs``; None where none ran."""
+    out = []
     r = doc["cases"][case]
     for i, h in enumerate(doc["headings_deg"]):
         owner = _worst_group(doc, i) if case == "worst" else case
         step = r["number"][i] if r["number"][i] > 0 else 1
-        link = None
-        for t in doc.get("runs", []):
-            if t["case"] == owner and t["heading_deg"] == h and t["step"] == step:
-                link = f"{base.as_posix()}/{t['folder']}/report.html"
-                break
-        links.append(link)
-    return links
+        found = (t for t in doc.get("runs", [])
+                 if t["case"] == owner and t["heading_deg"] == h and t["step"] == step)  # fmt: skip
+        out.append(next(found, None))
+    return out
+
+
+def _point_links(doc: dict, case: str, base: Path) -> list[str | None]:
+    """Per heading: the report of the trial at the limit (or the step that failed)."""
+    return [None if t is None else f"{base.as_posix()}/{t['folder']}/report.html"
+            for t in limiting_runs(doc, case)]  # fmt: skip
 
 
 def _polar(studies: list[tuple[dict, Path]], key: str, label: str, png: Path | None = None) -> str:

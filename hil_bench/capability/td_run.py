@@ -111,14 +111,30 @@ def run_time_domain(
         doc["cases"]["worst"]["group"] = worst_group
     write_text_atomic(out / "capability.json", json.dumps(doc, indent=1) + "\n")
     _csv(out, doc)
+    drawn = draw_limiting_reports(out, doc)
     from hil_bench.capability.cli import write_study_page
 
     write_study_page(out, args.overlay)
     text = doc["notation"]["text"] if doc["notation"] else "no notation (needs intact and worst)"
     console.print(f"{text}  (time-domain, {len(trials)} trials, criteria {args.criteria})")
     console.print(DIRECTION_CONVENTION)
-    console.print(f"wrote {out / 'capability.json'}, capability.csv and capability.html")
+    console.print(f"wrote {out / 'capability.json'}, capability.csv and capability.html; "
+                  f"the reports of the {drawn} limiting trials (any other: hil-bench report "
+                  "TRIAL/run)")  # fmt: skip
     return 0
+
+
+def draw_limiting_reports(out: Path, doc: dict) -> int:
+    """Draw the report of each trial the page links (the one at each heading's limit, per
+    case) where it is not drawn yet; the number of such trials."""
+    from hil_bench.capability.page import limiting_runs
+    from hil_bench.session import finish
+
+    folders = {t["folder"] for case in doc["cases"] for t in limiting_runs(doc, case) if t}
+    for folder in sorted(folders):
+        if not (out / folder / "report.html").exists():
+            finish(out / folder)
+    return len(folders)
 
 
 def _document(args, vessel_path, vessel, table, heading_list, wanted, numbers, trials) -> dict:

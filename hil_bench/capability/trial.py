@@ -64,7 +64,9 @@ def run_trial(campaign: str, scenario: dict, tags: dict) -> dict:
     folder.mkdir(parents=True)
     source = folder / "input.yaml"
     source.write_text(yaml.safe_dump(scenario, sort_keys=False))
-    result = run_scenario(load_scenario(source), folder / "run")
+    # no report: nobody reads most trials; the limiting ones are drawn after the campaign
+    # (hil_bench.capability.td_run), any other on demand by ``hil-bench report``
+    result = run_scenario(load_scenario(source), folder / "run", report=False)
     graded = {c["name"]: c for c in result.summary["criteria"]}
     summary = {
         "id": trial_id(scenario),

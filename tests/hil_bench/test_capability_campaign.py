@@ -62,10 +62,24 @@ def test_each_limit_holds_and_the_step_above_fails(serial):
         above = [r["passed"] for r in mine if r["step"] == number[i] + 1]
         assert at and all(at), h
         assert above and not any(above), h
-        for r in mine:  # every point opens as a normal report
-            assert (out / r["folder"] / "report.html").exists()
+        for r in mine:  # the point at the limit opens as a normal report; no other is drawn
             assert (out / r["folder"] / "summary.json").exists()
+            limiting = r["step"] == max(number[i], 1)
+            assert (out / r["folder"] / "report.html").exists() == limiting, r
     assert doc["cases"]["intact"]["limiting_wind_m_s"] == [1.5] * 4
+
+
+def test_any_other_trial_is_drawn_on_demand(serial):
+    """A trial the page does not link has its log and summary: ``hil-bench report`` draws
+    it as a normal report."""
+    out, (number, _) = serial
+    doc = json.loads((out / "capability.json").read_text())
+    other = next(r for r in doc["runs"] if r["step"] == number[0] + 1)
+    folder = out / other["folder"]
+    assert not (folder / "report.html").exists()
+    drawn = hil_bench("report", str(folder), timeout=300)
+    assert drawn.returncode in (0, 1), drawn.stderr  # the step above the limit fails
+    assert "<html" in (folder / "report.html").read_text()
 
 
 def test_local_cluster_and_a_resume_give_the_serial_numbers(serial, tmp_path):
