@@ -5,8 +5,9 @@
 2. Time-domain: SIL-ST trials of the ST regulator on an embedded LocalCluster (one
    single-threaded worker per core), intact and worst, one seed, ``--td-duration-s`` trials
    at ``--td-headings-step``. The full polar (36 headings, 20-minute trials) is the issue's
-   15-minute target; the default here is every 90° so that it finishes in minutes. Its
-   trials per minute per worker give the scaling to a cluster.
+   15-minute target (``--full``; ``td_wall_s`` is its wall time); the default here is every
+   90° so that it finishes in minutes. Its trials per minute per worker give the scaling
+   to a cluster.
 
 Exit status: 0; 1 if a study wrote no result, a trial count is zero or a notation is
 missing (the timing would not be of a real study). The last line printed is JSON.
@@ -38,10 +39,14 @@ def _study(out: Path, *args: str) -> tuple[float, dict]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--td-headings-step", type=float, default=90.0)
+    ap.add_argument("--full", action="store_true",
+                    help="the full time-domain polar: 36 headings (--td-headings-step 10)")  # fmt: skip
     ap.add_argument("--td-duration-s", type=float, default=1200.0)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", type=Path, help="keep the studies here (default: a temp folder)")
     args = ap.parse_args()
+    if args.full:
+        args.td_headings_step = 10.0
     root = args.out or Path(tempfile.mkdtemp(prefix="capability-bench-"))
     cases = "intact,worst,bus_A,bus_B"
     qs_s = 0.0
