@@ -40,7 +40,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--td-headings-step", type=float, default=90.0)
     ap.add_argument("--full", action="store_true",
-                    help="the full time-domain polar: 36 headings (--td-headings-step 10)")  # fmt: skip
+                    help="the full time-domain polar: 36 headings (step 10)")  # fmt: skip
     ap.add_argument("--td-duration-s", type=float, default=1200.0)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", type=Path, help="keep the studies here (default: a temp folder)")
