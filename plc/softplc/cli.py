@@ -118,9 +118,11 @@ def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfi
     if args.config is not None:
         root = Section(load_yaml(args.config), str(args.config))
         task_config = read_task_config(root)
-        for key in ("modbus", "opcua", "word_order", "speed"):
+        for key in ("modbus", "opcua", "word_order"):
             if root.has(key):
                 setattr(args, key, root.raw(key))
+        if root.has("speed"):  # the bound of --speed holds in the file too
+            args.speed = root.number("speed", min_value=SPEED_RANGE[0], max_value=SPEED_RANGE[1])
         root.done()
     if args.cycle_ms is not None:
         try:
@@ -146,8 +148,6 @@ def config_from_args(args: argparse.Namespace, console: Console) -> SoftPlcConfi
         if not isinstance(users, dict) or not all(isinstance(v, str) for v in users.values()):
             raise ParameterError(f"{args.users}: expected a mapping of user: password")
         options["users"] = dict(users)
-    if args.speed <= 0:
-        raise ParameterError("--speed must be > 0")
     return SoftPlcConfig(
         st_path=args.st, tags_path=args.tags, program=args.program, task=task_config,
         speed=float(args.speed), modbus=modbus, word_order=args.word_order, opcua=opcua,

@@ -162,3 +162,16 @@ def test_bad_options_exit_2_naming_them(args, message):
     assert out.returncode == 2, out.stdout + out.stderr
     assert message in out.stderr
     assert "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("speed", ["1e-300", "0", "nan", "5000"])
+def test_a_config_files_speed_is_bound_as_the_option_is(tmp_path, speed):
+    """The --config file's ``speed`` passed unchecked: 1e-300 overflowed the pacer."""
+    config = tmp_path / "plc.yaml"
+    config.write_text(f"cycle_ms: 50\nspeed: {speed}\n")
+    out = subprocess.run([sys.executable, "-m", "plc.softplc", "--opcua", "off", "--modbus",
+                          "off", "--config", str(config)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert f"{config}:2" in out.stderr and "speed" in out.stderr
+    assert "Traceback" not in out.stderr
