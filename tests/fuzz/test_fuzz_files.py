@@ -608,7 +608,8 @@ def test_a_message_is_printed_as_written(tmp_path: Path, text: str, key: str) ->
 
 
 def test_a_scenario_name_is_printed_as_written(tmp_path: Path) -> None:
+    """Markup in a name is text ('/' cannot be in a name: it names the run folder)."""
     path = tmp_path / "s.yaml"
-    path.write_text(HEAD.replace("name: r", 'name: "[/x]"'), encoding="utf-8")
+    path.write_text(HEAD.replace("name: r", 'name: "[bold red]x[x]"'), encoding="utf-8")
     status, out, err = cli("validate", str(path))
-    assert status == 0 and out == f"ok {path}: [/x], 10 s on sil\n", out + err
+    assert status == 0 and out == f"ok {path}: [bold red]x[x], 10 s on sil\n", out + err
