@@ -15,6 +15,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 
+import numpy as np
+
+from plc.frames import FrameLayout
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel
 
@@ -50,32 +53,32 @@ class PlcStateEvents:
         self, tags: list[Tag], log: Callable[[float, str, str], None], watch: Iterable[str] = ()
     ) -> None:
         roles = TagRoles.of(tags)
-        self._mode_tag = roles.status.get("mode")
-        self._alarms = sorted(roles.alarms.items())
+        slot = FrameLayout(tags).output_slot
+        mode_tag = roles.status.get("mode")
+        self._mode_slot = None if mode_tag is None else slot[mode_tag]
+        self._alarms = [(name, slot[tag]) for name, tag in sorted(roles.alarms.items())]
         watched = set(watch)
-        self._watched = {name: tag for name, tag in self._alarms if name in watched}
+        self._watched = {name: k for name, k in self._alarms if name in watched}
         self._high: dict[str, bool] = {}  # each watched alarm's, from the first step
         self._log = log
         self._mode = math.nan
         self._first = True
 
-    def __call__(
-        self, t_s: float, vessel: Vessel, inputs: dict[str, float], outputs: dict[str, float]
-    ) -> None:
-        """See the outputs of the step that ended at ``t_s``."""
+    def __call__(self, t_s: float, vessel: Vessel, inputs: np.ndarray, outputs: np.ndarray) -> None:
+        """See the output frame of the step that ended at ``t_s``."""
         if self._first:
             self._first = False
-            for name, tag in self._alarms:
-                if outputs.get(tag, 0.0) > 0.5:
+            for name, k in self._alarms:
+                if outputs[k] > 0.5:
                     self._log(t_s, "alarm_standing", name)
-            self._high = {name: outputs.get(tag, 0.0) > 0.5 for name, tag in self._watched.items()}
-        for name, tag in self._watched.items():
-            high = outputs.get(tag, 0.0) > 0.5
+            self._high = {name: bool(outputs[k] > 0.5) for name, k in self._watched.items()}
+        for name, k in self._watched.items():
+            high = bool(outputs[k] > 0.5)
             if high != self._high[name]:
                 self._high[name] = high
                 self._log(t_s, "alarm_raised" if high else "alarm_cleared", name)
-        if self._mode_tag is not None:
-            mode = outputs.get(self._mode_tag, math.nan)
+        if self._mode_slot is not None:
+            mode = float(outputs[self._mode_slot])
             if mode == mode and mode != self._mode:  # not NaN, and changed
                 self._mode = mode
                 self._log(t_s, "plc_mode", mode_name(mode))

@@ -24,6 +24,7 @@ import numpy as np
 from hil_bench.csv_writer import COUNT, WRITE_FAILED
 from hil_bench.grading import Grader
 from hil_bench.runner import Bench
+from plc.frames import FrameLayout
 from plc.tags import FROM_PLC, Tag, TagRoles
 from vessel_model import Vessel
 
@@ -79,7 +80,8 @@ class Recorder:
         The run folder; ``log.csv`` and ``events.csv`` are created in it.
     vessel : Vessel
     tags : list of Tag
-        Every output tag of the PLC gets a ``plc.{tag}`` column.
+        Every output tag of the PLC gets a ``plc.{tag}`` column, in the order of the output
+        frame (:class:`plc.frames.FrameLayout`).
     bench : Bench
         Source of the set-point, link state and step timing.
     every_steps : int
@@ -111,8 +113,9 @@ class Recorder:
         self.every_steps = max(1, int(every_steps))
         self.flush_s = flush_s
         self.grader = grader
-        self.plc_tags = [t.tag for t in tags if t.direction == FROM_PLC]
+        layout = FrameLayout(tags)
         self.columns = log_columns(vessel, tags)
+        self._plc_at = self.columns.index("timing.lateness_ms") - len(layout.outputs)
         n = len(self.columns)
         self._block = np.zeros((_BLOCK_ROWS, n))
         self._rows = 0
@@ -123,6 +126,9 @@ class Recorder:
         self._invalid_last_step = False
         self._alive = True
         self._stopped_tag = TagRoles.of(tags).status.get("stopped")
+        self._stopped_slot = (
+            None if self._stopped_tag is None else layout.output_slot[self._stopped_tag]
+        )
         self._plc_stopped = False
         log = self.folder / "log.csv"
         log.write_text(",".join(self.columns) + "\n", encoding="utf-8")
@@ -143,7 +149,7 @@ class Recorder:
         self.rows_written = 0
 
     # ------------------------------------------------------------ observer
-    def __call__(self, t_s: float, vessel: Vessel, inputs: dict, outputs: dict) -> None:
+    def __call__(self, t_s: float, vessel: Vessel, inputs: np.ndarray, outputs: np.ndarray) -> None:
         """Account the step's timing; every ``every_steps`` steps, add a row."""
         bench = self.bench
         if bench.lateness_s > self._late_max_s:
@@ -157,7 +163,7 @@ class Recorder:
             self._invalid_last_step = True
         else:
             self._invalid_last_step = False
-        stopped = self._stopped_tag is not None and outputs.get(self._stopped_tag, 0.0) > 0.5
+        stopped = self._stopped_slot is not None and outputs[self._stopped_slot] > 0.5
         if stopped != self._plc_stopped:  # the PLC's task stopped (E2), or runs again
             self._plc_stopped = stopped
             if stopped:
@@ -186,7 +192,7 @@ class Recorder:
         return (f"{reason or f'{self._stopped_tag} set: its task stopped (E2)'}; "
                 "outputs at their safe values")  # fmt: skip
 
-    def _fill(self, row: np.ndarray, t_s: float, outputs: dict) -> None:
+    def _fill(self, row: np.ndarray, t_s: float, outputs: np.ndarray) -> None:
         v, bench = self.vessel, self.bench
         op = bench.operator
         eta, et, nu = v.eta, v.eta_total, v.nu
@@ -227,10 +233,8 @@ class Recorder:
         for values in (pl.bus_load_w, pl.bus_available_w, pl.gen_load_w):
             np.multiply(values, 1e-3, out=row[k : k + len(values)])
             k += len(values)
-        nan = math.nan
-        for tag in self.plc_tags:
-            row[k] = outputs.get(tag, nan)
-            k += 1
+        k = self._plc_at + len(outputs)
+        row[self._plc_at : k] = outputs
         row[k : k + 7] = (
             1e3 * self._late_max_s,
             1e3 * self._compute_sum_s / self.every_steps,

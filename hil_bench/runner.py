@@ -32,6 +32,7 @@ import numpy as np
 from hil_bench.bench_io import BenchIO
 from hil_bench.clock import FastClock
 from hil_bench.links.base import NULL_HEALTH, LinkHealth, NullHealth, PlcLink
+from plc.frames import FrameLayout, FrameView
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel
 
@@ -46,8 +47,10 @@ class SimulationDivergedError(RuntimeError):
         self.t_s = t_s
 
 
-Observer = Callable[[float, Vessel, dict[str, float], dict[str, float]], None]
-"""Called after each step with (t_s, vessel, PLC inputs, PLC outputs)."""
+Observer = Callable[[float, Vessel, np.ndarray, np.ndarray], None]
+"""Called after each step with (t_s, vessel, PLC input frame, PLC output frame), the frames
+in the layout of the run's tags (:class:`plc.frames.FrameLayout`); an observer keeps no
+reference to them past the call."""
 
 
 @dataclass
@@ -157,7 +160,7 @@ def run(
     clock: FastClock | None = None,
     manipulators: Sequence[Manipulator] = (),
     bench: Bench | None = None,
-    until: Callable[[dict[str, float]], bool] | None = None,
+    until: Callable[[FrameView], bool] | None = None,
 ) -> RunStats:
     """Run the closed loop for ``duration_s`` simulated seconds, or until ``until``.
 
@@ -173,15 +176,17 @@ def run(
     bench : Bench, optional
         Shared with the manipulators and observers; made here if not given.
     until : callable, optional
-        Asked after each step with the PLC's outputs; the run ends when it says True.
+        Asked after each step with the PLC's outputs by name; the run ends when it says
+        True.
 
     Raises
     ------
     SimulationDivergedError
         At the first step after which the vessel's state is not finite.
     """
-    io = BenchIO(tags, vessel)
-    status = TagRoles.of(tags).status.values()
+    layout = FrameLayout(tags)
+    io = BenchIO(tags, vessel, layout)
+    status = [(tag, layout.output_slot[tag]) for tag in TagRoles.of(tags).status.values()]
     io.operator.update(mode=1.0, north_m=setpoint[0], east_m=setpoint[1], heading_deg=setpoint[2])
     if bench is None:
         bench = Bench(vessel, io.operator)
@@ -205,9 +210,9 @@ def run(
     start = time.perf_counter()
     clock.start(dt_s)
     done = 0
-    outputs: dict[str, float] = {}
-    inputs: dict[str, float] = {}
-    held: dict[str, float] | None = None
+    outputs = layout.output_frame()
+    inputs = io.inputs
+    held: np.ndarray | None = None
     try:
         for k in range(steps):
             t_work = time.perf_counter()
@@ -218,25 +223,25 @@ def run(
             if bench.link_was_up:
                 held = None
                 inputs = io.read_inputs()
-                outputs = link.exchange(t, inputs)
+                outputs = link.exchange_frame(t, inputs, layout)
                 vessel.set_command_loss(not health.alive)
                 io.apply_outputs(outputs)
                 bench.invalid_outputs, bench.invalid_tag = io.invalid_outputs, io.invalid_tag
             else:
                 if held is None:  # the PLC keeps the last inputs it got, heartbeat included
-                    held = dict(inputs)
+                    held = inputs.copy()
                 inputs = held
-                outputs = link.exchange(t, held)  # read for the log only
+                outputs = link.exchange_frame(t, held, layout)  # read for the log only
                 vessel.set_command_loss(True)
             vessel.step(dt_s)
             for obs in observers:
                 obs(vessel.t, vessel, inputs, outputs)
-            if not (np.isfinite(vessel.eta).all() and np.isfinite(vessel.nu).all()):
+            if not np.isfinite(vessel.hull.state).all():  # the pose and velocities
                 raise SimulationDivergedError(vessel.t)
             compute[k % ring] = bench.compute_s = time.perf_counter() - t_work
             done = k + 1
             lateness[k % ring] = bench.lateness_s = clock.wait()
-            if until is not None and until(outputs):
+            if until is not None and until(FrameView(layout, outputs)):
                 break
     finally:
         wall = time.perf_counter() - start
@@ -251,5 +256,5 @@ def run(
         simulated_s=done * dt_s,
         overruns=pacer.overruns if pacer is not None else 0,
         rtt_s=link.health.round_trips(),
-        plc_status={tag: outputs[tag] for tag in status if tag in outputs},
+        plc_status={tag: float(outputs[k]) for tag, k in status if not math.isnan(outputs[k])},
     )

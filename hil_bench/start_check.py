@@ -27,12 +27,15 @@ import math
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
 from hil_bench.plc_state import STANDBY
 from hil_bench.runner import Bench, run
 from hil_bench.scenario import Scenario
 from hil_bench.targets import BrokenRunError
+from plc.frames import FrameLayout
 from plc.tags import Tag, TagRoles
 from vessel_model import Vessel, load_vessel
 
@@ -67,7 +70,7 @@ class _Watch:
 
     hold: Vessel
     eta: tuple[float, float, float]
-    heartbeat: str
+    heartbeat: int  # its slot in the output frame
     link: PlcLink
     least_wall_s: float
     # (perf_counter s of the read that saw it, of the read before, count) of the first
@@ -85,8 +88,8 @@ class _Watch:
         self.hold.set_state(list(self.eta))
         bench.operator["mode"] = float(STANDBY)  # the PLC is checked, not yet in charge
 
-    def observe(self, t_s: float, vessel: Vessel, inputs: dict, outputs: dict) -> None:
-        beat = outputs.get(self.heartbeat, math.nan)
+    def observe(self, t_s: float, vessel: Vessel, inputs: np.ndarray, outputs: np.ndarray) -> None:
+        beat = float(outputs[self.heartbeat])
         now = time.perf_counter()
         if self.seen is not None and beat != self.seen and math.isfinite(beat):
             change = (now, self.seen_at, beat)
@@ -158,7 +161,8 @@ def check_start(
     cycle_ms = float(scenario.plc.cycle_ms)
     hold = load_vessel(scenario.vessel, seed=scenario.environment.seed)
     hold.set_environment(scenario.environment)
-    watch = _Watch(hold, scenario.initial_eta, heartbeat, link, CHECK_WALL_S)
+    slot = FrameLayout(tags).output_slot[heartbeat]
+    watch = _Watch(hold, scenario.initial_eta, slot, link, CHECK_WALL_S)
     run(hold, link, tags, MAX_CHECK_S, scenario.dt_s, scenario.setpoint, [watch.observe],
         clock=clock, manipulators=[watch], until=watch.until)  # fmt: skip
     if watch.first is None or watch.last is None:

@@ -24,6 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
+from plc.frames import FrameLayout
 from plc.tags import FROM_PLC, Tag, TagRoles
 
 MISS_LIMIT = 3
@@ -263,19 +264,32 @@ NULL_HEALTH = NullHealth()
 """Shared by every in-process link (it never changes)."""
 
 
+class ByName:
+    """:meth:`PlcLink.exchange_frame` for a link that exchanges values by tag name through
+    its ``exchange(t_s, inputs) -> outputs`` (the network links, whose exchange takes
+    milliseconds of wall clock; naming a frame takes microseconds)."""
+
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        """The frame named, exchanged, and the outputs as a new frame."""
+        outputs = self.exchange(t_s, layout.named_inputs(inputs))  # type: ignore[attr-defined]
+        return layout.output_frame(outputs)
+
+
 class PlcLink(Protocol):
     """Feedback to the PLC, commands back.
 
-    ``exchange`` hands the PLC the bench's inputs at time ``t_s`` and returns the
-    latest outputs the PLC has published by then; a PLC may be a cycle late,
-    and that lateness is part of what is tested. ``health`` says whether the PLC is
-    there (:class:`LinkHealth` for a network link, :data:`NULL_HEALTH` in process).
+    ``exchange_frame`` hands the PLC the bench's input frame at time ``t_s`` and returns
+    the latest output frame the PLC has published by then (:mod:`plc.frames`); a PLC may
+    be a cycle late, and that lateness is part of what is tested. ``health`` says whether
+    the PLC is there (:class:`LinkHealth` for a network link, :data:`NULL_HEALTH` in
+    process).
     """
 
     health: LinkHealth | NullHealth
 
-    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        """Inputs by tag in; latest outputs by tag out."""
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        """Input frame in; the latest output frame out (the link's own: do not modify it;
+        a new one is a new array)."""
         ...
 
     def close(self) -> None:

@@ -31,6 +31,7 @@ from hil_bench.links.base import (
     COMMON_OPTIONS,
     FROM_ROLES,
     MISS_LIMIT,
+    ByName,
     LinkError,
     LinkHealth,
     heartbeat_of,
@@ -65,7 +66,7 @@ class _DeadlineError(Exception):
     """The exchange ran out of its time budget."""
 
 
-class ModbusLink:
+class ModbusLink(ByName):
     """A :class:`~hil_bench.links.base.PlcLink` to a Modbus TCP server (AC500 or soft-PLC).
 
     Parameters

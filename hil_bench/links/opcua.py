@@ -46,6 +46,7 @@ from hil_bench.links.base import (
     COMMON_OPTIONS,
     FROM_ROLES,
     MISS_LIMIT,
+    ByName,
     LinkError,
     LinkHealth,
     heartbeat_of,
@@ -121,7 +122,7 @@ def parse_security(security: str | None) -> tuple[type, ua.MessageSecurityMode] 
     return POLICIES[parts[0]], MODES[parts[1]]
 
 
-class OpcUaLink:
+class OpcUaLink(ByName):
     """A :class:`~hil_bench.links.base.PlcLink` over OPC UA, for a synchronous caller.
 
     Parameters

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from hil_bench.links.base import NULL_HEALTH
+from plc.frames import FrameLayout
 from plc.reference import Regulator
 
 
@@ -22,14 +25,16 @@ class SilLink:
         self.regulator = regulator or Regulator()
         self.cycle_s = self.regulator.p.cycle_s
         self._next_s: float | None = None  # the first scan at the first exchange
-        self._outputs: dict[str, float] = {}
+        self._outputs: np.ndarray | None = None
 
-    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        """Scan if a cycle is due at ``t_s``; return the latest outputs."""
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        """Scan if a cycle is due at ``t_s``; return the latest output frame. The reference
+        regulator works by tag name: the frames are named and unnamed here."""
         if self._next_s is None:
             self._next_s = t_s
+            self._outputs = layout.output_frame()
         while self._next_s <= t_s + 1e-9:
-            self._outputs = self.regulator.step(inputs)
+            self._outputs = layout.output_frame(self.regulator.step(layout.named_inputs(inputs)))
             self._next_s += self.cycle_s
         return self._outputs
 

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from hil_bench.links.base import NULL_HEALTH
 from plc.cycle import check_program_cycle
+from plc.frames import FrameLayout
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.task import PlcTask, TaskConfig
@@ -15,7 +18,7 @@ ST_DIR = Path(__file__).resolve().parents[2] / "plc" / "st"
 
 
 class SoftPlcLink:
-    """Hands frames to a :class:`PlcTask` running on simulation time.
+    """Hands frames (:mod:`plc.frames`) to a :class:`PlcTask` running on simulation time.
 
     Parameters
     ----------
@@ -51,26 +54,29 @@ class SoftPlcLink:
         check_against_program(tags, instance.variables(), where=f"tags for {program}")
         check_program_cycle(instance, config.cycle_ms, "plc.cycle_ms")
         self.task = PlcTask(TaggedProgram(instance, tags), config)
-        self._frame: dict[str, float] | None = None
+        self._frame: np.ndarray | None = None
         self._t0_s: float | None = None
 
-    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        """Send the inputs at ``t_s``, run the scans due by then, return the latest outputs.
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        """Send the input frame at ``t_s``, run the scans due by then, return the latest
+        output frame (``layout`` must be the task's: the same tags).
 
         The PLC is switched on at the first exchange: its clock counts from there (a
         settled start's pre-roll begins before the run's t = 0). The outputs carry the
         runtime's ``SYS.*`` status as of the frame's arrival, as the soft-PLC process
         publishes them in its image.
         """
+        task = self.task
         if self._t0_s is None:
+            if (layout.inputs, layout.outputs) != (task.layout.inputs, task.layout.outputs):
+                raise ValueError("the bench's frame layout is not the soft-PLC's tags'")
             self._t0_s = t_s
         t_s -= self._t0_s
-        task = self.task
-        task.write_inputs(t_s, inputs)
+        task.write_frame(t_s, inputs)
         task.advance(t_s)
-        frame = task.read_outputs(t_s)
+        frame = task.read_frame(t_s)
         if frame is not self._frame:  # a newly published frame: stamp it once
-            frame.update(task.status(t_s))
+            task.stamp(frame, t_s)
             self._frame = frame
         return frame
 

@@ -231,6 +231,9 @@ class _Strings(_Ints):
 class CompiledInstance(ScanCounts):
     """A running PROGRAM on the compiled backend; the interface of ``ProgramInstance``."""
 
+    takes_arrays = True
+    """Its scatter functions take float and bool arrays as they come, without lists."""
+
     def __init__(self, project, program: PouInfo, cycle_ms: int, module: CompiledModule) -> None:
         self.project = project
         self.cycle_ms = int(cycle_ms)
@@ -295,9 +298,9 @@ class CompiledInstance(ScanCounts):
         index = np.array([self.slot(path)[1] for path in paths], np.int64)
         F = self.F
 
-        def put(values: list[float]) -> None:
+        def put(values: list[float] | np.ndarray) -> None:
             with np.errstate(over="ignore"):  # beyond the REAL range: an infinity, as f32
-                F[index] = np.array(values, np.float64).astype(np.float32)
+                F[index] = np.asarray(values, np.float64).astype(np.float32)
 
         return put
 
@@ -306,7 +309,7 @@ class CompiledInstance(ScanCounts):
         index = np.array([self.slot(path)[1] for path in paths], np.int64)
         B = self.B
 
-        def put(values: list[bool]) -> None:
+        def put(values: list[bool] | np.ndarray) -> None:
             B[index] = values
 
         return put

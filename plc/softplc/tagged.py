@@ -1,9 +1,13 @@
-"""A program instance seen through the tag list: values by tag, in and out."""
+"""A program instance seen through the tag list: frames (:mod:`plc.frames`) or values by
+tag, in and out."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
+import numpy as np
+
+from plc.frames import FrameLayout
 from plc.softplc import iectypes as t
 from plc.softplc.project import ProgramInstance, coerce
 from plc.softplc.runtime import round_real
@@ -23,7 +27,7 @@ def to_iec(tag: Tag, value: float) -> bool | int | float:
 
 
 class TaggedProgram:
-    """Write inputs, scan, read outputs, all by tag name.
+    """Write inputs, scan, read outputs: as frames in the tag file's layout, or by name.
 
     Parameters
     ----------
@@ -47,6 +51,50 @@ class TaggedProgram:
         self._put_reals = instance.scatter_reals(self._reals)
         self._put_bools = instance.scatter_bools(self._bools)
         self._out_names, self._gather = instance.gather(self.outputs)
+        self._arrays = getattr(instance, "takes_arrays", False)
+        self.layout = FrameLayout(tags)
+        into = self.layout.input_slot
+        self._in_reals = np.array([into[name] for name in self._reals], np.int64)
+        self._in_bools = np.array([into[name] for name in self._bools], np.int64)
+        self._in_rest = np.array([into[name] for name in self._rest], np.int64)
+        out = self.layout.output_slot
+        self._out_slots = np.array([out[name] for name in self._out_names], np.int64)
+        by_name = {t.tag: t for t in tags}
+        self._out_types = [_python_type(by_name[name]) for name in self.outputs]
+
+    def write_frame(self, frame: np.ndarray) -> None:
+        """Copy an input frame into the program's I/O image, each kind in one call.
+
+        Values convert as :meth:`write` converts them.
+        """
+        reals, bools = frame[self._in_reals], frame[self._in_bools] != 0.0
+        if not self._arrays:  # the Python backend computes on Python floats and bools
+            reals, bools = reals.tolist(), bools.tolist()
+        self._put_reals(reals)
+        self._put_bools(bools)
+        if len(self._rest):
+            self._write_items(zip(self._rest, frame[self._in_rest].tolist(), strict=True))
+
+    def input_frame(self) -> np.ndarray:
+        """A new input frame of the program's input values now (inputs it lacks 0)."""
+        frame = self.layout.input_frame()
+        slot = self.layout.input_slot
+        for name in self.inputs:
+            frame[slot[name]] = float(self.instance[name])
+        return frame
+
+    def read_frame(self) -> np.ndarray:
+        """A new output frame of the program's outputs (the runtime's slots NaN)."""
+        frame = self.layout.output_frame()
+        frame[self._out_slots] = self._gather()
+        return frame
+
+    def named(self, frame: np.ndarray) -> dict[str, bool | int | float]:
+        """The program's outputs in ``frame`` by tag, each of its tag's Python type."""
+        slot = self.layout.output_slot
+        values = frame.tolist()
+        kinds = zip(self.outputs, self._out_types, strict=True)
+        return {name: kind(values[slot[name]]) for name, kind in kinds}
 
     def write(self, inputs: dict[str, float]) -> None:
         """Copy input values into the program's I/O image (unknown names are an error).
@@ -91,6 +139,13 @@ class TaggedProgram:
         self.write(inputs)
         self.instance.scan()
         return self.read()
+
+
+def _python_type(tag: Tag) -> type:
+    """The Python type of ``tag``'s value by name: bool, int or float."""
+    if tag.iec_type == "BOOL":
+        return bool
+    return int if tag.iec_type in INTEGER_TYPES else float
 
 
 def _plan(tag: Tag, holder: object, item: str | int, typ: t.IecType) -> tuple:

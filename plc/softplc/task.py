@@ -33,6 +33,10 @@ from plc.softplc.project import BACKENDS
 from plc.softplc.tagged import TaggedProgram
 from plc.softplc.watchdog import CPU_US_PER_OP, cpu_costs, modelled_us
 
+STATUS_TAGS = ("SYS.udiScans", "SYS.rCycleMinMs", "SYS.rCycleAvgMs", "SYS.rCycleMaxMs",
+               "SYS.udiOverruns", "SYS.xStopped")  # fmt: skip
+"""The runtime's status tags the task publishes, in the order of :meth:`PlcTask.status`."""
+
 
 @dataclass(frozen=True)
 class TaskConfig:
@@ -167,15 +171,20 @@ class PlcTask:
         self.cycle_s = config.cycle_ms / 1000.0
         self.stats = TaskStats()
         self._rng = np.random.default_rng([config.seed, 0x7A5C])
-        self._inputs: deque[tuple[float, dict[str, float]]] = deque()
-        self._latched: dict[str, float] = {}
-        self._published: deque[tuple[float, dict[str, float]]] = deque()
-        self._outputs: dict[str, float] = program.read()
+        self.layout = program.layout
+        self._inputs: deque[tuple[float, np.ndarray]] = deque()
+        self._latched: np.ndarray | None = None  # nothing arrived: the program's own values
+        self._sent: np.ndarray | None = None  # the newest frame sent, for writes by name
+        self._published: deque[tuple[float, np.ndarray]] = deque()
+        self._outputs = program.read_frame()
         self._next_k = 1  # the first scan runs at one cycle, as on the instance clock
         self._busy_until_s = 0.0
         self._overruns_in_row = 0
-        self._safe = {name: 0.0 for name in program.outputs}
-        self._safe.update(safe_outputs or {})
+        safe = {name: 0.0 for name in program.outputs}
+        self._safe = self.layout.output_frame({**safe, **(safe_outputs or {})})
+        slot = self.layout.output_slot
+        self._status_slots = [(k, slot.get(name)) for k, name in enumerate(STATUS_TAGS)]
+        self._status_slots = [(k, at) for k, at in self._status_slots if at is not None]
         self._cost_us = cpu_costs(config.cpu)
         self._measured = config.execution == "measured"
         wd_ms = config.cycle_ms if config.watchdog_ms is None else config.watchdog_ms
@@ -191,12 +200,23 @@ class PlcTask:
         jitter = self._rng.uniform(0.0, jitter_ms) if jitter_ms > 0.0 else 0.0
         return (fixed_ms + jitter) / 1000.0
 
-    def write_inputs(self, t_s: float, inputs: dict[str, float]) -> None:
-        """The bench sends an input frame at ``t_s``; it arrives after the input delay."""
+    def write_frame(self, t_s: float, frame: np.ndarray) -> None:
+        """The bench sends an input frame at ``t_s`` (copied); it arrives after the input
+        delay."""
         arrival = t_s + self._delay_s(self.config.input_delay_ms, self.config.input_jitter_ms)
         arrival = max(arrival, self._last_arrival_s)  # one stream: frames keep their order
         self._last_arrival_s = arrival
-        self._inputs.append((arrival, dict(inputs)))
+        self._sent = frame.copy()
+        self._inputs.append((arrival, self._sent))
+
+    def write_inputs(self, t_s: float, inputs: dict[str, float]) -> None:
+        """A client sends some inputs by tag at ``t_s``: the newest frame sent with those
+        changed (at first, the program's input values), as :meth:`write_frame`."""
+        frame = self.program.input_frame() if self._sent is None else self._sent.copy()
+        slot = self.layout.input_slot
+        for name, value in inputs.items():
+            frame[slot[name]] = value
+        self.write_frame(t_s, frame)
 
     def advance(self, t_s: float) -> None:
         """Run every scan due at or before ``t_s``."""
@@ -208,9 +228,10 @@ class PlcTask:
 
     def _scan(self, start_s: float) -> None:
         while self._inputs and self._inputs[0][0] <= start_s + 1e-9:
-            self._latched.update(self._inputs.popleft()[1])
+            self._latched = self._inputs.popleft()[1]
         prog = self.program
-        prog.write(self._latched)
+        if self._latched is not None:
+            prog.write_frame(self._latched)
         instance = prog.instance
         st = self.stats
         try:
@@ -253,7 +274,7 @@ class PlcTask:
         else:
             self._overruns_in_row = 0
         publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
-        self._published.append((publish, prog.read()))
+        self._published.append((publish, prog.read_frame()))
 
     def _stop(self, at_s: float, fault: str) -> None:
         """The CPU stops at ``at_s`` (AC500 error E2) for ``fault``: from then on, safe
@@ -262,7 +283,7 @@ class PlcTask:
         self.stats.fault = fault
         self.stats.stopped_at_s = at_s
         self._published = deque((when, values) for when, values in self._published if when < at_s)
-        self._published.append((at_s, dict(self._safe)))
+        self._published.append((at_s, self._safe.copy()))
 
     def next_event_s(self) -> float:
         """When something is next due: a scan, or a publication still in flight (s)."""
@@ -275,18 +296,33 @@ class PlcTask:
         """The runtime's status tags (``SYS.*``) as of PLC time ``t_s`` (the latest by
         default): a task stopped by its watchdog shows stopped from the watchdog's firing on,
         not from the start of the scan it stopped."""
-        st = self.stats
-        return {
-            "SYS.udiScans": st.scans % 4294967296,
-            "SYS.rCycleMinMs": st.exec_min_ms if st.scans else 0.0,
-            "SYS.rCycleAvgMs": st.exec_avg_ms,
-            "SYS.rCycleMaxMs": st.exec_max_ms,
-            "SYS.udiOverruns": st.overruns % 4294967296,
-            "SYS.xStopped": st.stopped and t_s >= st.stopped_at_s - 1e-9,
-        }
+        return dict(zip(STATUS_TAGS, self._status_values(t_s), strict=True))
 
-    def read_outputs(self, t_s: float) -> dict[str, float]:
-        """The newest outputs the bench has received by ``t_s``."""
+    def _status_values(self, t_s: float) -> tuple:
+        """The values of :data:`STATUS_TAGS` as of ``t_s``."""
+        st = self.stats
+        return (
+            st.scans % 4294967296,
+            st.exec_min_ms if st.scans else 0.0,
+            st.exec_avg_ms,
+            st.exec_max_ms,
+            st.overruns % 4294967296,
+            st.stopped and t_s >= st.stopped_at_s - 1e-9,
+        )
+
+    def stamp(self, frame: np.ndarray, t_s: float) -> None:
+        """Write :meth:`status` as of ``t_s`` into the runtime's slots of ``frame``."""
+        values = self._status_values(t_s)
+        for k, at in self._status_slots:
+            frame[at] = values[k]
+
+    def read_frame(self, t_s: float) -> np.ndarray:
+        """The newest output frame the bench has received by ``t_s`` (the task's own: do
+        not modify it; a new one is a new array)."""
         while self._published and self._published[0][0] <= t_s + 1e-9:
             self._outputs = self._published.popleft()[1]
         return self._outputs
+
+    def read_outputs(self, t_s: float) -> dict[str, float]:
+        """The program's outputs of :meth:`read_frame` by tag."""
+        return self.program.named(self.read_frame(t_s))

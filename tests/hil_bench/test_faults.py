@@ -24,6 +24,7 @@ from hil_bench.faults import Timeline
 from hil_bench.links import SilLink, SoftPlcLink
 from hil_bench.runner import Bench, run
 from hil_bench.scenario import load_scenario
+from plc.frames import FrameLayout, FrameView
 from plc.tags import TAGS_FILE, load_tags
 from vessel_model import load_vessel
 from vessel_model.thrusters import S_ANGLE, S_N, S_PITCH, S_THRUST
@@ -31,6 +32,7 @@ from vessel_model.thrusters import S_ANGLE, S_N, S_PITCH, S_THRUST
 ROOT = Path(__file__).resolve().parents[2]
 PSV = ROOT / "vessel_model" / "data" / "psv.yaml"
 TAGS = load_tags(TAGS_FILE)
+LAYOUT = FrameLayout(TAGS)
 DT = 0.05
 BEAM_SEA = """
 environment:
@@ -63,8 +65,8 @@ class Trace:
                 "island": pl.island.copy(),
                 "available_w": pl.bus_available_w.copy(),
                 "operator": dict(self.bench.operator),
-                "inputs": dict(inputs),
-                "outputs": dict(outputs),
+                "inputs": LAYOUT.named_inputs(inputs),
+                "outputs": dict(FrameView(LAYOUT, outputs)),
                 "wind_kn": vessel.environment.wind.speed_kn if vessel.environment.wind else 0.0,
                 "current_kn": (
                     vessel.environment.current.speed_kn if vessel.environment.current else 0.0

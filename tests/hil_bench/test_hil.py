@@ -98,7 +98,7 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
     period = 0.02
 
     def step(link) -> None:
-        outputs = link.exchange(vessel.t, io.read_inputs())
+        outputs = link.exchange_frame(vessel.t, io.read_inputs(), io.layout)
         vessel.set_command_loss(not link.health.alive)
         io.apply_outputs(outputs)
         vessel.step(DT_S)

@@ -22,6 +22,7 @@ from hil_bench.links.base import NULL_HEALTH
 from hil_bench.recorder import Recorder, log_columns
 from hil_bench.runlog import iter_log, read_events
 from hil_bench.runner import Bench, run
+from plc.frames import FrameLayout
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -41,10 +42,10 @@ class PoisonedPlc:
         self.plc = SilLink()
         self.poisoned = 0
 
-    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        out = dict(self.plc.exchange(t_s, inputs))
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        out = self.plc.exchange_frame(t_s, inputs, layout).copy()
         if BAD_FROM_S - 1e-9 <= t_s < BAD_TO_S - 1e-9:
-            out[BAD_TAG] = math.nan if t_s < 5.5 - 1e-9 else math.inf
+            out[layout.output_slot[BAD_TAG]] = math.nan if t_s < 5.5 - 1e-9 else math.inf
             self.poisoned += 1
         return out
 

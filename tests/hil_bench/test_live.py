@@ -24,6 +24,7 @@ from hil_bench.recorder import Recorder
 from hil_bench.runner import Bench
 from hil_bench.scenario import load_scenario
 from hil_bench.session import run_scenario
+from plc.frames import FrameLayout
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -132,6 +133,7 @@ def test_recorder_events_reach_the_view_as_they_happen(tmp_path, vessel):
     console = _console(terminal=True)
     view = LiveView(console, DURATION_S, bench, refresh_s=0.0)
     recorder = Recorder(tmp_path, vessel, load_tags(), bench, echo=view.event)
+    layout = FrameLayout(load_tags())
     lost_printed_at = None
     with view:
         recorder.event(0.0, "run_start", "target modbus://127.0.0.1:1502")
@@ -141,7 +143,7 @@ def test_recorder_events_reach_the_view_as_they_happen(tmp_path, vessel):
                 health.miss("[timed out] reading registers 200..266")  # no markup
             elif k == 200:
                 health.answered(t_s, 0.001, 5.0)
-            recorder(t_s, vessel, {}, {})
+            recorder(t_s, vessel, layout.input_frame(), layout.output_frame())
             if lost_printed_at is None and _events(console):
                 lost_printed_at = k  # printed by the recorder's step, before the view's
             view(t_s, vessel, {}, {})

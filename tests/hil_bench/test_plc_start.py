@@ -23,6 +23,7 @@ from hil_bench.plc_state import PlcStateEvents
 from hil_bench.readiness import FRESH_S
 from hil_bench.scenario import load_scenario
 from hil_bench.session import run_scenario
+from plc.frames import FrameLayout
 from plc.tags import load_tags
 
 VESSEL = {"thrusters": [], "generators": []}
@@ -99,7 +100,7 @@ def test_mode_changes_and_alarms_standing_at_the_first_step_are_events():
         {mode: 7.0, wd: 1.0, sat: 0.0},
     ]
     for k, out in enumerate(frames):
-        watch(0.5 * (k + 1), None, {}, out)
+        watch(0.5 * (k + 1), None, None, FrameLayout(tags).output_frame(out))
     assert events == [
         (0.5, "alarm_standing", "watchdog"), (0.5, "plc_mode", "standby"),
         (1.0, "plc_mode", "auto"), (2.5, "plc_mode", "safe"), (3.0, "plc_mode", "mode 7"),

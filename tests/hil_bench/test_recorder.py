@@ -27,11 +27,13 @@ from hil_bench.links import SilLink
 from hil_bench.recorder import Recorder
 from hil_bench.runner import Bench, run
 from hil_bench.scenario import load_scenario
-from plc.tags import FROM_PLC, TAGS_FILE, load_tags
+from plc.frames import FrameLayout, FrameView
+from plc.tags import TAGS_FILE, load_tags
 from vessel_model import load_vessel
 
 ROOT = Path(__file__).resolve().parents[2]
 TAGS = load_tags(TAGS_FILE)
+LAYOUT = FrameLayout(TAGS)
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -105,9 +107,8 @@ class Snapshot:
             r[f"power.bus_{bus}_available_kw"] = pl.bus_available_w[b] / 1e3
         for g, name in enumerate(pl.gen_names):
             r[f"power.{name}_load_kw"] = pl.gen_load_w[g] / 1e3
-        for t in TAGS:
-            if t.direction == FROM_PLC:
-                r[f"plc.{t.tag}"] = outputs.get(t.tag, math.nan)
+        for name, value in FrameView(LAYOUT, outputs).items():
+            r[f"plc.{name}"] = value
         self.rows.append(r)
 
 
@@ -244,7 +245,7 @@ def test_flush_s_zero_writes_each_row_at_once(tmp_path):
     rec = Recorder(tmp_path, vessel, TAGS, bench, every_steps=3, flush_s=0.0)
     for k in range(1, 13):
         vessel.step(0.05)
-        rec(vessel.t, vessel, {}, {})
+        rec(vessel.t, vessel, LAYOUT.input_frame(), LAYOUT.output_frame())
         deadline = time.monotonic() + 60.0  # a timeout, not a speed
         while len(_read_csv(tmp_path / "log.csv")[1]) < k // 3 and time.monotonic() < deadline:
             time.sleep(0.005)

@@ -22,6 +22,7 @@ from hil_bench.runlog import read_events
 from hil_bench.runner import SimulationDivergedError, run
 from hil_bench.scenario import load_scenario
 from hil_bench.session import run_scenario
+from plc.frames import FrameLayout
 from plc.tags import load_tags
 from vessel_model import load_vessel
 
@@ -206,7 +207,7 @@ def test_watched_alarms_log_their_rises_and_clears():
     frames = [{WATCHDOG: 1.0}, {WATCHDOG: 0.0, sat: 1.0}, {WATCHDOG: 1.0}, {WATCHDOG: 1.0},
               {WATCHDOG: 0.0}]  # fmt: skip
     for k, out in enumerate(frames):
-        watch(0.5 * (k + 1), None, {}, out)
+        watch(0.5 * (k + 1), None, None, FrameLayout(load_tags()).output_frame(out))
     assert events == [
         (0.5, "alarm_standing", "watchdog"), (1.0, "alarm_cleared", "watchdog"),
         (1.5, "alarm_raised", "watchdog"), (2.5, "alarm_cleared", "watchdog"),

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from hil_bench.links.softplc import SoftPlcLink
+from plc.frames import FrameView
 from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram, to_iec
 from plc.softplc.task import CPU_US_PER_OP, PlcTask, TaskConfig
@@ -715,34 +716,38 @@ def real_tags():
     return load_tags()
 
 
-def _zero_frame(tags, heartbeat: int) -> dict[str, float]:
-    frame = {t.tag: 0.0 for t in tags if t.direction == TO_PLC}
-    frame["GVL_IO.udiBenchHeartbeat"] = float(heartbeat)
-    return frame
+def _exchange(link: SoftPlcLink, t_s: float, heartbeat: int) -> FrameView:
+    """An input frame of zeros but the bench heartbeat, exchanged at ``t_s``; the outputs."""
+    layout = link.task.layout
+    frame = layout.input_frame()
+    frame[layout.input_slot["GVL_IO.udiBenchHeartbeat"]] = heartbeat
+    return FrameView(layout, link.exchange_frame(t_s, frame, layout))
 
 
 def test_softplc_link_heartbeat_counts_scans(real_tags):
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
-    link.exchange(0.0, _zero_frame(real_tags, 0))  # the PLC switches on: its time 0
+    _exchange(link, 0.0, 0)  # the PLC switches on: its time 0
+    # every output but the count the soft-PLC process's servers alone keep
+    published = sorted(t.tag for t in real_tags if t.direction == FROM_PLC)
+    published.remove("SYS.udiCommFaults")
     # off the scan grid: every scan due by t has published (exec is a few µs)
     for i, t in enumerate([0.02, 0.07, 0.12, 0.37, 0.99, 1.26]):
-        out = link.exchange(t, _zero_frame(real_tags, i))
-        assert sorted(out) == sorted(t.tag for t in real_tags if t.direction == FROM_PLC)
+        out = _exchange(link, t, i)
+        assert sorted(name for name, value in out.items() if not math.isnan(value)) == published
         n = math.floor(t / 0.05)
         assert link.task.stats.scans == n
         assert out["GVL_IO.udiPlcHeartbeat"] == n
         # the runtime's status rides along, as in the soft-PLC process's image
-        assert out["SYS.udiScans"] == n and out["SYS.xStopped"] is False
+        assert out["SYS.udiScans"] == n and out["SYS.xStopped"] == 0.0
         assert out["SYS.rCycleMaxMs"] == link.task.stats.exec_max_ms
     link.close()
 
 
 def test_softplc_link_on_the_scan_grid_lags_one_cycle(real_tags):
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
-    link.exchange(0.0, _zero_frame(real_tags, 0))  # the PLC switches on: its time 0
+    _exchange(link, 0.0, 0)  # the PLC switches on: its time 0
     for k in range(1, 16):
-        t = 0.05 * k
-        out = link.exchange(t, _zero_frame(real_tags, k))
+        out = _exchange(link, 0.05 * k, k)
         assert link.task.stats.scans == k
         assert out["GVL_IO.udiPlcHeartbeat"] == k - 1
     assert 0 < link.task.stats.exec_min_ms < 50
@@ -752,8 +757,8 @@ def test_softplc_link_clock_counts_from_the_first_exchange(real_tags):
     # switched on at bench time 100 s (a settled start's pre-roll begins before t = 0):
     # its scans fall at 100.05, 100.10, ... s, so by 100.12 s two have run
     link = SoftPlcLink(real_tags, TaskConfig(cycle_ms=50))
-    assert link.exchange(100.0, _zero_frame(real_tags, 0))["SYS.udiScans"] == 0
-    out = link.exchange(100.12, _zero_frame(real_tags, 1))
+    assert _exchange(link, 100.0, 0)["SYS.udiScans"] == 0
+    out = _exchange(link, 100.12, 1)
     assert link.task.stats.scans == 2 and out["GVL_IO.udiPlcHeartbeat"] == 2
 
 

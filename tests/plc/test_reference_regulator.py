@@ -15,6 +15,7 @@ import pytest
 
 from hil_bench.links.sil import SilLink
 from hil_bench.runner import run
+from plc.frames import FrameLayout, FrameView
 from plc.reference import Regulator, load_parameters
 from plc.tags import load_tags
 from vessel_model import DEFAULT_DT_S, Environment, load_vessel
@@ -221,8 +222,10 @@ def _closed_loop(duration_s, setpoint, env=None, start=None, every=1):
     if start is not None:
         vessel.set_state(start)
     rows = []
+    layout = FrameLayout(load_tags())
 
-    def observe(t, v, inputs, outputs):
+    def observe(t, v, inputs, frame):
+        outputs = FrameView(layout, frame)
         k = round(t / DEFAULT_DT_S)
         if k % every == 0:
             s = v.thrusters.s

@@ -23,6 +23,7 @@ from hil_bench.runlog import read_run
 from hil_bench.runner import run
 from hil_bench.scenario import load_scenario
 from hil_bench.suite import run_suite
+from plc.frames import FrameLayout
 from plc.softplc import StError, compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.tags import load_tags
@@ -88,8 +89,9 @@ def test_backends_agree_on_the_paper_case_recorded_inputs(projects):
     vessel = load_vessel("psv", seed=1)
     vessel.set_environment(scenario.environment)
     frames: list[dict] = []
+    layout = FrameLayout(load_tags())
     run(vessel, SilLink(), load_tags(), 600.0, 0.05, (0.0, 0.0, 0.0),
-        [lambda t, v, i, o: frames.append(dict(i))])  # fmt: skip
+        [lambda t, v, i, o: frames.append(layout.named_inputs(i))])  # fmt: skip
     assert drive(projects, frames, full_every=200) == 12_000
 
 
