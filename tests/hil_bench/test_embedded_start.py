@@ -1,8 +1,10 @@
-"""An embedded soft-PLC that cannot start ends the run at once: status 3, its own error.
+"""An embedded soft-PLC that cannot start ends the run at once, with its own error.
 
-The child compiles the ST and checks the tag file itself, so these errors are its own:
-``hil-bench run`` must show them (one line, file:line or file and tag) instead of waiting
-out the port timeout, and keep the child's output in the run folder.
+An ST that does not compile is refused before the child starts (status 2, a configuration
+error, at its file:line, as on the in-process target). The child checks the tag file
+itself, so that error is its own: ``hil-bench run`` must show it (one line, file and tag,
+status 3) instead of waiting out the port timeout, and keep the child's output in the run
+folder.
 """
 
 from __future__ import annotations
@@ -48,11 +50,11 @@ def test_an_st_compile_error_ends_the_run_with_its_file_and_line(tmp_path):
     scenario = tmp_path / "s.yaml"
     scenario.write_text(SCENARIO.format(extra="plc: {st: st}"), encoding="utf-8")
     out = hil_bench("run", str(scenario), "--out", str(tmp_path / "run"))
-    assert out.returncode == BROKEN, out.stdout + out.stderr
+    # a configuration error, found before the child is started: exit 2, as on softplc
+    assert out.returncode == 2, out.stdout + out.stderr
     line = _one_line(out.stderr)
-    assert "did not start" in line and f"{gyros}:{row + 1}:" in line  # ST lines count from 1
-    assert "exited with status 2" in line and "syntax error" in line
-    assert f"{gyros}:{row + 1}:" in (tmp_path / "run" / "softplc.log").read_text()
+    assert f"{gyros}:{row + 1}:" in line and "syntax error" in line  # ST lines count from 1
+    assert not (tmp_path / "run" / "softplc.log").exists()
 
 
 def test_a_tag_the_st_program_lacks_ends_the_run_naming_file_and_tag(tmp_path):
