@@ -24,6 +24,7 @@ from .coercion import coerce
 from .compiler import CompiledCode
 from .emitter import Emitter
 from .errors import StError, StRuntimeError, StTypeError
+from .frame_io import get_frame, put_frame
 from .instance import ScanCounts
 from .layout import (
     COST_BIN,
@@ -231,9 +232,6 @@ class _Strings(_Ints):
 class CompiledInstance(ScanCounts):
     """A running PROGRAM on the compiled backend; the interface of ``ProgramInstance``."""
 
-    takes_arrays = True
-    """Its scatter functions take float and bool arrays as they come, without lists."""
-
     def __init__(self, project, program: PouInfo, cycle_ms: int, module: CompiledModule) -> None:
         self.project = project
         self.cycle_ms = int(cycle_ms)
@@ -298,9 +296,9 @@ class CompiledInstance(ScanCounts):
         index = np.array([self.slot(path)[1] for path in paths], np.int64)
         F = self.F
 
-        def put(values: list[float] | np.ndarray) -> None:
+        def put(values: list[float]) -> None:
             with np.errstate(over="ignore"):  # beyond the REAL range: an infinity, as f32
-                F[index] = np.asarray(values, np.float64).astype(np.float32)
+                F[index] = np.array(values, np.float64).astype(np.float32)
 
         return put
 
@@ -309,10 +307,56 @@ class CompiledInstance(ScanCounts):
         index = np.array([self.slot(path)[1] for path in paths], np.int64)
         B = self.B
 
-        def put(values: list[bool] | np.ndarray) -> None:
+        def put(values: list[bool]) -> None:
             B[index] = values
 
         return put
+
+    def frame_io(
+        self, inputs: list[tuple[str, int]], outputs: list[tuple[str, int]]
+    ) -> tuple[Callable[[np.ndarray], None], Callable[[np.ndarray], None]]:
+        """Frame I/O in one compiled call each way (:mod:`plc.softplc.frame_io`).
+
+        Parameters
+        ----------
+        inputs : list of (path, slot)
+            REAL and BOOL variables, each with its slot in an input frame.
+        outputs : list of (path, slot)
+            REAL, BOOL and integer variables, each with its slot in an output frame.
+
+        Returns
+        -------
+        put, get : callable
+            ``put(frame)`` stores the inputs as :meth:`scatter_reals` and
+            :meth:`scatter_bools` do; ``get(frame)`` writes the outputs into their slots.
+        """
+        views = {id(v): k for k, v in self._views.items()}
+
+        def split(pairs: list[tuple[str, int]]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+            kinds: dict[str, list[tuple[int, int]]] = {"F": [], "B": [], "K": []}
+            for path, at in pairs:
+                holder, item, _ = self.slot(path)
+                kind = views[id(holder)]
+                if kind not in kinds:
+                    raise StTypeError(f"'{path}' is a STRING: no frame slot holds it")
+                kinds[kind].append((item, at))
+            return {
+                k: tuple(np.array([pair[j] for pair in c], np.int64) for j in (0, 1))
+                for k, c in kinds.items()
+            }
+
+        i, o = split(inputs), split(outputs)
+        if len(i["K"][0]):
+            raise StTypeError("put_frame stores REAL and BOOL variables only")
+        F, B, K = self.F, self.B, self.K
+
+        def put(frame: np.ndarray) -> None:
+            put_frame(frame, F, *i["F"], B, *i["B"])
+
+        def get(frame: np.ndarray) -> None:
+            get_frame(frame, F, *o["F"], B, *o["B"], K, *o["K"])
+
+        return put, get
 
     def gather(self, paths: list[str]) -> tuple[list[str], Callable[[], list]]:
         """As :meth:`ProgramInstance.gather`: REALs, then BOOLs, then integers, each kind

@@ -51,7 +51,6 @@ class TaggedProgram:
         self._put_reals = instance.scatter_reals(self._reals)
         self._put_bools = instance.scatter_bools(self._bools)
         self._out_names, self._gather = instance.gather(self.outputs)
-        self._arrays = getattr(instance, "takes_arrays", False)
         self.layout = FrameLayout(tags)
         into = self.layout.input_slot
         self._in_reals = np.array([into[name] for name in self._reals], np.int64)
@@ -59,6 +58,15 @@ class TaggedProgram:
         self._in_rest = np.array([into[name] for name in self._rest], np.int64)
         out = self.layout.output_slot
         self._out_slots = np.array([out[name] for name in self._out_names], np.int64)
+        frame_io = getattr(instance, "frame_io", None)  # the compiled backend's
+        self._frame_io = (
+            None
+            if frame_io is None
+            else frame_io(
+                [(n, into[n]) for n in self._reals + self._bools],
+                [(n, out[n]) for n in self._out_names],
+            )
+        )
         by_name = {t.tag: t for t in tags}
         self._out_types = [_python_type(by_name[name]) for name in self.outputs]
 
@@ -67,11 +75,11 @@ class TaggedProgram:
 
         Values convert as :meth:`write` converts them.
         """
-        reals, bools = frame[self._in_reals], frame[self._in_bools] != 0.0
-        if not self._arrays:  # the Python backend computes on Python floats and bools
-            reals, bools = reals.tolist(), bools.tolist()
-        self._put_reals(reals)
-        self._put_bools(bools)
+        if self._frame_io is not None:
+            self._frame_io[0](frame)
+        else:  # the Python backend, on Python floats and bools
+            self._put_reals(frame[self._in_reals].tolist())
+            self._put_bools((frame[self._in_bools] != 0.0).tolist())
         if len(self._rest):
             self._write_items(zip(self._rest, frame[self._in_rest].tolist(), strict=True))
 
@@ -86,7 +94,10 @@ class TaggedProgram:
     def read_frame(self) -> np.ndarray:
         """A new output frame of the program's outputs (the runtime's slots NaN)."""
         frame = self.layout.output_frame()
-        frame[self._out_slots] = self._gather()
+        if self._frame_io is not None:
+            self._frame_io[1](frame)
+        else:
+            frame[self._out_slots] = self._gather()
         return frame
 
     def named(self, frame: np.ndarray) -> dict[str, bool | int | float]:
