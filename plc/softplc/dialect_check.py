@@ -37,6 +37,7 @@ from pathlib import Path
 from . import nodes as n
 from .declared_types import Declarations, conversion_target
 from .dialects import DEFAULT_DIALECT, check_dialect
+from .expressions import describe
 from .parser import parse_source
 from .source import load_sources
 from .standard_names import (
@@ -390,13 +391,7 @@ def _start(e: n.Expr) -> n.Pos:
 
 def _text(e: n.Expr) -> str:
     """``e`` as written, for a variable (``GVL.arX``, ``fb.ar[...]``); else ``a value``."""
-    if isinstance(e, n.Name):
-        return e.name
-    if isinstance(e, n.Member):
-        return f"{_text(e.base)}.{e.name}"
-    if isinstance(e, n.Index):
-        return f"{_text(e.base)}[...]"
-    return "a value"
+    return describe(e, "a value")
 
 
 def _walk(obj: object) -> Iterator[object]:

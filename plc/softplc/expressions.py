@@ -537,12 +537,13 @@ def _check_size(value: object, pos: n.Pos, what: str) -> None:
         raise error_at(StTypeError, f"{what} exceeds {MAX_CONST_BITS} bits", pos)
 
 
-def describe(e: n.Expr) -> str:
-    """ST text of a variable access, for messages."""
+def describe(e: n.Expr, other: str = "expression") -> str:
+    """ST text of a variable access (``GVL.arX``, ``fb.ar[...]``), for messages; ``other``
+    for anything else."""
     if isinstance(e, n.Name):
         return e.name
     if isinstance(e, n.Member):
-        return f"{describe(e.base)}.{e.name}"
+        return f"{describe(e.base, other)}.{e.name}"
     if isinstance(e, n.Index):
-        return f"{describe(e.base)}[...]"
-    return "expression"
+        return f"{describe(e.base, other)}[...]"
+    return other

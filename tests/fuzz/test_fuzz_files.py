@@ -33,6 +33,7 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+from textlines import line_of
 
 from hil_bench.cli import main
 from hil_bench.scenario import load_scenario, needed_roles
@@ -391,13 +392,6 @@ def test_mutated_vessel_file_through_validate(scenario_copy: Path, vessel_dir, c
 # Each bug the fuzzers (or the probing around them) found, with the exact message now.
 # Line numbers are found in the text written, never typed in.
 HEAD = "name: r\nvessel: psv\ntarget: sil\nduration_s: 10\n"
-
-
-def line_of(text: str, marker: str) -> int:
-    """1-based line of the only line of ``text`` holding ``marker``."""
-    hits = [k for k, ln in enumerate(text.splitlines(), 1) if marker in ln]
-    assert len(hits) == 1, marker
-    return hits[0]
 
 
 def refused(path: Path) -> str:

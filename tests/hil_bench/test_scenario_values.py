@@ -11,19 +11,13 @@ from pathlib import Path
 
 import pytest
 import yaml
+from textlines import line_of
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 HEAD = "name: v\nvessel: psv\ntarget: sil\nduration_s: 100\n"
-
-
-def line_of(text: str, marker: str) -> int:
-    """1-based line of the only line of ``text`` holding ``marker``."""
-    hits = [k for k, ln in enumerate(text.splitlines(), 1) if marker in ln]
-    assert len(hits) == 1, marker
-    return hits[0]
 
 
 def refused(tmp_path: Path, text: str) -> str:

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 from clirun import hil_bench
+from textlines import line_of
 
 from dpkit import yamlfile
 from dpkit.yamlfile import ParameterError, load_yaml
@@ -28,13 +29,6 @@ def loader(request, monkeypatch) -> str:
     if request.param == "pure-python":
         monkeypatch.setattr(yamlfile, "LOADER", PURE)
     return request.param
-
-
-def line_of(text: str, marker: str) -> int:
-    """1-based line of the only line of ``text`` holding ``marker``."""
-    hits = [k for k, ln in enumerate(text.splitlines(), 1) if marker in ln]
-    assert len(hits) == 1, marker
-    return hits[0]
 
 
 def refused(tmp_path: Path, text: str) -> str:
