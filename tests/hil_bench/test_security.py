@@ -5,6 +5,7 @@ and a scenario that cannot make the bench write outside its run folder."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import inspect
 import io
 import stat
@@ -16,6 +17,7 @@ from clirun import hil_bench
 from rich.console import Console
 
 from dpkit.certs import ensure_certificate
+from dpkit.yamlfile import ParameterError
 from hil_bench.certs import ensure_client_certificate
 from hil_bench.scenario import load_scenario
 from hil_bench.session import run_scenario
@@ -88,14 +90,20 @@ def test_yaml_that_would_run_code_is_refused_and_runs_nothing(tmp_path, where):
 
 
 def test_a_scenario_name_cannot_lead_the_run_folder_out_of_runs(tmp_path, monkeypatch):
-    """The folder name comes from the scenario's name: separators and dots are defused."""
+    """The folder name comes from the scenario's name: a file's name with a separator is
+    refused at its line, and one made otherwise (a program's Scenario) is defused."""
     case = tmp_path / "case.yaml"
-    case.write_text(f"extends: {CALM_BOX}\nname: ../../../escaped\ntarget: sil\n"
-                    "duration_s: 4\ncriteria: {settle_s: 1}\ntimeline: []\n")  # fmt: skip
+    text = (f"extends: {CALM_BOX}\nname: ../../../escaped\ntarget: sil\n"
+            "duration_s: 4\ncriteria: {settle_s: 1}\ntimeline: []\n")  # fmt: skip
+    case.write_text(text)
+    with pytest.raises(ParameterError, match=r"case\.yaml:2: name: must not hold '/'"):
+        load_scenario(case)
+    case.write_text(text.replace("../../../escaped", "escaped"))
+    scenario = dataclasses.replace(load_scenario(case), name="../../../escaped")
     work = tmp_path / "work"
     work.mkdir()
     monkeypatch.chdir(work)
-    result = run_scenario(load_scenario(case), report=False)
+    result = run_scenario(scenario, report=False)
     runs = (work / "runs").resolve()
     assert result.folder.resolve().parent == runs
     assert sorted(p.name for p in tmp_path.iterdir()) == ["case.yaml", "work"]
