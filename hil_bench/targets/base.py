@@ -56,8 +56,6 @@ class Target:
     by_url : bool
         A scenario names it by a URL of scheme ``kind`` (a PLC on the network), not by
         ``kind`` alone.
-    link_options : tuple of str
-        The ``link:`` keys it reads (beside ``speed`` and ``tags``, which every kind reads).
     """
 
     kind: ClassVar[str]
@@ -66,7 +64,6 @@ class Target:
     runs_st: ClassVar[bool] = False
     switches_estimator: ClassVar[bool] = False
     by_url: ClassVar[bool] = False
-    link_options: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, name: str) -> None:
         self.name = name
@@ -78,11 +75,6 @@ class Target:
         """``link.speed`` where the scenario gives none, from the ``plc`` section's
         ``speed`` (the soft-PLC the bench starts itself runs at it): 1, real time."""
         return 1.0
-
-    def run_speed(self, scenario: Scenario, asked: float | None) -> float | None:
-        """The ratio of simulated to wall time the run must hold: the PLC's on the wall
-        clock, ``asked`` (None: as fast as it can) for an in-process target."""
-        return scenario.link["speed"] if self.wall_clock else asked
 
     def runs_params_file(self, scenario: Scenario) -> bool:
         """Its regulator runs on ``plc/params.yaml``: the reference's, and the shipped ST's

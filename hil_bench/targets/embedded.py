@@ -44,10 +44,6 @@ class EmbeddedTarget(NetworkTarget):
         return (f"ST program on the embedded soft-PLC over OPC UA, wall clock "
                 f"×{scenario.link['speed']:g}")  # fmt: skip
 
-    def program(self, scenario: Scenario) -> tuple[Path, str, str]:
-        folder, pattern, _ = super().program(scenario)
-        return folder, pattern, self.runs_program
-
     @contextlib.contextmanager
     def open(
         self, scenario: Scenario, tags: list[Tag], folder: Path, speed: float | None

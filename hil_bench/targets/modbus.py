@@ -3,9 +3,8 @@ AC500's %MW area, or a soft-PLC process) (HIL)."""
 
 from __future__ import annotations
 
-from hil_bench.targets.network import COMMON_LINK_OPTIONS, NetworkTarget
+from hil_bench.targets.network import NetworkTarget
 
 
 class ModbusTarget(NetworkTarget):
     kind = "modbus"
-    link_options = (*COMMON_LINK_OPTIONS, "word_order")

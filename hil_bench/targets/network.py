@@ -19,9 +19,6 @@ from plc.tags import Tag
 if TYPE_CHECKING:
     from hil_bench.scenario import Scenario
 
-COMMON_LINK_OPTIONS = ("timeout_s", "miss_limit")
-"""``link:`` keys every network link reads."""
-
 
 class NetworkTarget(Target):
     """A PLC at the URL ``name``, on the wall clock at the link's speed."""
@@ -29,7 +26,10 @@ class NetworkTarget(Target):
     mode = "HIL"
     wall_clock = True
     by_url = True
-    runs_program = "the PLC at {url}: its program cannot be read by the bench, so these are the bench's copy of the ST, which it may or may not run"  # noqa: E501
+    runs_program = (
+        "the PLC at {url}: its program cannot be read by the bench, so these are the "
+        "bench's copy of the ST, which it may or may not run"
+    )
 
     def plc_host(self) -> str | None:
         """The PLC's host by address: two ports of one host are one PLC (its Modbus and its
