@@ -13,7 +13,14 @@ from hil_bench.criteria import Criteria, Defaults, read_criteria
 from hil_bench.faults import Event, read_timeline
 from hil_bench.limits import MAX_DURATION_S, MAX_PREROLL_S
 from hil_bench.preroll import PREROLL_S, RAMP_S, STATES, Preroll
-from hil_bench.targets import DEFAULT_TARGET, SPEED_BOUNDS, Target, check_target, target_of
+from hil_bench.targets import (
+    DEFAULT_TARGET,
+    SPEED_BOUNDS,
+    TARGETS,
+    Target,
+    check_target,
+    target_of,
+)
 from plc.cycle import check_cycle, shipped_cycle_s
 from plc.param_schema import ESTIMATORS
 from plc.softplc.process import ST_DIR
@@ -97,36 +104,49 @@ def _st_path(s: Section) -> Path:
     return path
 
 
-def _link_options(s: Section, default_speed: float) -> dict:
-    """The ``link`` section; paths are resolved against the folder of the file that states
-    them. ``speed`` defaults to ``default_speed``."""
+def _link_options(
+    s: Section, kind: Target, default_speed: float, overrides: Mapping[str, object]
+) -> tuple[dict, list[str]]:
+    """The ``link`` section, read against the options ``kind`` declares: its values (paths
+    resolved against the folder of the file that states them, ``speed`` by default
+    ``default_speed``), and the keys dropped.
 
-    def path(key: str) -> Path:
-        return Path(s.where_of(key)).parent / s.text(key)
+    A key only another kind takes is refused, naming the kinds that take it, unless the
+    target was overridden (``overrides`` has ``target``): then it was the file's own
+    target's, and it is dropped. A key the overrides set is never dropped.
 
-    speed = s.number("speed", default_speed, min_value=SPEED_BOUNDS[0], max_value=SPEED_BOUNDS[1])
-    out: dict = {"speed": speed}
-    if s.has("tags"):
-        out["tags"] = path("tags")
-    if s.has("word_order"):
-        out["word_order"] = s.text("word_order", choices=("big", "little"))
-    if s.has("timeout_s"):
-        out["timeout_s"] = s.number("timeout_s", positive=True, max_value=60.0)
-    if s.has("miss_limit"):
-        out["miss_limit"] = s.integer("miss_limit", min_value=1, max_value=1000)
-    if s.has("security"):
-        out["security"] = s.text("security")
-    for key in ("certificate", "private_key", "server_certificate"):
-        if s.has(key):  # read, never made: a scenario cannot make the bench write elsewhere
-            out[key] = path(key)
-            if not out[key].is_file():
-                raise s.error(key, f"no such file {out[key]}; a scenario names certificates "
-                              "and keys, it does not make them")  # fmt: skip
-    for key in ("username", "password"):
-        if s.has(key):
-            out[key] = s.text(key)
-    s.done()
-    return out
+    Raises
+    ------
+    ParameterError
+        At the file:line of the first bad key.
+    """
+    out: dict = {}
+    for option in kind.link_options:
+        value = option.read(s, default_speed if option.key == "speed" else None)
+        if value is not None:
+            out[option.key] = value
+    dropped = []
+    for key in s.data:
+        if kind.link_option(str(key)) is not None:
+            continue
+        takers = [k.form() for k in TARGETS.values() if k.link_option(str(key)) is not None]
+        if not takers:
+            raise s.error(str(key), "unknown key")
+        if "target" in overrides and f"link.{key}" not in overrides:
+            dropped.append(str(key))
+            continue
+        why = f"not an option of the target {kind.name}; {_taken_by(takers)}"
+        if f"link.{key}" in overrides:  # no line of the file states it
+            raise ParameterError(f"{s.where}: link.{key}, set on the command line: {why}")
+        raise s.error(str(key), why)
+    return out, dropped
+
+
+def _taken_by(forms: list[str]) -> str:
+    """Which kinds of target take an option, said in a message."""
+    if len(forms) == 1:
+        return f"only {forms[0]} targets take it"
+    return f"only {', '.join(forms[:-1])} and {forms[-1]} targets take it"
 
 
 @dataclass(frozen=True)
@@ -155,9 +175,11 @@ class Scenario:
     plc : TaskConfig
         Task timing of the emulated PLC (``softplc`` and ``embedded``).
     link : dict
-        Options of a network link: ``tags`` (file), ``speed`` (wall-clock factor agreed with
-        a soft-PLC; 1 for a real PLC), ``word_order``, ``timeout_s``, ``security``,
-        ``certificate``, ``private_key``, ``server_certificate``, ``username``, ``password``.
+        The ``link:`` options, each as the kind of :attr:`target` declares it
+        (:attr:`Target.link_options <hil_bench.targets.base.Target.link_options>`): every
+        kind's ``tags`` (file) and ``speed`` (wall-clock factor agreed with a soft-PLC; 1
+        for a real PLC), and the kind's own (``timeout_s``, ``word_order``, ``security``,
+        ...). An option with a default is always there.
     timeline : tuple of Event
         Timed events, sorted.
     criteria : Criteria
@@ -323,7 +345,12 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
     link_section = root.section("link", {})
     # a network PLC runs at 1 (an AC500) unless the link says otherwise; the soft-PLC the
     # bench starts itself runs at the plc section's speed
-    link = _link_options(link_section, kind.default_speed(_embedded_speed(root.section("plc", {}))))
+    link, dropped = _link_options(
+        link_section,
+        kind,
+        kind.default_speed(_embedded_speed(root.section("plc", {}))),
+        overrides or {},
+    )
     criteria_section = root.section("criteria", {})
     try:  # the roles the bench, the grader and the report rely on
         roles = load_roles(link.get("tags", TAGS_FILE))
@@ -358,7 +385,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         source=where,
         sha256=hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest(),
         sources=tuple(str(f) for f in files),
-        data=plain({k: v for k, v in data.items() if k != "extends"}),
+        data=_without(plain({k: v for k, v in data.items() if k != "extends"}), dropped),
         preroll=preroll,
         overrides=dict(overrides or {}),
         st_path=st_path,
@@ -366,6 +393,15 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
     )
     root.done()
     return scenario
+
+
+def _without(data: dict, link_keys: list[str]) -> dict:
+    """``data`` without the ``link_keys`` of its ``link`` mapping (and without the mapping,
+    if that empties it)."""
+    if not link_keys:
+        return data
+    link = {k: v for k, v in data["link"].items() if k not in link_keys}
+    return {k: link if k == "link" else v for k, v in data.items() if k != "link" or link}
 
 
 def _preroll(init: Section) -> Preroll | None:

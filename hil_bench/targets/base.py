@@ -20,6 +20,7 @@ from dpkit.options import SPEED_RANGE
 from dpkit.yamlfile import ParameterError
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
+from hil_bench.targets.options import LinkOption
 from plc.tags import Tag
 
 if TYPE_CHECKING:
@@ -28,6 +29,12 @@ if TYPE_CHECKING:
 SPEED_BOUNDS = SPEED_RANGE
 """The one bound of ``speed``, the ratio of simulated to wall time a run must hold, wherever
 it is given (``--speed``, ``link.speed``, ``plc.speed``)."""
+SPEED = LinkOption(
+    "speed", "number", "the ratio of simulated to wall time the PLC runs at and the bench "
+    "holds; its default is the kind's default_speed", min_value=SPEED_BOUNDS[0],
+    max_value=SPEED_BOUNDS[1],
+)  # fmt: skip
+TAGS = LinkOption("tags", "path", "the tag file (default plc/tags.yaml)")
 
 
 class BrokenRunError(RuntimeError):
@@ -56,6 +63,9 @@ class Target:
     by_url : bool
         A scenario names it by a URL of scheme ``kind`` (a PLC on the network), not by
         ``kind`` alone.
+    link_options : tuple of LinkOption
+        The keys its scenario's ``link:`` may hold (:mod:`.options`): every kind takes the
+        tag file and ``speed``; a kind adds its own.
     """
 
     kind: ClassVar[str]
@@ -64,12 +74,23 @@ class Target:
     runs_st: ClassVar[bool] = False
     switches_estimator: ClassVar[bool] = False
     by_url: ClassVar[bool] = False
+    link_options: ClassVar[tuple[LinkOption, ...]] = (TAGS, SPEED)
 
     def __init__(self, name: str) -> None:
         self.name = name
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
+
+    @classmethod
+    def form(cls) -> str:
+        """How a scenario names a target of this kind: ``sil``, ``modbus://…``."""
+        return f"{cls.kind}://…" if cls.by_url else cls.kind
+
+    @classmethod
+    def link_option(cls, key: str) -> LinkOption | None:
+        """Its ``link:`` option ``key``, or None if it takes none of that name."""
+        return next((o for o in cls.link_options if o.key == key), None)
 
     def default_speed(self, plc_speed: float) -> float:
         """``link.speed`` where the scenario gives none, from the ``plc`` section's

@@ -15,8 +15,8 @@ import yaml
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
 from hil_bench.local_plc import SoftPlcExitError, softplc
-from hil_bench.targets.base import BrokenRunError
-from hil_bench.targets.network import NetworkTarget
+from hil_bench.targets.base import BrokenRunError, Target
+from hil_bench.targets.network import MISS_LIMIT_OPTION, TIMEOUT_S, NetworkTarget
 from plc.tags import Tag
 
 if TYPE_CHECKING:
@@ -30,6 +30,13 @@ CPU with the bench answers late now and then, which is lateness, not a dead PLC.
 class EmbeddedTarget(NetworkTarget):
     kind = "embedded"
     by_url = False
+    link_options = (
+        *Target.link_options,
+        dataclasses.replace(TIMEOUT_S, default=EMBEDDED_TIMEOUT_S,
+                            doc=f"the budget of one exchange (wall s); default "
+                            f"{EMBEDDED_TIMEOUT_S:g}"),
+        MISS_LIMIT_OPTION,
+    )  # fmt: skip
     runs_st = True
     runs_program = "this ST on the embedded soft-PLC"
     hashes_engine = True
@@ -58,7 +65,7 @@ class EmbeddedTarget(NetworkTarget):
             except (SoftPlcExitError, TimeoutError) as exc:
                 raise BrokenRunError(f"the embedded soft-PLC did not start: {exc}") from None
             url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
-            yield stack.enter_context(self._connect(scenario, tags, url, EMBEDDED_TIMEOUT_S))
+            yield stack.enter_context(self._connect(scenario, tags, url))
 
 
 def _plc_config(scenario: Scenario, folder: Path) -> Path:

@@ -13,11 +13,22 @@ from urllib.parse import urlsplit
 from dpkit.yamlfile import ParameterError
 from hil_bench.clock import FastClock, WallClock
 from hil_bench.links import LinkError, PlcLink, open_link
+from hil_bench.links.base import MISS_LIMIT
 from hil_bench.targets.base import BrokenRunError, Target
+from hil_bench.targets.options import LinkOption
 from plc.tags import Tag
 
 if TYPE_CHECKING:
     from hil_bench.scenario import Scenario
+
+
+TIMEOUT_S = LinkOption(
+    "timeout_s", "number", "the budget of one exchange (wall s); default the exchange period",
+    positive=True, max_value=60.0,
+)  # fmt: skip
+MISS_LIMIT_OPTION = LinkOption(
+    "miss_limit", "integer", "misses in a row that lose the PLC", MISS_LIMIT, 1, 1000
+)
 
 
 class NetworkTarget(Target):
@@ -26,6 +37,7 @@ class NetworkTarget(Target):
     mode = "HIL"
     wall_clock = True
     by_url = True
+    link_options = (*Target.link_options, TIMEOUT_S, MISS_LIMIT_OPTION)
     runs_program = (
         "the PLC at {url}: its program cannot be read by the bench, so these are the "
         "bench's copy of the ST, which it may or may not run"
@@ -52,14 +64,12 @@ class NetworkTarget(Target):
 
     @contextlib.contextmanager
     def _connect(
-        self, scenario: Scenario, tags: list[Tag], url: str, timeout_s: float | None = None
+        self, scenario: Scenario, tags: list[Tag], url: str
     ) -> Iterator[tuple[PlcLink, FastClock]]:
         """The link to the PLC at ``url`` and the wall clock at the link's speed."""
         opts = dict(scenario.link)
         # the PLC's heartbeat moves once a scan: exchanges that come oftener find it standing
         opts["period_s"] = max(scenario.dt_s, scenario.plc.cycle_ms / 1e3) / opts["speed"]
-        if timeout_s is not None:
-            opts.setdefault("timeout_s", timeout_s)
         try:
             link = open_link(url, tags, opts)
         except (ConnectionError, OSError) as exc:

@@ -8,6 +8,7 @@ import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -280,14 +281,20 @@ def test_compare_sil_against_softplc(tmp_path):
 
 
 def test_a_link_password_stays_out_of_the_run_folder(tmp_path):
-    """The scenario as run is in the folder, but not the OPC UA password it names."""
-    case = tmp_path / "secret.yaml"
-    case.write_text(
-        f"extends: {PAPER}\nname: secret\ntarget: softplc\nduration_s: 20\n"
-        "link: {speed: 1, username: operator, password: s3cret-Pa55}\n"
-    )
-    out = hil_bench("run", str(case), "--out", str(tmp_path / "run"))
-    assert out.returncode in (0, 1), out.stdout + out.stderr
+    """The scenario as run is in the folder, but not the OPC UA password it names. The
+    port is bound and not listening, so the PLC refuses at once: the run breaks (3) after
+    writing the folder."""
+    with socket.socket() as closed:
+        closed.bind(("127.0.0.1", 0))
+        case = tmp_path / "secret.yaml"
+        case.write_text(
+            f"extends: {PAPER}\nname: secret\nduration_s: 20\n"
+            f"target: 'opc.tcp://127.0.0.1:{closed.getsockname()[1]}/dp'\n"
+            "link: {speed: 1, username: operator, password: s3cret-Pa55}\n"
+        )
+        out = hil_bench("run", str(case), "--out", str(tmp_path / "run"))
+    assert out.returncode == 3, out.stdout + out.stderr
+    assert "password: <not recorded>" in (tmp_path / "run" / "scenario.yaml").read_text()
     written = "".join(f.read_text(errors="replace") for f in (tmp_path / "run").iterdir())
     assert "s3cret-Pa55" not in written
     assert "username: operator" in (tmp_path / "run" / "scenario.yaml").read_text()

@@ -84,7 +84,7 @@ NUMBERS = [
     ("environment.waves.tp_s", "environment: {{waves: {{hs_m: 2, tp_s: {}, from_deg: 0}}}}"),
     ("environment.current.speed_kn", "environment: {{current: {{speed_kn: {}, from_deg: 0}}}}"),
     ("link.speed", "link: {{speed: {}}}"),
-    ("link.timeout_s", "link: {{timeout_s: {}}}"),
+    ("link.timeout_s", "target: 'modbus://127.0.0.1:5020'\nlink: {{timeout_s: {}}}"),
     ("plc.input_jitter_ms", "target: softplc\nplc: {{input_jitter_ms: {}}}"),
     ("plc.execution_scale", "target: softplc\nplc: {{execution_scale: {}}}"),
     ("criteria.position_max_m", "criteria: {{position_max_m: {}}}"),
