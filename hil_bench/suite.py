@@ -93,13 +93,15 @@ def case_of(
                       wall_s, missed, str(folder), *span)  # fmt: skip
 
 
-def run_case(scenario: Scenario, out: Path, speed: float | None = None) -> CaseResult:
-    """Run one scenario of a suite into ``out``; a broken run, or a program that does not
-    compile, is a result, not an exception."""
+def run_case(
+    scenario: Scenario, out: Path, speed: float | None = None, report: bool = True
+) -> CaseResult:
+    """Run one scenario of a suite into ``out`` (drawing its report if ``report``); a broken
+    run, or a program that does not compile, is a result, not an exception."""
     began = time.time()
     start = time.perf_counter()
     try:
-        result = run_scenario(scenario, out, speed=speed)
+        result = run_scenario(scenario, out, speed=speed, report=report)
     except (ParameterError, StError) as exc:
         return invalid_case(scenario.name, scenario.source, scenario.target, exc)
     except BrokenRunError as exc:
@@ -110,7 +112,9 @@ def run_case(scenario: Scenario, out: Path, speed: float | None = None) -> CaseR
     return case_of(scenario, result.summary, time.perf_counter() - start, result.folder, span)
 
 
-def run_task(scenario: Scenario, out: Path, speed: float | None, plc: str | None) -> CaseResult:
+def run_task(
+    scenario: Scenario, out: Path, speed: float | None, plc: str | None, report: bool = True
+) -> CaseResult:
     """:func:`run_case` as a task on a worker, holding the semaphore of ``plc`` if given."""
     from distributed import Semaphore, rejoin, secede
 
@@ -118,13 +122,13 @@ def run_task(scenario: Scenario, out: Path, speed: float | None, plc: str | None
 
     quiet_protocol_libraries()
     if plc is None:
-        return run_case(scenario, out, speed)
+        return run_case(scenario, out, speed, report)
     hold = Semaphore(max_leases=1, name=PLC_SEMAPHORE.format(host=plc))
     secede()  # the wait for the PLC leaves the worker's thread to other scenarios
     hold.acquire()
     try:
         rejoin()
-        return run_case(scenario, out, speed)
+        return run_case(scenario, out, speed, report)
     finally:
         hold.release()
 
@@ -136,8 +140,11 @@ def run_suite(
     workers: int | None = None,
     on_done: Callable[[CaseResult], None] | None = None,
     scheduler: str | None = None,
+    folders: Sequence[Path] | None = None,
+    report: bool = True,
 ) -> list[CaseResult]:
-    """Run ``scenarios`` into ``out/<k>-<name>``; the results in the order given.
+    """Run ``scenarios`` into ``out/<k>-<name>`` (or ``folders``); the results in the order
+    given.
 
     Parameters
     ----------
@@ -153,6 +160,11 @@ def run_suite(
     scheduler : str, optional
         ``tcp://HOST:PORT`` of a running scheduler, or ``serial`` for this process;
         default: an embedded LocalCluster.
+    folders : sequence of Path, optional
+        The run folder of each scenario, in order (a campaign names them by the hash of
+        their inputs); default ``out/<k>-<name>``.
+    report : bool
+        Draw each run's ``report.html`` (a campaign's runs draw none: ``hil-bench report``).
 
     Raises
     ------
@@ -162,6 +174,8 @@ def run_suite(
     results: dict[int, CaseResult] = {}
 
     def folder(k: int) -> Path:
+        if folders is not None:
+            return Path(folders[k])
         return Path(out) / f"{k:02d}-{scenarios[k].name}"
 
     def done(k: int, case: CaseResult) -> None:
@@ -181,9 +195,9 @@ def run_suite(
     try:
         if scheduler == SERIAL:
             for k, s in pending.items():
-                done(k, run_case(s, folder(k), speed))
+                done(k, run_case(s, folder(k), speed, report))
         elif pending:
-            _on_cluster(pending, folder, speed, workers, scheduler, done)
+            _on_cluster(pending, folder, speed, workers, scheduler, done, report)
     except KeyboardInterrupt:
         raise SuiteInterrupted(in_order()) from None
     return in_order()
@@ -196,6 +210,7 @@ def _on_cluster(
     workers: int | None,
     scheduler: str | None,
     done: Callable[[int, CaseResult], None],
+    report: bool = True,
 ) -> None:
     """Every scenario ``k`` as a task in ``folder(k)``; ``done(k, case)`` as each finishes."""
     from distributed import KilledWorker, as_completed
@@ -205,7 +220,7 @@ def _on_cluster(
     try:
         futures = {
             cluster.client.submit(
-                run_task, s, folder(k).resolve(), speed, s.kind.plc_host(), pure=False,
+                run_task, s, folder(k).resolve(), speed, s.kind.plc_host(), report, pure=False,
                 key=f"scenario-{k:02d}-{s.name}-{time.time_ns()}",
             ): k
             for k, s in scenarios.items()

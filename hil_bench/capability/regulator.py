@@ -16,6 +16,8 @@ first) is what decides.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from hil_bench.capability.allocation import Allocation
@@ -54,10 +56,16 @@ def vessel_slots(names_by_kind: dict[str, list[str]]) -> tuple[str, ...]:
     return (*az, *bt)
 
 
-def make_regulator_allocator(params: RegulatorParameters, slots: tuple[str, ...]):
+def make_regulator_allocator(
+    params: RegulatorParameters,
+    slots: tuple[str, ...],
+    new_fal: Callable[[], ForceAllocation] = ForceAllocation,
+):
     """An :data:`~hil_bench.capability.allocation.Allocator` over the reference's FAL.
 
-    ``slots`` names the vessel's thruster in each of the allocation's four slots.
+    ``slots`` names the vessel's thruster in each of the allocation's four slots;
+    ``new_fal`` makes a fresh allocation of the reference's interface (another twin of
+    ``FB_FAL``: a version's own ST, for ``hil-bench regress``).
     """
     n_scans = scans(params.min_dwell_s, params.cycle_s) + SETTLE_SCANS
 
@@ -65,7 +73,7 @@ def make_regulator_allocator(params: RegulatorParameters, slots: tuple[str, ...]
         working = {t.name: t for t in cap.thrusters}
         ready = tuple(name in working for name in slots)
         tau = (tau_n[0] / 1e3, tau_n[1] / 1e3, tau_n[2] / 1e3)
-        fal = ForceAllocation()
+        fal = new_fal()
         angle_fb = [0.0, 0.0]
         allowed = (
             max(params.reverse_band_kn, TOLERANCE * abs(tau[0])),

@@ -51,8 +51,10 @@ def run_time_domain(
     table: EnvironmentTable,
     heading_list: list[float],
     wanted: list[str],
+    program: dict | None = None,
 ) -> int:
-    """Run (or resume) the campaign into ``args.out`` and write its outputs."""
+    """Run (or resume) the campaign into ``args.out`` and write its outputs; ``program`` is
+    the trials' ``plc`` section (None: ``plc/st``)."""
     if args.seeds < 1:
         raise ParameterError(f"--seeds {args.seeds}: must be at least 1")
     if not args.duration_s > 0:
@@ -68,7 +70,7 @@ def run_time_domain(
     def make(case: str, heading: float, step: int, seed: int) -> dict:
         return trial_scenario(
             str(Path(vessel_path).resolve()), params, table, step, heading,
-            groups.get(case), seed, args.duration_s, limits, args.preroll_s,
+            groups.get(case), seed, args.duration_s, limits, args.preroll_s, program,
         )  # fmt: skip
 
     pairs = [(c, h) for c in cases for h in heading_list]

@@ -65,16 +65,18 @@ def trial_scenario(
     duration_s: float,
     limits: tuple[float, float],
     preroll_s: float | None = None,
+    program: dict | None = None,
 ) -> dict:
     """The scenario mapping of one trial (what its ``input.yaml`` holds).
 
-    ``preroll_s`` is the settling pre-roll (None: the bench's default).
+    ``preroll_s`` is the settling pre-roll (None: the bench's default); ``program`` the
+    trial's ``plc`` section (``{"st": FOLDER}``: another ST than ``plc/st``).
     """
     s = table.steps[step - 1]
     initial = {"state": "settled", "north_m": 0.0, "east_m": 0.0, "heading_deg": 0.0}
     if preroll_s is not None:
         initial["preroll_s"] = preroll_s
-    return {
+    scenario = {
         "name": f"capability_{group.name if group else 'intact'}_{heading_deg:g}_{step}",
         "vessel": vessel_file,
         "duration_s": duration_s,
@@ -96,6 +98,9 @@ def trial_scenario(
             "expect": "pass",
         },
     }
+    if program is not None:
+        scenario["plc"] = program
+    return scenario
 
 
 @dataclass

@@ -158,7 +158,6 @@ def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
     header = ["metric"] + [f"run {i + 1}" for i in range(len(runs))]
     header += [f"run {i + 1} − run 1" for i in range(1, len(runs))]
     metrics = table(header, ([r.name, *map(Num, list(r)[1:])] for r in rows))
-    styled = overlay_styles(runs)
     body = (
         _differences_banner(runs)
         + _nav()
@@ -166,10 +165,16 @@ def write_comparison(runs: Sequence[RunData], path: str | Path) -> Path:
         + _run_table(runs)
         + "<h2>Metrics against run 1</h2>"
         + metrics
-        + _events_table(styled)
-        + _figures(styled)
+        + overlay_figures(runs)
     )
     return _write(path, "compare.html", page("DP-HIL bench: comparison", body))
+
+
+def overlay_figures(runs: Sequence[RunData]) -> str:
+    """The events table and every figure of ``compare.html``, ``runs`` overlaid (also for
+    the pages of other commands: ``hil-bench regress``)."""
+    styled = overlay_styles(runs)
+    return _events_table(styled) + _figures(styled)
 
 
 def _differences_banner(runs: Sequence[RunData]) -> str:
