@@ -121,10 +121,44 @@ def build_parser() -> argparse.ArgumentParser:
     capability_options.add_arguments(capability)
     capability.set_defaults(func="capability")
 
+    regress = command("regress", "HIL regression of a software change: every scenario and the "
+                      "capability with BASE and with NEW, and what changed")  # fmt: skip
+    _regress_arguments(regress)
+    regress.set_defaults(func="regress")
+
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     softplc_cli.add_arguments(plc)
     plc.set_defaults(func=lambda args, console: softplc_cli.run(args))
     return terminal.show_defaults(parser)
+
+
+def _regress_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``hil-bench regress`` (docs/regress.md)."""
+    version = "git:REV of this repository, a checkout (.), an ST folder or a PLCopen .xml file"
+    p.add_argument("base", metavar="BASE", help=f"the version before the change: {version}")
+    p.add_argument("new", metavar="NEW", help=f"the version after it: {version}")
+    p.add_argument("--scenarios", nargs="+", metavar="DIR", help="scenario folders, files or "
+                   "globs (default: scenarios/dp2 and scenarios/paper_beam_sea.yaml)")  # fmt: skip
+    p.add_argument("--capability", choices=("quasi-static", "time-domain", "none"),
+                   default="quasi-static", help="the capability study of each version")  # fmt: skip
+    p.add_argument("--headings-step", type=float, default=10.0,
+                   action=within(0.0, 180.0, low_open=True),
+                   help="capability: degrees between headings")  # fmt: skip
+    p.add_argument("--seeds", type=int, default=1, action=within(1, 100),
+                   help="seeds per scenario: its own, then more from SeedSequence(2026); "
+                   "from 3 on, a metric differs only outside the seeds' ranges")  # fmt: skip
+    p.add_argument("--target", default="softplc", help="softplc, embedded, modbus://HOST:PORT "
+                   "or opc.tcp://HOST:PORT/PATH")  # fmt: skip
+    p.add_argument("--out", type=Path, default=Path("runs/regress"),
+                   help="folder of the versions, runs, capability studies and "
+                   "pages")  # fmt: skip
+    p.add_argument("--junit", type=Path, help="write one test case per scenario and check as "
+                   "JUnit XML (default: not written)")  # fmt: skip
+    p.add_argument("--workers", type=int, action=within(*WORKERS_RANGE),
+                   help="worker processes of the embedded dask LocalCluster (default: one per "
+                   "core)")  # fmt: skip
+    p.add_argument("--scheduler", help="tcp://HOST:PORT of a running dask scheduler, or 'serial' "
+                   "(default: an embedded LocalCluster)")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:

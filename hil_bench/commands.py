@@ -282,3 +282,10 @@ def capability(args: argparse.Namespace, console: Console) -> int:
     from hil_bench.capability import cli as capability_cli
 
     return capability_cli.run(args, console)
+
+
+def regress(args: argparse.Namespace, console: Console) -> int:
+    """``hil-bench regress BASE NEW``."""
+    from hil_bench.regress import command as regress_command
+
+    return regress_command.run(args, console)
