@@ -20,14 +20,15 @@ from dpkit.options import SPEED_RANGE, WORKERS_RANGE, within
 from dpkit.yamlfile import ParameterError
 from hil_bench.capability import options as capability_options
 from hil_bench.limits import MAX_DURATION_S
-from plc.softplc import cli as softplc_cli
 from plc.tags import TAGS_FILE
 
 PASSED, FAILED, BAD_INPUT, BROKEN, INTERRUPTED = 0, 1, 2, 3, 130
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``hil-bench``."""
+def build_parser(plc_options: bool = True) -> argparse.ArgumentParser:
+    """The argument parser of ``hil-bench``; without ``plc_options``, ``hil-bench plc``
+    takes none of its options (they load the soft-PLC's command line, its certificates and
+    asyncio: only ``plc`` needs them)."""
     parser = argparse.ArgumentParser(prog="hil-bench", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     target_help = (
@@ -127,9 +128,20 @@ def build_parser() -> argparse.ArgumentParser:
     regress.set_defaults(func="regress")
 
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
-    softplc_cli.add_arguments(plc)
-    plc.set_defaults(func=lambda args, console: softplc_cli.run(args))
+    if plc_options:
+        from plc.softplc import cli as softplc_cli
+
+        softplc_cli.add_arguments(plc)
+    plc.set_defaults(func=_softplc)
     return terminal.show_defaults(parser)
+
+
+def _softplc(args: argparse.Namespace, console: object) -> int:
+    """``hil-bench plc``: the soft-PLC's own command line."""
+    from plc.softplc import cli as softplc_cli
+
+    softplc_cli.quiet_protocol_libraries()
+    return softplc_cli.run(args)
 
 
 def _regress_arguments(p: argparse.ArgumentParser) -> None:
@@ -163,8 +175,8 @@ def _regress_arguments(p: argparse.ArgumentParser) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (see the module's description)."""
-    softplc_cli.quiet_protocol_libraries()
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser(plc_options=argv[:1] == ["plc"]).parse_args(argv)
     from hil_bench.targets import BrokenRunError
 
     func = args.func

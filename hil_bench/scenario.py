@@ -21,9 +21,9 @@ from hil_bench.targets import (
     check_target,
     target_of,
 )
+from plc import ST_DIR
 from plc.cycle import check_cycle, shipped_cycle_s
 from plc.param_schema import ESTIMATORS
-from plc.softplc.process import ST_DIR
 from plc.softplc.task import TaskConfig, read_task_config
 from plc.tags import BENCH_HEARTBEAT, PLC_HEARTBEAT, TAGS_FILE, load_roles
 from vessel_model import Environment

@@ -2,7 +2,9 @@
 
 A network protocol is one module of this package with an ``open_link(url, tags, options)``
 function, and one line of :data:`SCHEMES`. Its module is imported only when a URL names
-it, so an in-process run never loads a protocol stack.
+it, so an in-process run never loads a protocol stack; the in-process links
+(:class:`SilLink`, :class:`SoftPlcLink`) are imported when first named, so that checking a
+scenario loads no regulator and no ST engine.
 """
 
 from __future__ import annotations
@@ -12,9 +14,10 @@ from collections.abc import Mapping
 from typing import Any
 
 from hil_bench.links.base import NULL_HEALTH, LinkError, LinkHealth, PlcLink
-from hil_bench.links.sil import SilLink
-from hil_bench.links.softplc import SoftPlcLink
 from plc.tags import Tag
+
+IN_PROCESS = {"SilLink": "hil_bench.links.sil", "SoftPlcLink": "hil_bench.links.softplc"}
+"""The in-process links by name, and their modules (imported on first use)."""
 
 SCHEMES = {
     "modbus": "hil_bench.links.modbus",
@@ -47,7 +50,18 @@ def open_link(url: str, tags: list[Tag], options: Mapping[str, Any]) -> PlcLink:
     scheme = scheme_of(url)
     if scheme is None:
         raise ValueError(f"expected {URL_FORMS}, got {url!r}")
-    return importlib.import_module(SCHEMES[scheme]).open_link(url, tags, options)
+    module = importlib.import_module(SCHEMES[scheme])
+    from plc.softplc.cli import quiet_protocol_libraries
+
+    quiet_protocol_libraries()  # the link counts and reports what the library would log
+    return module.open_link(url, tags, options)
+
+
+def __getattr__(name: str) -> Any:
+    """An in-process link class, imported on first use (:data:`IN_PROCESS`)."""
+    if name in IN_PROCESS:
+        return getattr(importlib.import_module(IN_PROCESS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 __all__ = [

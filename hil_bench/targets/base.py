@@ -21,6 +21,7 @@ from dpkit.yamlfile import ParameterError
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
 from hil_bench.targets.options import LinkOption
+from plc import ST_DIR
 from plc.tags import Tag
 
 if TYPE_CHECKING:
@@ -100,8 +101,6 @@ class Target:
     def runs_params_file(self, scenario: Scenario) -> bool:
         """Its regulator runs on ``plc/params.yaml``: the reference's, and the shipped ST's
         GVL_PAR, which is made from it."""
-        from plc.softplc.process import ST_DIR
-
         return self.runs_st and Path(scenario.st_path) == ST_DIR
 
     def plc_host(self) -> str | None:

@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hil_bench.clock import FastClock
-from hil_bench.links import SilLink
 from hil_bench.targets.base import Target, closing
 from plc.tags import Tag
 
@@ -34,6 +33,8 @@ class SilTarget(Target):
         return REFERENCE_DIR, "*.py", self.runs_program
 
     def open(self, scenario: Scenario, tags: list[Tag], folder: Path, speed: float | None):
+        from hil_bench.links.sil import SilLink
+
         if scenario.estimator is None:
             return closing(SilLink(), FastClock(speed))
         from plc.param_schema import ESTIMATORS

@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hil_bench.clock import FastClock
-from hil_bench.links import SoftPlcLink
 from hil_bench.targets.base import Target, closing
 from plc.tags import Tag
 
@@ -31,6 +30,8 @@ class SoftPlcTarget(Target):
         return f"ST program on the soft-PLC engine in process, {scenario.plc.cycle_ms} ms task"
 
     def open(self, scenario: Scenario, tags: list[Tag], folder: Path, speed: float | None):
+        from hil_bench.links.softplc import SoftPlcLink
+
         link = SoftPlcLink(tags, scenario.plc, scenario.st_path)
         if scenario.estimator is not None:
             from plc.param_schema import ESTIMATORS
