@@ -1,5 +1,5 @@
 """Help, banner and messages (issue 12, case 11): every option shows its default, the
-README's command reference is the parsers', the soft-PLC's first line says what it serves,
+manual's command reference is the parsers', the soft-PLC's first line says what it serves,
 messages off a terminal are one line each, and an unreachable PLC is status 3 from probe
 as from run."""
 
@@ -20,6 +20,7 @@ from plc.tags import TAGS_FILE
 
 ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
+CLI_PAGE = ROOT / "docs" / "cli.md"
 OPTION = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
 
 
@@ -93,8 +94,8 @@ def test_plc_help_shows_ports_and_pki_defaults():
 
 
 def _reference() -> dict[str, str]:
-    """The README's command reference: {command: text of its bullet}."""
-    section = README.read_text(encoding="utf-8").split("\n## Command line\n", 1)[1]
+    """The manual's command reference (docs/cli.md): {command: text of its bullet}."""
+    section = CLI_PAGE.read_text(encoding="utf-8").split("\n## Commands\n", 1)[1]
     section = section.split("\n## ", 1)[0]
     bullets = re.split(r"\n- ", "\n" + section)[1:]
     reference = {}
@@ -108,7 +109,7 @@ def _reference() -> dict[str, str]:
     return reference
 
 
-def test_readme_command_reference_lists_every_command_with_exactly_its_options():
+def test_the_command_reference_lists_every_command_with_exactly_its_options():
     reference = _reference()
     assert set(reference) == set(COMMANDS)
     for name, bullet in reference.items():
@@ -116,8 +117,10 @@ def test_readme_command_reference_lists_every_command_with_exactly_its_options()
 
 
 def test_readme_command_lines_use_only_options_that_exist():
-    """Every ``hil-bench COMMAND ...`` the README shows names options of that command."""
-    text = README.read_text(encoding="utf-8")
+    """Every ``hil-bench COMMAND ...`` the README and the manual show names options of that
+    command."""
+    pages = [README, *sorted((ROOT / "docs").glob("*.md"))]
+    text = "\n".join(page.read_text(encoding="utf-8") for page in pages)
     seen = 0
     for m in re.finditer(r"hil-bench ([a-z]+)( [a-z]+)?([^`#\n]*)", text):
         name, sub, rest = m.group(1), m.group(2) or "", m.group(3)
@@ -129,7 +132,7 @@ def test_readme_command_lines_use_only_options_that_exist():
             continue
         seen += 1
         unknown = set(OPTION.findall(rest)) - _options(COMMANDS[name]) - {"--help"}
-        assert not unknown, f"README: hil-bench {name}{rest}"
+        assert not unknown, f"README or docs/: hil-bench {name}{rest}"
     assert seen >= 10
 
 

@@ -90,15 +90,15 @@ def _documented_default(monkeypatch) -> str:
     return "~" + str(config_dir("softplc-pki")).removeprefix("/HOME")
 
 
-def test_security_and_readme_name_the_real_default_pki_folders(monkeypatch):
+def test_security_and_the_manual_name_the_real_default_pki_folders(monkeypatch):
     default = _documented_default(monkeypatch)
     security = (ROOT / "SECURITY.md").read_text(encoding="utf-8")
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    for doc in (security, readme):
+    manual = (ROOT / "docs" / "hil.md").read_text(encoding="utf-8")
+    for doc in (security, manual):
         assert f"{default}/trusted" in doc and f"{default}/rejected" in doc
     assert "`pki/rejected`" not in security and "`pki/trusted`" not in security
     # "other clients may read" says that a secure client is trusted first, and how
-    several = readme.split("## Several benches, several PLCs", 1)[1].split("\n## ", 1)[0]
+    several = manual.split("## Several benches, several PLCs", 1)[1].split("\n## ", 1)[0]
     assert "trust" in several and f"{default}/trusted" in several
 
 

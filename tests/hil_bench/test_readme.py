@@ -1,4 +1,5 @@
-"""The README's Python example runs as written, and does what its comments say."""
+"""The manual's Python example (docs/vessel-model.md, once the README's) runs as written,
+and does what its comments say."""
 
 from __future__ import annotations
 
@@ -7,13 +8,13 @@ import io
 import re
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+README = Path(__file__).resolve().parents[2] / "docs" / "vessel-model.md"
 
 
-def test_readme_python_example_runs():
+def test_the_manuals_python_example_runs():
     """Executing the example leaves a vessel whose port azimuth pushes to starboard."""
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-    assert blocks, "README lost its Python example"
+    assert blocks, f"{README.name} lost its Python example"
     namespace: dict = {}
     with contextlib.redirect_stdout(io.StringIO()):
         exec(compile(blocks[0], str(README), "exec"), namespace)

@@ -210,25 +210,25 @@ def test_a_map_refused_mid_run_is_a_lost_plc_graded_so(tmp_path) -> None:
     assert summary["verdict"] == "FAIL"
 
 
-# -- the README's FAT steps, as written, against a soft-PLC standing in for an AC500
+# -- the manual's FAT steps (docs/fat.md), as written, against a soft-PLC standing in for an AC500
 
 
 def _readme_command(pattern: str) -> list[str]:
-    """The README's command matching ``pattern`` (its lines joined), split into words."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    """docs/fat.md's command matching ``pattern`` (its lines joined), split into words."""
+    text = (ROOT / "docs" / "fat.md").read_text(encoding="utf-8")
     found = re.search(pattern, text, re.S)
     assert found, pattern
     return " ".join(found.group(1).split()).split()
 
 
 def _at(words: list[str], url: str, tags: str) -> list[str]:
-    """The command with the README's example PLC and tag file replaced by the test's."""
+    """The command with the manual's example PLC and tag file replaced by the test's."""
     return [url if w == "modbus://192.0.2.10:502" else tags if w == "ac500_tags.yaml" else w
             for w in words]  # fmt: skip
 
 
 @pytest.mark.wallclock
-def test_the_readme_fat_steps_against_a_moved_little_endian_soft_plc(tmp_path) -> None:
+def test_the_manual_fat_steps_against_a_moved_little_endian_soft_plc(tmp_path) -> None:
     """The soft-PLC serves a map moved by 1000 in little word order, at speed 1 as an AC500
     runs. Step 2's probe without the word order warns about it; step 3's run, as written,
     passes the start check at x1 and is waiting for the PLC when it is stopped (SIGTERM,
