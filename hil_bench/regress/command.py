@@ -46,7 +46,8 @@ def _check_compiles(version: Version, dialect: str = "codesys") -> None:
     try:
         compile_st(version.st_dir, dialect, "python")
     except StError as exc:
-        raise ParameterError(f"{version.spec}: {exc}") from None
+        where = str(exc).replace(str(version.st_dir), version.origin)
+        raise ParameterError(f"{version.spec}: {where}") from None
 
 
 def _files(patterns: list[str]) -> list[Path]:

@@ -63,6 +63,9 @@ class Version:
         ST file name to its text, as the version runs it.
     params_text, tags_text : str
         Its ``params.yaml`` and ``tags.yaml``.
+    origin : str
+        Where its ST files came from, as a message names them (``git:REV:plc/st``, a
+        folder, a PLCopen file, whose objects sit on its lines).
     notes : list of str
         What the reader should know of how it was read (a GVL_PAR.st written anew).
     """
@@ -73,6 +76,7 @@ class Version:
     st: dict[str, str]
     params_text: str
     tags_text: str
+    origin: str
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -91,7 +95,8 @@ class Version:
 def _git(*args: str) -> bytes:
     run = subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, check=False)
     if run.returncode != 0:
-        raise ParameterError(run.stderr.decode(errors="replace").strip().splitlines()[-1])
+        said = run.stderr.decode(errors="replace").strip().splitlines()
+        raise ParameterError(said[-1] if said else f"git {' '.join(args)} failed")
     return run.stdout
 
 
@@ -136,7 +141,7 @@ def _from_path(spec: str) -> tuple[dict[str, str], str | None, str | None]:
         from plc.softplc.plcopen_import import read_objects
 
         try:
-            objects = read_objects(path)
+            objects = read_objects(path, padded=True)
         except StError as exc:
             raise ParameterError(str(exc)) from None
         st = {f"{o.name}.st": o.text for o in objects}
@@ -177,10 +182,13 @@ def read_version(spec: str, out: Path) -> Version:
     """
     if spec.startswith(GIT_PREFIX):
         st, params, tags = _from_git(spec)
-        params_where = f"{spec}:{PARAMS_IN_REPO}"
+        params_where, origin = f"{spec}:{PARAMS_IN_REPO}", f"{spec}:{ST_IN_REPO}"
     else:
         st, params, tags = _from_path(spec)
-        params_where = str(Path(spec) / "params.yaml")
+        checkout = Path(spec).is_dir() and (Path(spec) / ST_IN_REPO).is_dir()
+        home = Path(spec) / "plc" if checkout else Path(spec)
+        params_where = str((home if home.is_dir() else home.parent) / "params.yaml")
+        origin = str(Path(spec) / ST_IN_REPO) if checkout else spec
     notes = []
     own_params = params is not None
     if params is None:
@@ -190,20 +198,27 @@ def read_version(spec: str, out: Path) -> Version:
     if tags is None:
         tags = TAGS_FILE.read_text(encoding="utf-8")
         notes.append("no tags.yaml of its own: the bench's plc/tags.yaml")
+    rendered = None
     if own_params:
         with tempfile.TemporaryDirectory() as scratch:
             path = Path(scratch) / "params.yaml"
             path.write_text(params, encoding="utf-8")
-            rendered = _render_gvl_par(path, params_where)
-        if st.get(GVL_PAR) != rendered:
-            notes.append(f"{GVL_PAR} written from its params.yaml (the one it had differs)")
-            st[GVL_PAR] = rendered
+            try:
+                rendered = _render_gvl_par(path, params_where)
+            except ParameterError as exc:
+                if not spec.startswith(GIT_PREFIX):  # the user's own file: theirs to mend
+                    raise
+                notes.append(f"its params.yaml does not fit today's parameter schema ({exc}): "
+                             f"its {GVL_PAR} runs as given")  # fmt: skip
+    if rendered is not None and st.get(GVL_PAR) != rendered:
+        notes.append(f"{GVL_PAR} written from its params.yaml (the one it had differs)")
+        st[GVL_PAR] = rendered
     files = {**{f"st/{n}": t for n, t in st.items()}, "params.yaml": params, "tags.yaml": tags}
     digest = digest_of(files)
     folder = Path(out) / "versions" / digest[:DIGEST_HEX]
     if not folder.is_dir():
         _write(folder, files)
-    return Version(spec, folder, digest, st, params, tags, notes)
+    return Version(spec, folder, digest, st, params, tags, origin, notes)
 
 
 def _write(folder: Path, files: dict[str, str]) -> None:
