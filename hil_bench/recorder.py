@@ -23,6 +23,7 @@ import numpy as np
 
 from hil_bench.csv_writer import COUNT, WRITE_FAILED
 from hil_bench.grading import Grader
+from hil_bench.log_row import fill_row
 from hil_bench.runner import Bench
 from plc.frames import FrameLayout
 from plc.tags import FROM_PLC, Tag, TagRoles
@@ -32,9 +33,6 @@ VESSEL_FIELDS = ("north_m", "east_m", "heading_deg", "total_north_m", "total_eas
                  "total_heading_deg", "u_m_s", "v_m_s", "r_deg_s")  # fmt: skip
 LOADS = ("wind", "waves", "thrust")
 THRUSTER_FIELDS = ("rpm", "angle_deg", "pitch_pct", "thrust_kn", "power_kw")
-_THRUSTER_SCALE = np.array([60.0, math.degrees(1.0), 100.0, 1e-3, 1e-3])
-"""From the thruster state columns (rev/s, rad, pitch fraction, N, W) to the log's units."""
-_LOAD_SCALE = np.array([1e-3, 1e-3, 1e-3])
 _BLOCK_ROWS = 1024
 
 
@@ -118,6 +116,12 @@ class Recorder:
         self._plc_at = self.columns.index("timing.lateness_ms") - len(layout.outputs)
         n = len(self.columns)
         self._block = np.zeros((_BLOCK_ROWS, n))
+        pl = vessel.plant
+        self._vessel_arrays = (
+            vessel.hull.state, vessel.eta_total, vessel.loads["wind"], vessel.loads["waves"],
+            vessel.thrusters.force, vessel.thrusters.s, vessel.commands.values,
+            vessel.sensors.frame.values, pl.bus_load_w, pl.bus_available_w, pl.gen_load_w,
+        )  # fmt: skip
         self._rows = 0
         self._step = 0
         self._late_max_s = 0.0
@@ -180,7 +184,7 @@ class Recorder:
             return
         if self._rows == _BLOCK_ROWS:
             self._write()
-        self._fill(self._block[self._rows], t_s, outputs)
+        self._fill(t_s, outputs)
         self._rows += 1
         if time.perf_counter() - self._last_write >= self.flush_s:
             self._write()
@@ -192,58 +196,19 @@ class Recorder:
         return (f"{reason or f'{self._stopped_tag} set: its task stopped (E2)'}; "
                 "outputs at their safe values")  # fmt: skip
 
-    def _fill(self, row: np.ndarray, t_s: float, outputs: np.ndarray) -> None:
-        v, bench = self.vessel, self.bench
+    def _fill(self, t_s: float, outputs: np.ndarray) -> None:
+        """Row :attr:`_rows` of the block, from the vessel as it stands and ``outputs``."""
+        bench = self.bench
         op = bench.operator
-        eta, et, nu = v.eta, v.eta_total, v.nu
-        sp_n, sp_e, sp_h = op["north_m"], op["east_m"], op["heading_deg"]
-        heading = math.degrees(eta[2])
-        row[0:15] = (
-            t_s,
-            self._step,
-            sp_n,
-            sp_e,
-            sp_h,
-            op["mode"],
-            eta[0],
-            eta[1],
-            heading,
-            et[0],
-            et[1],
-            math.degrees(et[2]),
-            nu[0],
-            nu[1],
-            math.degrees(nu[2]),
-        )
-        row[15], row[16] = setpoint_errors(eta, op)
-        k = 17
-        for name in ("wind", "waves"):
-            np.multiply(v.loads[name], _LOAD_SCALE, out=row[k : k + 3])
-            k += 3
-        np.multiply(v.thrusters.force, _LOAD_SCALE, out=row[k : k + 3])
-        k += 3
-        th = v.thrusters.s
-        n_thr = th.shape[0]
-        np.multiply(th[:, :5], _THRUSTER_SCALE, out=row[k : k + 5 * n_thr].reshape(n_thr, 5))
-        k += 5 * n_thr
-        for values in (v.commands.values, v.sensors.frame.values):
-            row[k : k + len(values)] = values
-            k += len(values)
-        pl = v.plant
-        for values in (pl.bus_load_w, pl.bus_available_w, pl.gen_load_w):
-            np.multiply(values, 1e-3, out=row[k : k + len(values)])
-            k += len(values)
-        k = self._plc_at + len(outputs)
-        row[self._plc_at : k] = outputs
-        row[k : k + 7] = (
-            1e3 * self._late_max_s,
-            1e3 * self._compute_sum_s / self.every_steps,
-            1e3 * bench.rtt_s,
-            float(bench.link_was_up),
-            float(bench.invalid_outputs),
-            float(self._alive),
-            float(bench.missed),
-        )
+        health = bench.health
+        position, heading = setpoint_errors(self.vessel.eta, op)
+        fill_row(
+            self._block, self._rows, t_s, self._step, op["north_m"], op["east_m"],
+            op["heading_deg"], op["mode"], position, heading, self._late_max_s,
+            self._compute_sum_s, self.every_steps, health.rtt_s, bench.link_was_up,
+            bench.invalid_outputs, self._alive, health.missed, outputs, self._plc_at,
+            *self._vessel_arrays,
+        )  # fmt: skip
         self._late_max_s = 0.0
         self._compute_sum_s = 0.0
 

@@ -73,12 +73,15 @@ class Hull:
     def __init__(self, params: HullParameters) -> None:
         self.params = params
         m = params.mass_matrix
-        self._minv = np.linalg.inv(m)
-        self._ma = params.added_mass.copy()
-        self._dl = params.linear_damping.copy()
-        self._k = np.empty((4, 6))
-        self._tmp = np.empty(6)
         self.state = np.zeros(6)  # [x, y, psi, u, v, r]
+        self.kernel_args = (
+            params.mass_kg, params.x_g_m, params.added_mass.copy(), np.linalg.inv(m),
+            params.linear_damping.copy(), float(params.surge_quadratic_n_s2_m2),
+            np.ascontiguousarray(params.strip_x_m, float),
+            np.ascontiguousarray(params.strip_weight, float), np.empty((4, 6)), np.empty(6),
+        )  # fmt: skip
+        """What :func:`rk4_kernel` takes after the state, loads, current and step: mass,
+        CG, M_A, M⁻¹, D_L, surge drag, strips and scratch."""
 
     @property
     def eta(self) -> np.ndarray:
@@ -92,12 +95,7 @@ class Hull:
 
     def step(self, tau: np.ndarray, current_ned: np.ndarray, dt_s: float) -> None:
         """Integrate over ``dt_s`` with RK4, loads ``tau`` (body, N and N·m) held constant."""
-        p = self.params
-        rk4_kernel(
-            self.state, tau, current_ned[0], current_ned[1], dt_s, p.mass_kg, p.x_g_m,
-            self._ma, self._minv, self._dl, p.surge_quadratic_n_s2_m2, p.strip_x_m,
-            p.strip_weight, self._k, self._tmp,
-        )  # fmt: skip
+        rk4_kernel(self.state, tau, current_ned[0], current_ned[1], dt_s, *self.kernel_args)
 
     def kinetic_energy_j(self) -> float:
         """½ νᵀ M ν (J), with ν relative to the earth."""

@@ -137,8 +137,17 @@ class SensorSuite:
         self.fault_amount = np.zeros(nc)
         self.truth = np.zeros(nc)
         self._rng = rng
-        self._noise = np.empty((NOISE_BLOCK, 2 * nc))
+        self.noise = np.empty((NOISE_BLOCK, 2 * nc))
+        """Standard normal draws, a row per sample: white noise, then the bias's driving noise."""
         self._cursor = NOISE_BLOCK
+        self.kernel_args = (
+            self.src, self.arg, self.wrap, self.sensor, self.noise_std, self.bias_std,
+            self.bias_tau, self.bias, self.period, self.next_sample, self.flag_index,
+            self.flag_good, self.mode, self.fault_t0, self.fault_until, self.fault_amount,
+            self.truth,
+        )  # fmt: skip
+        """What :func:`sensor_kernel` takes after the time, pose, wind and thruster state,
+        and before the noise row and the frame."""
 
     def channel(self, sensor: str, channel: str) -> int:
         """Index of ``{sensor}_{channel}`` in the frame."""
@@ -202,17 +211,19 @@ class SensorSuite:
         """
         if resample:
             self.next_sample[:] = t_s
-        if self._cursor >= NOISE_BLOCK:
-            self._rng.standard_normal(out=self._noise)
-            self._cursor = 0
+        row = self.noise[self.noise_row()]
         sensor_kernel(
-            t_s, eta_total, wind_rel[0], wind_rel[1], thruster_state, self.src, self.arg,
-            self.wrap, self.sensor, self.noise_std, self.bias_std, self.bias_tau, self.bias,
-            self.period, self.next_sample, self.flag_index, self.flag_good, self.mode,
-            self.fault_t0, self.fault_until, self.fault_amount, self.truth,
-            self._noise[self._cursor], self.frame.values,
+            t_s, eta_total, wind_rel[0], wind_rel[1], thruster_state, *self.kernel_args, row,
+            self.frame.values,
         )  # fmt: skip
+
+    def noise_row(self) -> int:
+        """The row of :attr:`noise` for the next sample (the block drawn anew when used up)."""
+        if self._cursor >= NOISE_BLOCK:
+            self._rng.standard_normal(out=self.noise)
+            self._cursor = 0
         self._cursor += 1
+        return self._cursor - 1
 
 
 @njit(cache=True, nogil=True)

@@ -121,7 +121,7 @@ class ThrusterSet:
     def __init__(self, params: list[ThrusterParameters], rho_kg_m3: float, plant: PowerPlant):
         self.params = params
         self.names = [t.name for t in params]
-        self.rho = rho_kg_m3
+        self.rho = float(rho_kg_m3)
         self.plant = plant
         n = len(params)
         self.p = np.array(
@@ -160,6 +160,15 @@ class ThrusterSet:
         tunnels = self.p[:, P_KIND] == TUNNEL
         self.s[tunnels, S_N] = self.p[tunnels, P_NMAX]
         self.cmd[tunnels, C_N] = self.p[tunnels, P_NMAX]
+        pl = plant
+        self.kernel_args = (
+            self.rho, self.p, self.curve, self.curve_len, self.cmd, self.fault, self.loss_policy,
+            self.s, self.bus, pl.island, pl.gen_bus, pl.gen_rating_w, pl.gen_online,
+            pl.consumer_w, pl.bus_load_w, pl.bus_available_w, pl.gen_load_w, self._demand,
+            self._limit, self._power, self._scratch, self.force,
+        )  # fmt: skip
+        """What :func:`thruster_kernel` takes after the step, inflow and command loss: the
+        parameters, commands, faults and states, the power plant's, and scratch."""
 
     def index(self, name: str) -> int:
         """Index of thruster ``name``."""
@@ -175,16 +184,9 @@ class ThrusterSet:
         current_body : tuple of float
             Current velocity in body axes (m/s), for the propeller inflow.
         """
-        pl = self.plant
         ur = nu[0] - current_body[0]
         vr = nu[1] - current_body[1]
-        thruster_kernel(
-            dt_s, ur, vr, nu[2], self.rho, self.p, self.curve, self.curve_len, self.cmd,
-            self.fault, self.command_lost, self.loss_policy, self.s, self.bus, pl.island,
-            pl.gen_bus, pl.gen_rating_w, pl.gen_online, pl.consumer_w, pl.bus_load_w,
-            pl.bus_available_w, pl.gen_load_w, self._demand, self._limit, self._power,
-            self._scratch, self.force,
-        )  # fmt: skip
+        thruster_kernel(dt_s, ur, vr, nu[2], self.command_lost, *self.kernel_args)
 
 
 @njit(cache=True, nogil=True)
@@ -288,7 +290,7 @@ def _fit_power(i, power, allowed, ur, vr, r, rho, p, s, curve, curve_len):  # pr
 
 @njit(cache=True, nogil=True)
 def thruster_kernel(
-    dt, ur, vr, r, rho, p, curve, curve_len, cmd, fault, lost, policy, s, bus, island,
+    dt, ur, vr, r, lost, rho, p, curve, curve_len, cmd, fault, policy, s, bus, island,
     gen_bus, gen_rating, gen_online, consumer_w, bus_load, bus_avail, gen_load,
     demand, limit, power, scratch, force,
 ):  # pragma: no cover - compiled  # fmt: skip

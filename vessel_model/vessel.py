@@ -25,11 +25,16 @@ from vessel_model.params import VesselParameters, read_vessel_file
 from vessel_model.power import PowerPlant
 from vessel_model.sensors import SensorSuite
 from vessel_model.signals import SignalFrame
-from vessel_model.thrusters import AZIMUTH, THRUSTER_FAULTS, ThrusterSet, commands_from_frame
+from vessel_model.step_kernel import vessel_kernel
+from vessel_model.thrusters import AZIMUTH, THRUSTER_FAULTS, ThrusterSet
 from vessel_model.waves import WaveField, dnv_gamma, mean_drift_force
 from vessel_model.wind import GustField, wind_load_kernel
 
 DEFAULT_DT_S = 0.05
+_NONE = np.zeros(0)
+_NO_RAO = np.zeros((1, 3, 0), complex)
+_NO_QTF = np.zeros((1, 3, 0))
+"""What :func:`vessel_kernel` gets for a sea without waves or a wind without gusts."""
 
 
 class Vessel:
@@ -95,6 +100,8 @@ class Vessel:
         self.loads = {"thrust": self.thrusters.force, "wind": np.zeros(3), "waves": np.zeros(3)}
         self._tau = np.zeros(3)
         self.wind_relative = (0.0, 0.0)
+        self.finite = True
+        """Whether the pose and velocities are finite, as of the last step or state set."""
         self.set_environment(Environment())
 
     # ----------------------------------------------------------------- set-up
@@ -149,6 +156,7 @@ class Vessel:
             from_std_rad=math.radians(c.from_std_deg) if c else 0.0,
             time_constant_s=c.time_constant_s if c else 600.0,
         )
+        self._bind_kernel()
         self._update_outputs(resample=True)
 
     # ---------------------------------------------------------------- faults
@@ -191,44 +199,44 @@ class Vessel:
     # ------------------------------------------------------------------ step
     def step(self, dt_s: float = DEFAULT_DT_S) -> None:
         """Advance the vessel by ``dt_s`` seconds under :attr:`commands`."""
-        th = self.thrusters
-        if not th.command_lost:  # while lost, the latched commands stand (or go to zero)
-            commands_from_frame(
-                self.commands.values, self._cmd_rpm, self._cmd_steer, self._cmd_kind, th.cmd
-            )
-        vc = self.current.velocity_ned
-        psi = self.hull.state[2]
-        c, s = math.cos(psi), math.sin(psi)
-        th.step(dt_s, self.hull.nu, (c * vc[0] + s * vc[1], -s * vc[0] + c * vc[1]))
-        tau = self._tau
-        tau[:] = th.force
-        tau += self.loads["wind"]
-        tau += self.loads["waves"]
-        self.hull.step(tau, vc, dt_s)
-        self.t += dt_s
-        self.current.advance(dt_s)
-        self._update_outputs()
+        self._run_kernel(True, dt_s, False)
+        self.current.advance(dt_s)  # what it moves is read from the next step on
 
     def _update_outputs(self, resample: bool = False) -> None:
-        st = self.hull.state
-        if self._waves is not None:
-            self._waves.evaluate(self.t, st, self.wave_motion, self.loads["waves"])
-        speed = self._wind_mean
-        if self._gusts is not None:
-            speed = max(0.0, speed + self._gusts.speed_m_s(self.t))
-        rel_speed, gamma = wind_load_kernel(
-            st[3], st[4], st[2], speed * self._wind_to[0], speed * self._wind_to[1],
-            self._windage, self.loads["wind"],
+        """Waves, wind, sensed pose and sensors at :attr:`t`, the state as it stands."""
+        self._run_kernel(False, 0.0, resample)
+
+    def _run_kernel(self, advance: bool, dt_s: float, resample: bool) -> None:
+        self.t, speed, from_rad, self.finite = vessel_kernel(
+            advance, self.thrusters.command_lost, resample, dt_s, self.t,
+            self.sensors.noise_row(), *self._bound,
         )  # fmt: skip
-        self.wind_relative = (rel_speed, (-gamma) % (2.0 * math.pi))
-        psi = st[2]
-        c, s = math.cos(psi), math.sin(psi)
-        wm = self.wave_motion
-        et = self.eta_total
-        et[0] = st[0] + c * wm[0] - s * wm[1]
-        et[1] = st[1] + s * wm[0] + c * wm[1]
-        et[2] = psi + wm[2]
-        self.sensors.sample(self.t, et, self.wind_relative, self.thrusters.s, resample)
+        self.wind_relative = (speed, from_rad)
+
+    def _bind_kernel(self) -> None:
+        """Fix the arguments of :func:`vessel_kernel` after the per-call ones (again when
+        the environment, and so its fields, change)."""
+        sensors = self.sensors
+        waves, gusts = self._waves, self._gusts
+        wave_args = (
+            (True, waves.travel_rad, waves.beta_step, waves.omega, waves.amp, waves.phase,
+             waves.rao, waves.qtf, waves.slow_drift)
+            if waves is not None
+            else (False, 0.0, 1.0, _NONE, _NONE, _NONE, _NO_RAO, _NO_QTF, False)
+        )  # fmt: skip
+        gust_args = (
+            (True, gusts.omega, gusts.amp, gusts.phase)
+            if gusts is not None
+            else (False, _NONE, _NONE, _NONE)
+        )
+        self._bound = (
+            self.commands.values, self._cmd_rpm, self._cmd_steer, self._cmd_kind,
+            *self.thrusters.kernel_args,
+            self.hull.state, self._tau, self.current.velocity_ned, *self.hull.kernel_args,
+            *wave_args, self.wave_motion, self.loads["waves"],
+            *gust_args, self._wind_mean, *self._wind_to, self._windage, self.loads["wind"],
+            self.eta_total, *sensors.kernel_args, sensors.noise, sensors.frame.values,
+        )  # fmt: skip
 
     # ------------------------------------------------------------- analysis
     def mean_environment_loads(self, env: Environment, heading_rad: float) -> np.ndarray:
