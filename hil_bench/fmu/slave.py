@@ -1,0 +1,95 @@
+"""What both FMUs share: their build settings in the FMU's resources, and variables that read
+and write the bench's own frames."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+from urllib.parse import unquote, urlparse
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+
+SETTINGS = "dp_fmu.json"
+"""The build settings in the FMU's resources: its files there and its parameters' values."""
+_KINDS = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+_CAST: dict[str, Callable[[Any], Any]] = {"Real": float, "Integer": int, "Boolean": bool,
+                                         "String": str}  # fmt: skip
+
+
+def resources_dir(location: str | None) -> Path:
+    """The FMU's resources folder from what the host passes (a path or a ``file:`` URI)."""
+    if location is None:
+        raise RuntimeError("the host gave the FMU no resources location")
+    if location.startswith("file:"):
+        return Path(unquote(urlparse(location).path))
+    return Path(location)
+
+
+class BenchSlave(Fmi2Slave):
+    """An FMU of the bench: reads its settings, registers its variables by FMI type.
+
+    Attributes
+    ----------
+    resources_path : Path
+        The FMU's resources folder.
+    settings : dict
+        :data:`SETTINGS`, read.
+    parameters : dict
+        Each parameter's value by name, as the master set it (else its build value).
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.resources_path = resources_dir(self.resources)
+        self.settings = json.loads((self.resources_path / SETTINGS).read_text(encoding="utf-8"))
+        self.parameters: dict[str, Any] = {}
+        self._changed = True
+        for name, (fmi_type, value, description) in self.settings["parameters"].items():
+            self._parameter(name, fmi_type, value, description)
+
+    def _parameter(self, name: str, fmi_type: str, value: Any, description: str) -> None:
+        cast = _CAST[fmi_type]
+        self.parameters[name] = cast(value)
+
+        def assign(v: Any) -> None:
+            self.parameters[name] = cast(v)
+            self._changed = True
+
+        self.register_variable(_KINDS[fmi_type](
+            name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+            description=description, getter=lambda: self.parameters[name], setter=assign,
+        ))  # fmt: skip
+
+    def variable(
+        self,
+        name: str,
+        fmi_type: str,
+        causality: Fmi2Causality,
+        getter: Callable[[], Any],
+        setter: Callable[[Any], None] | None = None,
+        description: str = "",
+    ) -> None:
+        """Register an input or output: Real is continuous, Integer and Boolean discrete."""
+        variability = Fmi2Variability.continuous if fmi_type == "Real" else Fmi2Variability.discrete
+        self.register_variable(_KINDS[fmi_type](
+            name, causality=causality, variability=variability, description=description,
+            getter=getter, setter=setter,
+        ))  # fmt: skip
+
+    def build_if_changed(self) -> None:
+        """Build the model anew from :attr:`parameters` if one changed since the last build."""
+        if self._changed:
+            self.build()
+            self._changed = False
+
+    def build(self) -> None:
+        """Make the model from :attr:`parameters` (each FMU its own)."""
+        raise NotImplementedError
+
+    def enter_initialization_mode(self) -> None:
+        self.build_if_changed()
+
+    def exit_initialization_mode(self) -> None:
+        self.build_if_changed()
