@@ -19,6 +19,7 @@ from dpkit import terminal
 from dpkit.options import SPEED_RANGE, WORKERS_RANGE, within
 from dpkit.yamlfile import ParameterError
 from hil_bench.capability import options as capability_options
+from hil_bench.fmu import options as fmu_options
 from hil_bench.limits import MAX_DURATION_S
 from plc.tags import TAGS_FILE
 
@@ -126,6 +127,11 @@ def build_parser(plc_options: bool = True) -> argparse.ArgumentParser:
                       "capability with BASE and with NEW, and what changed")  # fmt: skip
     _regress_arguments(regress)
     regress.set_defaults(func="regress")
+
+    fmu = command("fmu", "build FMI 2.0 co-simulation FMUs of the vessel and of the soft-PLC "
+                  "running the ST, and an OSP system structure joining them")  # fmt: skip
+    fmu_options.add_arguments(fmu)
+    fmu.set_defaults(func="fmu")
 
     plc = command("plc", "run the soft-PLC: the ST regulator on Modbus TCP and OPC UA")
     if plc_options:

@@ -289,3 +289,10 @@ def regress(args: argparse.Namespace, console: Console) -> int:
     from hil_bench.regress import command as regress_command
 
     return regress_command.run(args, console)
+
+
+def fmu(args: argparse.Namespace, console: Console) -> int:
+    """``hil-bench fmu vessel|plc|osp``."""
+    from hil_bench.fmu import cli as fmu_cli
+
+    return fmu_cli.run(args, console)
