@@ -35,6 +35,7 @@ nav:
       - Run in Docker: docker.md
       - Station-keeping capability: capability.md
       - In CI: ci.md
+      - Regression of a software change: regress.md
   - The regulator:
       - The regulator in ST: regulator.md
       - The soft-PLC: softplc.md
