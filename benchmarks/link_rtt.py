@@ -1,8 +1,9 @@
 """Full-image exchange time of the bench's network links against the raw library round trip.
 
 A soft-PLC process serves the real tag file on loopback. For each protocol the bench's
-link exchanges the whole I/O image (every input written, every output read) and a plain
-library client does the same requests with the same values and no link around them. The
+link exchanges the whole I/O image (every input written, every output read) as the bench
+does, an input frame in and an output frame out (``exchange_frame``), and a plain library
+client does the same requests with the same values and no link around them. The
 two take turns, one exchange each per pacing period, so that both are measured the same
 way: same pacing, same payload, same machine load. Only live exchanges count: the link
 must miss none (no failure, no time-out, no standing heartbeat) and answer every one.
@@ -28,6 +29,7 @@ from pymodbus.exceptions import ModbusException
 from dpkit.ua_codec import VARIANT_TYPES, node_id, ua_value
 from hil_bench.links import open_link
 from hil_bench.local_plc import softplc
+from plc.frames import FrameLayout
 from plc.tags import FROM_PLC, TO_PLC, TagRoles, load_tags
 
 PLC_CYCLE_S = 0.05
@@ -38,11 +40,19 @@ WARM_UP = 20
 """Exchanges of each client before timing (connections, caches, the server's first answers)."""
 
 
-def _frame(tags, k: int) -> dict[str, float]:
-    """The inputs of exchange ``k``: zeros, the bench heartbeat counting."""
-    inputs = {t.tag: 0.0 for t in tags if t.direction == TO_PLC}
-    inputs[TagRoles.of(tags).bench_heartbeat] = float(k)
-    return inputs
+class Frames:
+    """The input frame of each exchange: zeros, the bench heartbeat counting (one frame,
+    rewritten in place)."""
+
+    def __init__(self, tags) -> None:
+        self.layout = FrameLayout(tags)
+        self.frame = self.layout.input_frame()
+        self._beat = self.layout.input_slot[TagRoles.of(tags).bench_heartbeat]
+
+    def of(self, k: int):
+        """The input frame of exchange ``k``."""
+        self.frame[self._beat] = float(k)
+        return self.frame
 
 
 async def _paced(link_exchange, raw_exchange, n: int, period_s: float) -> np.ndarray:
@@ -72,16 +82,19 @@ async def modbus(tags, port: int, n: int, period_s: float):
     if not raw.connect():
         raise ConnectionError(f"raw Modbus client: no server at port {port}")
     answered = [0]
+    frames = Frames(tags)
+    slots = [[frames.layout.input_slot[name] for name in b.names] for b in link.write_blocks]
 
     async def link_exchange(k: int) -> None:
-        link.exchange(0.0, _frame(tags, k))
+        link.exchange_frame(0.0, frames.of(k), frames.layout)
 
     async def raw_exchange(k: int) -> None:
-        frame = _frame(tags, k)
+        values = frames.of(k).tolist()
         ok = True
         try:
-            for block in link.write_blocks:
-                rr = raw.write_registers(block.start, block.encode(frame), device_id=1)
+            for block, at in zip(link.write_blocks, slots, strict=True):
+                regs = block.encode_values([values[i] for i in at])
+                rr = raw.write_registers(block.start, regs, device_id=1)
                 ok &= not rr.isError()
             for block in link.read_blocks:
                 rr = raw.read_holding_registers(block.start, count=block.count, device_id=1)
@@ -119,14 +132,15 @@ async def opcua(tags, port: int, n: int, period_s: float):
     client = Client(url, timeout=TIMEOUT_S)
     await client.connect()
     answered = [0]
+    frames = Frames(tags)
 
     async def link_exchange(k: int) -> None:
-        link.exchange(0.0, _frame(tags, k))
+        link.exchange_frame(0.0, frames.of(k), frames.layout)
 
     async def raw_exchange(k: int) -> None:
-        frame = _frame(tags, k)
-        for t, item in zip(ins, write.NodesToWrite, strict=True):
-            value = ua_value(t.iec_type)(frame[t.tag])
+        values = frames.of(k).tolist()
+        for t, item, v in zip(ins, write.NodesToWrite, values, strict=True):
+            value = ua_value(t.iec_type)(v)
             item.Value = ua.DataValue(ua.Variant(value, VARIANT_TYPES[t.iec_type]))
         try:
             written = await client.uaclient.write(write)

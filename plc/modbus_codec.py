@@ -159,7 +159,7 @@ class Block:
         self._regs = struct.Struct(f">{self.count}H")
         self._swaps = tuple(swaps) if word_order == "little" else ()
         self._bools = tuple(bools)
-        self._items = tuple((t.tag, _converter(t.iec_type)) for t in self.tags)
+        self._converters = tuple(_converter(t.iec_type) for t in self.tags)
         self._floats = tuple(t.iec_type != "BOOL" for t in self.tags)
 
     @property
@@ -177,12 +177,25 @@ class Block:
         ValueError
             A value does not fit its type; the message names the tag.
         """
+        return self.encode_values([values[name] for name in self.names])
+
+    def encode_values(self, values: Sequence[float]) -> list[int]:
+        """The block's registers for ``values``, one per tag in :attr:`names` order (as a
+        frame's slots give them, :mod:`plc.frames`).
+
+        Raises
+        ------
+        ValueError
+            A value does not fit its type; the message names the tag.
+        """
         try:
-            raw = self._struct.pack(*[conv(values[name]) for name, conv in self._items])
+            raw = self._struct.pack(
+                *[conv(v) for conv, v in zip(self._converters, values, strict=True)]
+            )
         except (struct.error, OverflowError, ValueError, TypeError):
-            for t in self.tags:
+            for t, v in zip(self.tags, values, strict=True):
                 try:
-                    to_registers(t.iec_type, values[t.tag])
+                    to_registers(t.iec_type, v)
                 except ValueError as exc:
                     raise ValueError(f"{t.tag}: {exc}") from None
             raise  # pragma: no cover - some tag above fails
@@ -199,6 +212,11 @@ class Block:
 
     def decode_into(self, registers: Sequence[int], out: dict[str, float]) -> None:
         """Like :meth:`decode`, adding to ``out``."""
+        out.update(zip(self.names, self.decode_values(registers), strict=True))
+
+    def decode_values(self, registers: Sequence[int]) -> list[float]:
+        """The values of the block's registers, one per tag in :attr:`names` order (BOOL:
+        any non-zero register is true)."""
         if len(registers) != self.count:
             raise ValueError(f"block at {self.start}: {len(registers)} registers, not {self.count}")
         if self._swaps:
@@ -206,8 +224,8 @@ class Block:
             for i in self._swaps:
                 registers[i], registers[i + 1] = registers[i + 1], registers[i]
         values = self._struct.unpack(self._regs.pack(*registers))
-        for (name, _), v, is_float in zip(self._items, values, self._floats, strict=True):
-            out[name] = float(v) if is_float else (1.0 if v else 0.0)
+        return [float(v) if is_float else (1.0 if v else 0.0)
+                for v, is_float in zip(values, self._floats, strict=True)]  # fmt: skip
 
     def bad_bools(self, registers: Sequence[int]) -> list[str]:
         """BOOL tags whose register is neither 0 nor 1."""

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from array import array
+from collections.abc import Mapping
 from typing import Protocol
 
 import numpy as np
@@ -264,15 +265,48 @@ NULL_HEALTH = NullHealth()
 """Shared by every in-process link (it never changes)."""
 
 
-class ByName:
-    """:meth:`PlcLink.exchange_frame` for a link that exchanges values by tag name through
-    its ``exchange(t_s, inputs) -> outputs`` (the network links, whose exchange takes
-    milliseconds of wall clock; naming a frame takes microseconds)."""
+class NamedExchange:
+    """``exchange(t_s, inputs) -> outputs`` by tag name, for tools and tests, over a network
+    link's :meth:`PlcLink.exchange_frame` (the bench's own path, which names nothing).
 
-    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
-        """The frame named, exchanged, and the outputs as a new frame."""
-        outputs = self.exchange(t_s, layout.named_inputs(inputs))  # type: ignore[attr-defined]
-        return layout.output_frame(outputs)
+    The link sets :attr:`layout`, its frames' layout, and ``_sent``, the input frame it last
+    sent; names not given keep their values there.
+    """
+
+    layout: FrameLayout
+    _sent: np.ndarray
+    _checked: FrameLayout | None = None
+
+    def exchange(self, t_s: float, inputs: Mapping[str, float]) -> dict[str, float]:
+        """Exchange ``inputs`` by tag (any subset of the input tags); the outputs by tag.
+
+        Raises
+        ------
+        KeyError
+            For a name that is not an input tag of this link.
+        """
+        frame = self._sent.copy()
+        slot = self.layout.input_slot
+        for name, value in inputs.items():
+            if name not in slot:
+                raise KeyError(f"{name} is not an input tag of this link")
+            frame[slot[name]] = value
+        outputs = self.exchange_frame(t_s, frame, self.layout)  # type: ignore[attr-defined]
+        return dict(zip(self.layout.outputs, outputs.tolist(), strict=True))
+
+    def _check_layout(self, layout: FrameLayout) -> None:
+        """Refuse frames of another layout than the link's (checked once per layout).
+
+        Raises
+        ------
+        ValueError
+            If ``layout`` holds other tags, or in another order.
+        """
+        if layout is self._checked:
+            return
+        if (layout.inputs, layout.outputs) != (self.layout.inputs, self.layout.outputs):
+            raise ValueError("the frame layout is not the link's tags'")
+        self._checked = layout
 
 
 class PlcLink(Protocol):

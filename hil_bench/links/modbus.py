@@ -3,7 +3,9 @@
 Each exchange writes every input tag and reads every output tag, in the fewest
 requests the register layout allows (:func:`plc.modbus_codec.plan_blocks`),
 over pymodbus' synchronous client: the bench's loop is synchronous, and a
-blocking call costs no more than the library's own round trip.
+blocking call costs no more than the library's own round trip. The registers are
+encoded from the input frame and decoded into an output frame (:mod:`plc.frames`),
+slot by slot, by index arrays fixed once per block.
 
 The link keeps the transport; what an exchange says about the PLC (a miss, a lost PLC,
 the backoff, round trips) is its :class:`~hil_bench.links.base.LinkHealth`'s. A transport
@@ -19,10 +21,11 @@ from __future__ import annotations
 
 import socket
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from typing import Any
 from urllib.parse import parse_qsl, urlsplit
 
+import numpy as np
 from pymodbus.client import ModbusTcpClient
 from pymodbus.exceptions import ModbusException
 
@@ -31,11 +34,12 @@ from hil_bench.links.base import (
     COMMON_OPTIONS,
     FROM_ROLES,
     MISS_LIMIT,
-    ByName,
     LinkError,
     LinkHealth,
+    NamedExchange,
     heartbeat_of,
 )
+from plc.frames import FrameLayout
 from plc.modbus_codec import (
     MAX_READ_REGISTERS,
     MAX_WRITE_REGISTERS,
@@ -56,6 +60,8 @@ _CASTS = {"word_order": str, "device_id": int, "timeout_s": float, "period_s": f
           "miss_limit": int, "max_gap": int, "connect_wait_s": float}  # fmt: skip
 """URL query options and their types."""
 _OPTIONS = frozenset((*_CASTS, "heartbeat_tag", "backoff_s"))
+SCENARIO_OPTIONS = ("word_order",)
+"""A scenario's ``link:`` keys the Modbus link takes, beside the common options."""
 
 
 class ModbusLinkError(LinkError):
@@ -66,7 +72,7 @@ class _DeadlineError(Exception):
     """The exchange ran out of its time budget."""
 
 
-class ModbusLink(ByName):
+class ModbusLink(NamedExchange):
     """A :class:`~hil_bench.links.base.PlcLink` to a Modbus TCP server (AC500 or soft-PLC).
 
     Parameters
@@ -100,6 +106,8 @@ class ModbusLink(ByName):
 
     Attributes
     ----------
+    layout : FrameLayout
+        The frames it takes and gives (:meth:`exchange_frame`).
     health : LinkHealth
         Whether the PLC is there, misses, losses, round trips, the last error.
     write_blocks, read_blocks : list of Block
@@ -146,12 +154,15 @@ class ModbusLink(ByName):
             outputs, MAX_READ_REGISTERS, word_order, max_gap
         )
         self._all_blocks = plan_blocks(tags, MAX_READ_REGISTERS, word_order, max_gap)
-        self._input_names = frozenset(t.tag for t in inputs)
-        output_names = {t.tag for t in outputs}
+        self.layout = FrameLayout(tags)
+        self._write_slots = [_slots(b, self.layout.input_slot) for b in self.write_blocks]
+        self._read_slots = [_slots(b, self.layout.output_slot) for b in self.read_blocks]
         self.heartbeat_tag = heartbeat_of(tags, heartbeat_tag)
+        self._hb_slot = None if self.heartbeat_tag is None else (
+            self.layout.output_slot[self.heartbeat_tag])  # fmt: skip
 
-        self._sent: dict[str, float] = dict.fromkeys(self._input_names, 0.0)
-        self._outputs: dict[str, float] = dict.fromkeys(sorted(output_names), 0.0)
+        self._sent = self.layout.input_frame()  # the inputs last sent: 0 at first
+        self._outputs = np.zeros(len(self.layout.outputs))  # the last good outputs
         self._closed = False
         self._client = ModbusTcpClient(host, port=self.port, timeout=self.timeout_s, retries=0)
         self._params = self._client.comm_params
@@ -176,8 +187,7 @@ class ModbusLink(ByName):
                     raise
                 else:
                     self._outputs = outputs
-                    hb = self.heartbeat_tag
-                    self.health.baseline(time.perf_counter(), None if hb is None else outputs[hb])
+                    self.health.baseline(time.perf_counter(), self._beat(outputs))
                     return
             if time.perf_counter() >= give_up:
                 self._client.close()
@@ -211,17 +221,15 @@ class ModbusLink(ByName):
 
     # -- the PlcLink interface ---------------------------------------------------------------
 
-    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        """Write the inputs, read the outputs; the last good outputs on a miss.
-
-        Inputs not given keep the value last sent (0 at first).
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        """Write the input frame, read the outputs: the output frame, or the last good one
+        on a miss (the link's own: do not modify it; fresh outputs are a new array).
 
         Raises
         ------
-        KeyError
-            A name that is not an input tag.
         ValueError
-            A value that does not fit its tag's type.
+            A value that does not fit its tag's type, or a ``layout`` that is not the
+            link's tags'.
         RuntimeError
             After :meth:`close`.
 
@@ -230,19 +238,15 @@ class ModbusLink(ByName):
         ``last_error``: a run that meets it goes on with the PLC lost and says why, and
         :mod:`hil_bench.start_check` ends a run whose first exchanges meet it. (Opening the
         link raises :class:`ModbusLinkError` for it.)
-
-        The returned dict is the link's own: do not modify it.
         """
         if self._closed:
             raise RuntimeError("exchange on a closed ModbusLink")
+        self._check_layout(layout)
         health = self.health
         health.exchanges += 1
-        if not self._input_names.issuperset(inputs):
-            bad = sorted(set(inputs) - self._input_names)
-            raise KeyError(f"not input tags: {', '.join(bad)}")
-        sent = self._sent
-        sent.update(inputs)
-        payload = [(b.start, b.encode(sent)) for b in self.write_blocks]
+        payload = [(b.start, b.encode_values(inputs[k].tolist()))
+                   for b, k in zip(self.write_blocks, self._write_slots, strict=True)]  # fmt: skip
+        self._sent[:] = inputs
 
         t0 = time.perf_counter()
         deadline = t0 + self.timeout_s
@@ -259,8 +263,7 @@ class ModbusLink(ByName):
             if not health.alive:  # lost: connect again only as the backoff allows
                 health.connect_failed(time.perf_counter(), health.last_error or "")
             return self._outputs
-        hb = self.heartbeat_tag
-        if health.answered(t0, time.perf_counter() - t0, None if hb is None else outputs[hb]):
+        if health.answered(t0, time.perf_counter() - t0, self._beat(outputs)):
             self._outputs = outputs
         return self._outputs
 
@@ -276,7 +279,9 @@ class ModbusLink(ByName):
         try:
             if self._client.socket is None and not self._connect(t0 + self.timeout_s):
                 raise ConnectionError(self.health.last_error)
-            values = self._read(t0 + self.timeout_s, self._all_blocks)
+            values: dict[str, float] = {}
+            for block, regs in self._registers(t0 + self.timeout_s, self._all_blocks):
+                block.decode_into(regs, values)
         except (ModbusException, OSError, _DeadlineError) as exc:
             self._client.close()
             raise ConnectionError(f"Modbus {self.host}:{self.port}: {exc}") from None
@@ -308,18 +313,28 @@ class ModbusLink(ByName):
             if rr.isError():
                 self._refused(rr, "write", start, len(regs))
 
-    def _read(self, deadline: float, blocks: list[Block] | None = None) -> dict[str, float]:
-        """The plan's reads (or ``blocks``), each with what is left of the budget as its
-        timeout."""
+    def _read(self, deadline: float) -> np.ndarray:
+        """The plan's reads, decoded into a new output frame."""
+        outputs = np.empty(len(self.layout.outputs))
+        for (block, regs), slots in zip(self._registers(deadline, self.read_blocks),
+                                        self._read_slots, strict=True):  # fmt: skip
+            outputs[slots] = block.decode_values(regs)
+        return outputs
+
+    def _registers(self, deadline: float, blocks: list[Block]) -> Iterator[tuple[Block, list[int]]]:
+        """Each block read, with its registers; each request has what is left of the
+        budget as its timeout."""
         client, params, dev = self._client, self._params, self.device_id
-        outputs: dict[str, float] = {}
-        for block in self.read_blocks if blocks is None else blocks:
+        for block in blocks:
             params.timeout_connect = self._remaining(deadline)
             rr = client.read_holding_registers(block.start, count=block.count, device_id=dev)
             if rr.isError():
                 self._refused(rr, "read", block.start, block.count)
-            block.decode_into(rr.registers, outputs)
-        return outputs
+            yield block, rr.registers
+
+    def _beat(self, outputs: np.ndarray) -> float | None:
+        """The PLC heartbeat in an output frame (None without one)."""
+        return None if self._hb_slot is None else float(outputs[self._hb_slot])
 
     @staticmethod
     def _remaining(deadline: float) -> float:
@@ -359,8 +374,13 @@ class ModbusLink(ByName):
         return True
 
 
+def _slots(block: Block, slot: Mapping[str, int]) -> np.ndarray:
+    """The frame slots of ``block``'s tags, in its order."""
+    return np.array([slot[name] for name in block.names], dtype=np.intp)
+
+
 def open_link(url: str, tags: list[Tag], options: Mapping[str, Any]) -> ModbusLink:
     """The link of ``modbus://`` URLs (see :data:`hil_bench.links.SCHEMES`): takes
-    ``word_order`` from a scenario's ``link:`` options, and the common options."""
-    keys = (*COMMON_OPTIONS, "word_order")
+    :data:`SCENARIO_OPTIONS` from a scenario's ``link:`` options, and the common options."""
+    keys = (*COMMON_OPTIONS, *SCENARIO_OPTIONS)
     return ModbusLink.from_url(url, tags, **{k: options[k] for k in keys if k in options})

@@ -1,12 +1,13 @@
 """OPC UA link: the bench's synchronous loop against a PLC's OPC UA server.
 
 asyncua is asynchronous and the bench loop is not, so the link owns an asyncio
-loop in a daemon thread and hands it one coroutine per :meth:`OpcUaLink.exchange`:
-one Write request carrying every input and one Read request for every output,
+loop in a daemon thread and hands it one coroutine per :meth:`OpcUaLink.exchange_frame`:
+one Write request carrying the whole input frame and one Read request for every output,
 sent back to back on the one secure channel (the Read goes out while the Write
 is in flight; the server answers them in order). Requests are built once at
 connect and only their values change, without timestamps (some PLCs refuse
-writes that carry a source timestamp).
+writes that carry a source timestamp). The Write's items are the input frame's slots
+in order, the Read's the output frame's (:mod:`plc.frames`).
 
 The link keeps the transport; what an exchange says about the PLC (a miss, a lost PLC,
 the backoff, round trips) is its :class:`~hil_bench.links.base.LinkHealth`'s. A late
@@ -33,6 +34,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qsl, unquote, urlparse
 
+import numpy as np
 from asyncua import Client, ua
 from asyncua.crypto import security_policies
 from asyncua.crypto.uacrypto import CertProperties
@@ -46,11 +48,12 @@ from hil_bench.links.base import (
     COMMON_OPTIONS,
     FROM_ROLES,
     MISS_LIMIT,
-    ByName,
     LinkError,
     LinkHealth,
+    NamedExchange,
     heartbeat_of,
 )
+from plc.frames import FrameLayout
 from plc.tags import FROM_PLC, TO_PLC, Tag
 
 _log = logging.getLogger(__name__)
@@ -122,7 +125,7 @@ def parse_security(security: str | None) -> tuple[type, ua.MessageSecurityMode] 
     return POLICIES[parts[0]], MODES[parts[1]]
 
 
-class OpcUaLink(ByName):
+class OpcUaLink(NamedExchange):
     """A :class:`~hil_bench.links.base.PlcLink` over OPC UA, for a synchronous caller.
 
     Parameters
@@ -161,6 +164,8 @@ class OpcUaLink(ByName):
 
     Attributes
     ----------
+    layout : FrameLayout
+        The frames it takes and gives (:meth:`exchange_frame`).
     health : LinkHealth
         Whether the PLC is there, misses, losses, round trips, the last error.
     refused_writes : int
@@ -203,12 +208,14 @@ class OpcUaLink(ByName):
             raise ValueError(f"OPC UA link: {url!r} is not opc.tcp://host:port/path")
         self.url = f"opc.tcp://{parts.hostname}:{parts.port or 4840}{parts.path}"
         self.tags = list(tags)
-        ins = [t for t in self.tags if t.direction == TO_PLC]
+        self.layout = FrameLayout(self.tags)
+        ins = [t for t in self.tags if t.direction == TO_PLC]  # the frames' order
         outs = [t for t in self.tags if t.direction == FROM_PLC]
         self._ins = [(t, node_id(t), VARIANT_TYPES[t.iec_type], ua_value(t.iec_type)) for t in ins]
         self._outs = [(t, node_id(t)) for t in outs]
-        self._out_names = [t.tag for t in outs]
         self.heartbeat_tag = heartbeat_of(self.tags, heartbeat_tag)
+        self._hb_slot = None if self.heartbeat_tag is None else (
+            self.layout.output_slot[self.heartbeat_tag])  # fmt: skip
         self.timeout_s = timeout_s if timeout_s is not None else period_s
         self.health = LinkHealth(period_s, self.timeout_s, miss_limit, backoff_s)
         self.connect_timeout_s = connect_timeout_s
@@ -228,9 +235,9 @@ class OpcUaLink(ByName):
 
         self.refused_writes = 0
         self.bad_reads = 0
-        self._in_values: dict[str, float] = {t.tag: 0.0 for t, *_ in self._ins}
-        self._outputs: dict[str, float] = dict.fromkeys(self._out_names, 0.0)
-        self._good: dict[str, float] = dict(self._outputs)
+        self._sent = self.layout.input_frame()  # the inputs last sent
+        self._outputs = np.zeros(len(self.layout.outputs))  # as read, the last good per item
+        self._good = self._outputs.copy()  # the last fresh outputs
         self._write = ua.WriteParameters()
         self._write.NodesToWrite = [
             ua.WriteValue(NodeId=nid, AttributeId=ua.AttributeIds.Value)
@@ -259,49 +266,49 @@ class OpcUaLink(ByName):
             if isinstance(exc, OpcUaLinkError | ValueError):
                 raise
             raise OpcUaLinkError(self._explain(exc)) from exc
-        for name in self._in_values:  # inputs not given yet keep the PLC's values
-            self._in_values[name] = values.get(name, 0.0)
+        for k, name in enumerate(self.layout.inputs):  # until sent, the PLC's own values
+            self._sent[k] = values.get(name, 0.0)
         self.health.connected()
         self._take_outputs(values)
-        self._good = dict(self._outputs)
+        self._good = self._outputs.copy()
         self._client = client
         self._connected = True
 
     def _take_outputs(self, values: dict[str, float]) -> None:
         """Outputs as read at connect; the heartbeat's value there is the baseline."""
-        for name in self._out_names:
+        for k, name in enumerate(self.layout.outputs):
             if name in values:
-                self._outputs[name] = values[name]
-        hb = self.heartbeat_tag
-        self.health.baseline(time.perf_counter(), None if hb is None else self._outputs[hb])
+                self._outputs[k] = values[name]
+        self.health.baseline(time.perf_counter(), self._beat())
+
+    def _beat(self) -> float | None:
+        """The PLC heartbeat as last read (None without one)."""
+        return None if self._hb_slot is None else float(self._outputs[self._hb_slot])
 
     # -- the exchange
 
-    def exchange(self, t_s: float, inputs: dict[str, float]) -> dict[str, float]:
-        """Write every input, read every output: one request each; return outputs by tag.
-
-        ``inputs`` may hold any subset of the input tags; the others keep their last
-        values. While the peer is dead, returns the last good outputs at once.
+    def exchange_frame(self, t_s: float, inputs: np.ndarray, layout: FrameLayout) -> np.ndarray:
+        """Write the input frame, read every output: one request each; the output frame
+        (the link's own: do not modify it; fresh outputs are a new array). While the peer
+        is dead, the last good outputs at once.
 
         Raises
         ------
-        KeyError
-            For a name that is not an input tag of this link.
+        ValueError
+            For a ``layout`` that is not the link's tags'.
         """
         if self._closed:
             raise RuntimeError("OPC UA link is closed")
-        values = self._in_values
-        for name, v in inputs.items():
-            if name not in values:
-                raise KeyError(f"{name} is not an input tag of this OPC UA link")
-            values[name] = v
+        self._check_layout(layout)
+        self._sent[:] = inputs
         health = self.health
         health.exchanges += 1
         if not self._connected:
             health.miss()
-            return dict(self._good)
-        for (tag, _, vt, conv), item in zip(self._ins, self._write.NodesToWrite, strict=True):
-            item.Value = ua.DataValue(ua.Variant(conv(values[tag.tag]), vt))
+            return self._good
+        for (_, _, vt, conv), item, v in zip(self._ins, self._write.NodesToWrite,
+                                             inputs.tolist(), strict=True):  # fmt: skip
+            item.Value = ua.DataValue(ua.Variant(conv(v), vt))
         t0 = time.perf_counter()
         fut = asyncio.run_coroutine_threadsafe(self._roundtrip(), self._loop)
         try:
@@ -319,22 +326,21 @@ class OpcUaLink(ByName):
                 self.refused_writes += 1
                 health.last_error = f"write refused: {status.name}"
         outputs = self._outputs
-        for name, dv in zip(self._out_names, results, strict=True):
+        for k, dv in zip(range(len(outputs)), results, strict=True):
             if dv.StatusCode.is_bad() or dv.Value is None or dv.Value.Value is None:
                 self.bad_reads += 1
             else:
-                outputs[name] = float(dv.Value.Value)
-        hb = self.heartbeat_tag
-        if health.answered(t0, rtt, None if hb is None else outputs[hb]):
-            self._good = dict(outputs)
-        return dict(self._good)
+                outputs[k] = float(dv.Value.Value)
+        if health.answered(t0, rtt, self._beat()):
+            self._good = outputs.copy()
+        return self._good
 
-    def _miss(self, error: str, transport: bool) -> dict[str, float]:
+    def _miss(self, error: str, transport: bool) -> np.ndarray:
         """A failed exchange: a miss; the connection is replaced now if ``transport`` says
         it is gone, or once the miss has lost the PLC (a silent connection)."""
         if self.health.miss(error) or transport:
             self._drop_and_reconnect()
-        return dict(self._good)
+        return self._good
 
     def _drop_and_reconnect(self) -> None:
         if not self._connected:
