@@ -29,9 +29,9 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes")
     args = parser.parse_args()
     scenarios = [load_scenario(path) for path in scenario_files(args.folder)]
-    not_st = [s.name for s in scenarios if s.target != "softplc"]
+    not_st = [s.name for s in scenarios if s.kind.wall_clock or not s.kind.runs_st]
     if not_st:
-        raise SystemExit(f"not SIL-ST (target softplc): {', '.join(not_st)}")
+        raise SystemExit(f"not the ST in process (SIL-ST): {', '.join(not_st)}")
     sim_s = sum(s.duration_s for s in scenarios)
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
