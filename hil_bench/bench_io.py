@@ -4,7 +4,10 @@ moves arrays (:mod:`plc.frames`)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from dpkit.yamlfile import ParameterError
 from plc.frames import FrameLayout
@@ -71,10 +74,12 @@ class BenchIO:
         frame :attr:`inputs`, rewritten)."""
         self.heartbeat = (self.heartbeat + 1) % 4294967296
         inputs = self.inputs
-        inputs[self._sensor_slots] = self.vessel.sensors.frame.values[self._sensor_index]
+        gather_inputs(
+            inputs, self.vessel.sensors.frame.values, self._sensor_slots, self._sensor_index,
+            self._heartbeat, self.heartbeat,
+        )  # fmt: skip
         for slot, key in self._from_operator:
             inputs[slot] = self.operator[key]
-        inputs[self._heartbeat] = self.heartbeat
         return inputs
 
     def apply_outputs(self, outputs: np.ndarray) -> None:
@@ -83,15 +88,34 @@ class BenchIO:
         A set-point that is NaN or infinite never reaches the vessel: the last good one
         stands, and it is counted in :attr:`invalid_outputs`.
         """
-        values = outputs[self._command_slots]
-        finite = np.isfinite(values)
-        if finite.all():
-            self.vessel.commands.values[self._command_index] = values
-            return
-        commands = self.vessel.commands.values
-        for k, ok in enumerate(finite.tolist()):
-            if ok:
-                commands[self._command_index[k]] = values[k]
-            else:
-                self.invalid_outputs += 1
-                self.invalid_tag = self.layout.outputs[self._command_slots[k]]
+        invalid, last = apply_commands(
+            outputs, self._command_slots, self.vessel.commands.values, self._command_index
+        )
+        if invalid:
+            self.invalid_outputs += invalid
+            self.invalid_tag = self.layout.outputs[self._command_slots[last]]
+
+
+@njit(cache=True, nogil=True)
+def gather_inputs(inputs, sensed, sensor_slots, sensor_index, heartbeat_slots, heartbeat):
+    """``inputs[sensor_slots] = sensed[sensor_index]`` and the heartbeat into its slots."""
+    for k in range(sensor_slots.shape[0]):
+        inputs[sensor_slots[k]] = sensed[sensor_index[k]]
+    for k in range(heartbeat_slots.shape[0]):
+        inputs[heartbeat_slots[k]] = heartbeat
+
+
+@njit(cache=True, nogil=True)
+def apply_commands(outputs, command_slots, commands, command_index):
+    """``commands[command_index] = outputs[command_slots]`` where finite. Returns how many
+    were not, and the position in ``command_slots`` of the last of them."""
+    invalid = 0
+    last = -1
+    for k in range(command_slots.shape[0]):
+        value = outputs[command_slots[k]]
+        if math.isfinite(value):
+            commands[command_index[k]] = value
+        else:
+            invalid += 1
+            last = k
+    return invalid, last

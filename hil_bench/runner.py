@@ -236,7 +236,7 @@ def run(
             vessel.step(dt_s)
             for obs in observers:
                 obs(vessel.t, vessel, inputs, outputs)
-            if not np.isfinite(vessel.hull.state).all():  # the pose and velocities
+            if not vessel.finite:  # the pose and velocities
                 raise SimulationDivergedError(vessel.t)
             compute[k % ring] = bench.compute_s = time.perf_counter() - t_work
             done = k + 1
