@@ -294,7 +294,7 @@ class NamedExchange:
         outputs = self.exchange_frame(t_s, frame, self.layout)  # type: ignore[attr-defined]
         return dict(zip(self.layout.outputs, outputs.tolist(), strict=True))
 
-    def _check_layout(self, layout: FrameLayout) -> None:
+    def check_layout(self, layout: FrameLayout) -> None:
         """Refuse frames of another layout than the link's (checked once per layout).
 
         Raises

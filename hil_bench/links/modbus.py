@@ -241,7 +241,7 @@ class ModbusLink(NamedExchange):
         """
         if self._closed:
             raise RuntimeError("exchange on a closed ModbusLink")
-        self._check_layout(layout)
+        self.check_layout(layout)
         health = self.health
         health.exchanges += 1
         payload = [(b.start, b.encode_values(inputs[k].tolist()))

@@ -299,7 +299,7 @@ class OpcUaLink(NamedExchange):
         """
         if self._closed:
             raise RuntimeError("OPC UA link is closed")
-        self._check_layout(layout)
+        self.check_layout(layout)
         self._sent[:] = inputs
         health = self.health
         health.exchanges += 1
