@@ -175,8 +175,9 @@ def report(plc: SoftPlc, console: Console) -> None:
             )
 
 
-def banner(config: SoftPlcConfig, backend: str) -> str:
-    """What the soft-PLC serves, in one line: program, task, the ST backend running it,
+def banner(config: SoftPlcConfig, backend: str, engine: str) -> str:
+    """What the soft-PLC serves, in one line: program, task, the ST backend running it
+    (and in what: ``C`` or ``numba`` for the compiled one),
     speed, tag file, ports with the Modbus word order, and the OPC UA PKI folder (what a
     bench must agree with)."""
     served = []
@@ -188,7 +189,8 @@ def banner(config: SoftPlcConfig, backend: str) -> str:
         security = "SignAndEncrypt only" if options.get("secure") else "security None or signed"
         served.append(f"OPC UA {config.opcua} ({security}; PKI {options.get('pki_dir', PKI_DIR)})")
     return (
-        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms ({backend} ST backend) "
+        f"soft-PLC: {config.program} every {config.task.cycle_ms} ms ({backend} ST backend"
+        f"{'' if engine == backend else f' in {engine}'}) "
         f"at speed {config.speed:g}x, "
         f"tags {config.tags_path}; serving {', '.join(served) or 'nothing'}"
     )
@@ -272,7 +274,7 @@ def run(args: argparse.Namespace) -> int:
     except (ParameterError, StError) as exc:
         err.print(f"[red]error:[/] {escape(str(exc))}", **ONE_LINE)
         return 2
-    console.print(escape(banner(config, plc.backend)), **ONE_LINE)
+    console.print(escape(banner(config, plc.backend, plc.engine)), **ONE_LINE)
     try:
         asyncio.run(plc.run(report=lambda p: report(p, console)))
     except OSError as exc:

@@ -49,10 +49,11 @@ def cache_dir() -> Path:
 
 @cache
 def engine_version() -> str:
-    """SHA-256 over the soft-PLC's compiler files (``*.py``, ``*.lark``, ``*.st``)."""
+    """SHA-256 over the soft-PLC's compiler files (``*.py``, ``*.lark``, ``*.st``, ``*.c``)."""
     digest = hashlib.sha256()
     here = Path(__file__).parent
-    for path in sorted([*here.glob("*.py"), *here.glob("*.lark"), *here.glob("*.st")]):
+    kinds = ("*.py", "*.lark", "*.st", "*.c")
+    for path in sorted(p for kind in kinds for p in here.glob(kind)):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
@@ -95,7 +96,7 @@ def load_module(key: str) -> CompiledModule | None:
     try:
         with (cache_dir() / f"{key}.pickle").open("rb") as f:
             module = pickle.load(f)
-        if not module.path.is_file():
+        if not module.usable():
             return None
     except Exception:  # absent, truncated by a crash, or written by another format
         return None
@@ -135,4 +136,5 @@ def _prune(folder: Path) -> None:
     entries.sort(reverse=True)
     for _, path in entries[MAX_ENTRIES:]:
         path.unlink(missing_ok=True)
-        path.with_suffix(".py").unlink(missing_ok=True)  # a compiled backend's module
+        for suffix in (".py", ".c", ".so"):  # a compiled backend's module and its C build
+            path.with_suffix(suffix).unlink(missing_ok=True)

@@ -19,12 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from . import iectypes as t
+from . import native
 from .codegen import Generator
 from .coercion import coerce
 from .compiler import CompiledCode
 from .emitter import Emitter
 from .errors import StError, StRuntimeError, StTypeError
-from .frame_io import get_frame, put_frame
 from .instance import ScanCounts
 from .layout import (
     COST_BIN,
@@ -43,12 +43,17 @@ from .layout import (
     Layout,
     by_reference,
 )
-from .numba_codegen import NumbaGenerator
-from .numba_helpers import ScanWatchdogError
 from .paths import Location, resolve
 from .runtime import Faults, helpers
 from .symbols import PouInfo, key
-from .watchdog import TICK_WORK, Costs, cpu_costs, modelled_us, watchdog_error
+from .watchdog import (
+    TICK_WORK,
+    Costs,
+    ScanWatchdogError,
+    cpu_costs,
+    modelled_us,
+    watchdog_error,
+)
 
 _TIME_MASK = 0xFFFFFFFF
 _SIGNATURE = "void(float64[::1], int64[::1], boolean[::1], int64)"
@@ -57,18 +62,33 @@ _SIGNATURE = "void(float64[::1], int64[::1], boolean[::1], int64)"
 @dataclass
 class CompiledModule:
     """What an instance of the compiled backend needs: the layout (with the model), the
-    error sites, the string values by rank, the initial state and the module's file."""
+    error sites, the string values by rank, the initial state, the module's file and its
+    C build (None: the numba code runs, ``why_numba`` says why)."""
 
     layout: Layout
     faults: Faults
     strings: list[str]
     state: tuple[np.ndarray, np.ndarray, np.ndarray]
     path: Path
+    library: Path | None = None
+    why_numba: str = ""
+
+    @property
+    def engine(self) -> str:
+        """What runs the scans: ``C`` or ``numba``."""
+        return "numba" if self.library is None else "C"
+
+    def usable(self) -> bool:
+        """Its files are still in the cache."""
+        return self.path.is_file() and (self.library is None or self.library.is_file())
 
 
 def generate(compiled: CompiledCode, folder: Path, name: str) -> CompiledModule:
     """Generate the numba module of a project compiled by the Python backend into
-    ``folder/name.py``; raises NotCompilableError for what the compiled backend does not take."""
+    ``folder/name.py``, and its C build where it can be made (:mod:`.native`); raises
+    NotCompilableError for what the compiled backend does not take."""
+    from .numba_codegen import NumbaGenerator  # imports numba: only for a new compile
+
     gen = NumbaGenerator(compiled.model)
     body = gen.generate()
     ns = helpers(compiled.faults)
@@ -81,7 +101,9 @@ def generate(compiled: CompiledCode, folder: Path, name: str) -> CompiledModule:
     tmp = path.with_suffix(f".{os.getpid()}.tmp")  # workers may write it at once
     tmp.write_text(gen.header(ranks) + body, encoding="utf-8")
     tmp.replace(path)
-    return CompiledModule(gen.layout, gen.faults, strings, state, path)
+    programs = [pou.py for pou in gen.layout.programs]
+    library, why = native.build(path, programs)
+    return CompiledModule(gen.layout, gen.faults, strings, state, path, library, why)
 
 
 def _initial_values(layout: Layout, compiled: CompiledCode, ns: dict) -> dict[int, object]:
@@ -242,8 +264,14 @@ class CompiledInstance(ScanCounts):
         self._program = program
         self._faults = module.faults
         self.F, self.K, self.B = (a.copy() for a in module.state)
-        self._body = entry(module, program)
         self._base = module.layout.programs[program]
+        if module.library is None:
+            body, F, K, B, base = entry(module, program), self.F, self.K, self.B, self._base
+            self._run = lambda: body(F, K, B, base)
+        else:
+            self._run = native.scanner(
+                module.library, program.py, self.F, self.K, self.B, self._base
+            )
         self.budget = CompiledBudget(self.F, self.K, 3.0 * self.cycle_ms, cpu_costs("PM591"))
         self._views = {
             "F": self.F,
@@ -264,7 +292,7 @@ class CompiledInstance(ScanCounts):
         if F[WALL]:
             F[START_S] = time.perf_counter()
         try:
-            self._body(F, K, self.B, self._base)
+            self._run()
         except Exception as exc:
             raise self._fault(exc) from None
 
@@ -315,7 +343,8 @@ class CompiledInstance(ScanCounts):
     def frame_io(
         self, inputs: list[tuple[str, int]], outputs: list[tuple[str, int]]
     ) -> tuple[Callable[[np.ndarray], None], Callable[[np.ndarray], None]]:
-        """Frame I/O in one compiled call each way (:mod:`plc.softplc.frame_io`).
+        """Frame I/O in one compiled call each way (:mod:`plc.softplc.frame_io`, or its C
+        twins).
 
         Parameters
         ----------
@@ -348,6 +377,11 @@ class CompiledInstance(ScanCounts):
         i, o = split(inputs), split(outputs)
         if len(i["K"][0]):
             raise StTypeError("put_frame stores REAL and BOOL variables only")
+        if self._module.library is not None:
+            frames = native.NativeFrames(self._module.library, (self.F, self.K, self.B), i, o)
+            return frames.put, frames.get
+        from .frame_io import get_frame, put_frame  # numba
+
         F, B, K = self.F, self.B, self.K
 
         def put(frame: np.ndarray) -> None:

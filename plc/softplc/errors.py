@@ -55,3 +55,7 @@ class StWatchdogError(StRuntimeError):
     def __init__(self, message: str, pou: str, *where: str | int | None) -> None:
         self.pou = pou
         super().__init__(message, *where)
+
+
+class NotCompilableError(StError):
+    """A construct the compiled backend does not take (the Python backend runs it)."""

@@ -12,10 +12,11 @@ from . import iectypes as t
 from . import nodes as n
 from .codegen import default_value
 from .emitter import Emitter
+from .errors import NotCompilableError
 from .expressions import ExprCompiler, initial_code
 from .layout import Layout, is_scalar
 from .numba_helpers import JITTED
-from .numba_lang import NotCompilableError, NumbaLang
+from .numba_lang import NumbaLang
 from .runtime import Faults
 from .scope import Scope
 from .statements import StatementCompiler

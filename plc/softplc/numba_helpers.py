@@ -31,15 +31,11 @@ from .layout import (
     WORK,
 )
 from .runtime import f32, idiv, imod
-from .watchdog import TICK_WORK
+from .watchdog import TICK_WORK, ScanWatchdogError
 
 jit = numba.njit(cache=True)
 _TWO64 = 18446744073709551616.0
 _TWO63 = 9223372036854775808.0
-
-
-class ScanWatchdogError(Exception):
-    """A loop ran the scan past its budget (site in ``K[SITE]``)."""
 
 
 @jit

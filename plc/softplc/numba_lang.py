@@ -16,7 +16,7 @@ from collections.abc import Callable
 from . import iectypes as t
 from . import nodes as n
 from .emitter import Emitter
-from .errors import StError
+from .errors import NotCompilableError
 from .lang import IndexPart, PyLang
 from .layout import (
     NOW,
@@ -34,10 +34,6 @@ from .symbols import PouInfo, Var
 from .values import Value, const_code, magnitude, unpack_ops, wrap_code
 
 _INT64 = (-(1 << 63), (1 << 63) - 1)
-
-
-class NotCompilableError(StError):
-    """A construct the compiled backend does not take (the Python backend runs it)."""
 
 
 class NumbaLang(PyLang):

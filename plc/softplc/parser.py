@@ -23,8 +23,18 @@ MAX_DEPTH = 150  # parse-tree levels; the regulator needs 21, the recursive comp
 
 @cache
 def _parser() -> Lark:
+    """The LALR parser; its tables are kept in the compile cache (lark checks that they
+    are of this grammar and lark version), which saves building them in each process."""
+    from .compile_cache import cache_dir  # a leaf module at import time (no cycle)
+
     grammar = (Path(__file__).with_name("st.lark")).read_text(encoding="utf-8")
-    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+    options = {"parser": "lalr", "propagate_positions": True, "maybe_placeholders": True}
+    tables = cache_dir() / "st-grammar.lark-cache"
+    try:
+        tables.parent.mkdir(parents=True, exist_ok=True)
+        return Lark(grammar, cache=str(tables), **options)
+    except OSError:  # a read-only cache folder: build the tables each time
+        return Lark(grammar, **options)
 
 
 def parse_source(src: Source) -> list[n.Item]:

@@ -68,6 +68,8 @@ class SoftPlc:
                          "the Python backend runs it", project.fallback)  # fmt: skip
         self.backend = project.backend
         """The ST backend running the scans (``python`` where the compiled one refused)."""
+        self.engine = project.engine
+        """What runs them: ``C``, ``numba`` or ``python``."""
         instance = project.instance(config.program, cycle_ms=config.task.cycle_ms)
         check_against_program(self.tags, instance.variables(), where=str(config.tags_path))
         check_program_cycle(instance, config.task.cycle_ms, "cycle_ms (--cycle-ms)")

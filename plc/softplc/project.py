@@ -5,15 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from . import compile_cache
+from . import compile_cache, native
 from . import iectypes as t
 from .coercion import coerce
 from .compiled import CompiledInstance, CompiledModule, generate
 from .compiler import CompiledCode, compile_sources
 from .dialects import BACKENDS, DEFAULT_DIALECT, check_dialect
-from .errors import StError, StNameError, StTypeError
+from .errors import NotCompilableError, StError, StNameError, StTypeError
 from .instance import ScanCounts
-from .numba_lang import NotCompilableError
 from .paths import Location, resolve, scalar_paths
 from .runtime import helpers, round_real
 from .source import is_source_text, load_sources
@@ -74,7 +73,7 @@ def _compile(spec: str | Path, dialect: str, backend: str) -> Project:
 
     if backend == "python":
         return Project(python())
-    entry = compile_cache.cache_key(sources, dialect, backend)
+    entry = compile_cache.cache_key(sources, dialect, f"{backend}:{native.flavour()}")
     module = compile_cache.load_module(entry)
     if module is not None:  # the Python backend's compile only if asked for
         return Project(python, module)
@@ -109,6 +108,12 @@ class Project:
         self.model = python.model if module is None else module.layout.model
         self.backend = "python" if module is None else "compiled"
         self.fallback = fallback
+
+    @property
+    def engine(self) -> str:
+        """What runs the scans: ``C`` or ``numba`` (the compiled backend, see
+        :mod:`.native`), or ``python``."""
+        return "python" if self._module is None else self._module.engine
 
     @property
     def _compiled(self) -> CompiledCode:

@@ -31,6 +31,10 @@ Costs = tuple[float, float, float]
 """Per-operation times (µs) of the binary, word and float counters."""
 
 
+class ScanWatchdogError(Exception):
+    """A compiled scan's loop ran it past its budget (site in ``K[SITE]``)."""
+
+
 def cpu_costs(cpu: str) -> Costs:
     """The per-operation times (µs) of ``cpu``, a key of :data:`CPU_US_PER_OP`."""
     costs = CPU_US_PER_OP[cpu]

@@ -16,6 +16,7 @@ import pytest
 
 from hil_bench.cli import build_parser
 from hil_bench.local_plc import softplc
+from plc.softplc import native
 from plc.tags import TAGS_FILE
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -176,9 +177,9 @@ def test_the_soft_plc_banner_names_tag_file_word_order_speed_and_ports(tmp_path)
     with softplc("--tags", str(TAGS_FILE), "--word-order", "little", "--speed", "2",
                  "--pki", str(pki), log=log) as plc:  # fmt: skip
         first = log.read_text(encoding="utf-8").splitlines()[0]
-    assert first.startswith("soft-PLC: DP_MAIN every 50 ms (compiled ST backend) at speed 2x"), (
-        first
-    )
+    engine = native.flavour()  # C where the machine has a C compiler
+    assert first.startswith(f"soft-PLC: DP_MAIN every 50 ms (compiled ST backend in {engine}) "
+                            "at speed 2x"), first  # fmt: skip
     assert f"tags {TAGS_FILE};" in first
     assert f"Modbus TCP 127.0.0.1:{plc['modbus']} (word order little)" in first
     assert f"OPC UA opc.tcp://127.0.0.1:{plc['opcua']}/dp (" in first

@@ -1,0 +1,180 @@
+"""The compiled backend's C build: the numba module translated (:mod:`.native_codegen`),
+compiled by the system's C compiler into a shared library beside it in the compile cache,
+and its scans called through :mod:`ctypes`.
+
+Where there is no C compiler (or ``DPHIL_NATIVE=0``), or the code holds something the
+translation does not take, the numba module runs instead: :func:`build` says why.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import shutil
+import subprocess
+from collections.abc import Callable
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from .native_codegen import NotTranslatableError, Translator
+from .watchdog import TICK_WORK, ScanWatchdogError
+
+ENV_NATIVE = "DPHIL_NATIVE"
+"""Set to ``0`` to run the numba code even where a C compiler exists."""
+CFLAGS = ("-O1", "-fwrapv", "-ffp-contract=off", "-fno-strict-aliasing", "-shared", "-fPIC")
+"""``-fwrapv``: int64 arithmetic wraps as numba's does; ``-ffp-contract=off``: no fused
+multiply-add, so every float operation rounds as numba's and Python's do."""
+HELPERS = Path(__file__).with_name("native_helpers.c")
+
+FAULTS: dict[int, tuple[type[Exception], str]] = {
+    1: (ZeroDivisionError, "float division by zero"),
+    2: (ZeroDivisionError, "division by zero"),
+    3: (ZeroDivisionError, "integer division or modulo by zero"),
+    4: (ZeroDivisionError, "integer modulo by zero"),
+    5: (ValueError, "math domain error"),
+    6: (OverflowError, "math range error"),
+    7: (ValueError, "cannot convert float NaN to integer"),
+    8: (OverflowError, "cannot convert float infinity to integer"),
+    9: (ValueError, "negative shift count"),
+    10: (ValueError, "range() arg 3 must not be zero"),
+    11: (OverflowError, "FOR range beyond 64 bits"),
+    12: (IndexError, "index out of bounds"),
+    13: (ScanWatchdogError, ""),
+}
+"""The fault codes of ``native_helpers.c``: the exception the numba helper raises there."""
+
+_P = ctypes.c_void_p
+_I = ctypes.c_int64
+
+
+def compiler() -> str | None:
+    """The C compiler's path (``$CC``, else ``cc`` or ``gcc``), or None (also where
+    ``DPHIL_NATIVE=0``)."""
+    if os.environ.get(ENV_NATIVE, "1") == "0":
+        return None
+    return _find_compiler(os.environ.get("CC"))
+
+
+@cache
+def _find_compiler(cc: str | None) -> str | None:
+    for name in (cc, "cc", "gcc"):
+        if name and (path := shutil.which(name)):
+            return path
+    return None
+
+
+def flavour() -> str:
+    """What a new compile of the compiled backend builds: ``C`` or ``numba`` (part of its
+    cache key)."""
+    return "numba" if compiler() is None else "C"
+
+
+def build(module_path: Path, programs: list[str]) -> tuple[Path | None, str]:
+    """Translate and compile the numba module at ``module_path`` (its PROGRAM bodies
+    ``programs`` exported) into ``<stem>.so`` beside it.
+
+    Returns
+    -------
+    library, why
+        The shared library, or None and why the numba code runs instead.
+    """
+    cc = compiler()
+    if cc is None:
+        return None, "no C compiler (or DPHIL_NATIVE=0)"
+    library = module_path.with_suffix(".so")
+    try:
+        text = Translator(module_path.read_text(encoding="utf-8")).source(TICK_WORK, programs)
+    except NotTranslatableError as exc:
+        return None, f"not translated to C: {exc}"
+    source = module_path.with_suffix(".c")
+    tmp = module_path.with_suffix(f".{os.getpid()}.so.tmp")
+    try:
+        source.write_text(text, encoding="utf-8")
+        args = [cc, *CFLAGS, f"-I{HELPERS.parent}", "-o", str(tmp), str(source), "-lm"]
+        done = subprocess.run(args, capture_output=True, text=True, check=False)
+        if done.returncode != 0:
+            first = (done.stderr.strip().splitlines() or ["no message"])[0]
+            return None, f"C compile failed: {first}"
+        os.replace(tmp, library)
+    except OSError as exc:
+        return None, f"C compile failed: {exc}"
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+    return library, ""
+
+
+@cache
+def _library(path: Path) -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(path))
+    lib.dphil_put_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I)
+    lib.dphil_put_frame.restype = None
+    lib.dphil_get_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P, _I)
+    lib.dphil_get_frame.restype = None
+    return lib
+
+
+def scanner(
+    library: Path, program: str, F: np.ndarray, K: np.ndarray, B: np.ndarray, base: int
+) -> Callable[[], None]:
+    """A scan of PROGRAM body ``program`` over the state arrays (kept alive by their
+    owner) from slot ``base``: raises the exception of the helper that faulted."""
+    fn = getattr(_library(library), f"dphil_scan_{program}")
+    fn.argtypes = (_P, _P, _P, _I)
+    fn.restype = ctypes.c_int
+    args = (F.ctypes.data, K.ctypes.data, B.ctypes.data, base)
+
+    def scan() -> None:
+        code = fn(*args)
+        if code:
+            cls, message = FAULTS[code]
+            raise cls(message) if message else cls()
+
+    return scan
+
+
+class NativeFrames:
+    """Frame I/O (as :mod:`.frame_io`) by the library's ``dphil_put_frame`` and
+    ``dphil_get_frame``.
+
+    Parameters
+    ----------
+    library
+        The project's shared library.
+    state
+        The instance's ``F``, ``K`` and ``B`` arrays.
+    put_index, get_index
+        ``"F"``, ``"B"`` (and for ``get_index`` ``"K"``) → (slots, frame slots) int64
+        arrays; kept here as long as the pointers to them are used.
+    """
+
+    def __init__(
+        self,
+        library: Path,
+        state: tuple[np.ndarray, np.ndarray, np.ndarray],
+        put_index: dict[str, tuple[np.ndarray, np.ndarray]],
+        get_index: dict[str, tuple[np.ndarray, np.ndarray]],
+    ) -> None:
+        lib = _library(library)
+        self._keep = (state, put_index, get_index)
+        F, K, B = (a.ctypes.data for a in state)
+
+        def pair(index: dict, kind: str) -> tuple[int, int, int]:
+            slots, at = index[kind]
+            return slots.ctypes.data, at.ctypes.data, len(slots)
+
+        self._put_args = (F, *pair(put_index, "F"), B, *pair(put_index, "B"))
+        self._get_args = (F, *pair(get_index, "F"), B, *pair(get_index, "B"), K)
+        self._get_args += pair(get_index, "K")
+        self._put, self._get = lib.dphil_put_frame, lib.dphil_get_frame
+
+    def put(self, frame: np.ndarray) -> None:
+        """Store ``frame`` (contiguous float64) into the state's input slots."""
+        self._put(frame.ctypes.data, *self._put_args)
+
+    def get(self, frame: np.ndarray) -> None:
+        """Write the state's output slots into ``frame`` (contiguous float64)."""
+        self._get(frame.ctypes.data, *self._get_args)
