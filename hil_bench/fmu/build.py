@@ -207,8 +207,7 @@ def _build(slave: type, stem: str, out: Path, settings: dict, files: dict[str, P
     with tempfile.TemporaryDirectory(prefix="dp_fmu_") as tmp:
         stage = Path(tmp)
         script = stage / f"{stem}.py"
-        script.write_text(f"from {slave.__module__} import {slave.__name__}\n\n"
-                          f"__all__ = [\"{slave.__name__}\"]\n", encoding="utf-8")  # fmt: skip
+        script.write_text(_script(slave), encoding="utf-8")
         res = stage / "resources"
         res.mkdir()
         (res / SETTINGS).write_text(json.dumps(settings, indent=1), encoding="utf-8")
@@ -226,6 +225,20 @@ def _build(slave: type, stem: str, out: Path, settings: dict, files: dict[str, P
         _declare_unknowns(Path(built), partial)
         partial.replace(out)
     return out
+
+
+def _script(slave: type) -> str:
+    """The FMU's script: it imports ``slave`` from the installed project.
+
+    pythonfmu 0.7 releases, each time it instantiates the FMU, a reference to this module's
+    globals that it only borrowed, and runs the file again in them; each run adds one, so
+    that a second instance in the same process (fmpy, then libcosim) finds them intact.
+    """
+    return (f'"""{slave.__name__}: its code is the installed dp-hil-bench\'s."""\n\n'
+            f"from {slave.__module__} import {slave.__name__}\n\n"
+            "# pythonfmu drops a reference to these globals per instance: keep one per run\n"
+            'globals().setdefault("_kept", []).append(globals())\n\n'
+            f'__all__ = ["{slave.__name__}"]\n')  # fmt: skip
 
 
 def _declare_unknowns(src: Path, dest: Path) -> None:
