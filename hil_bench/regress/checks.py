@@ -11,20 +11,16 @@ from __future__ import annotations
 
 from hil_bench.junit import CaseResult
 
-SUITE = "hil-bench regress"
+CHECKS = ("behaviour", "verdict", "cost")
 
 
 def junit_cases(doc: dict, target: str, broken: dict[str, str]) -> list[CaseResult]:
     """The cases of the regress.json document ``doc``; ``broken`` maps a scenario's name to
-    what broke in its runs."""
-    cases = []
+    what broke in its runs (its scenario is not in ``doc``)."""
+    cases = [CaseResult(f"{name} {check}", "", target, "BROKEN", 0.0, why)
+             for name, why in broken.items() for check in CHECKS]  # fmt: skip
     for s in doc["scenarios"]:
         name, source = s["name"], s["source"]
-        if name in broken:
-            for check in ("behaviour", "verdict", "cost"):
-                cases.append(CaseResult(f"{name} {check}", source, target, "BROKEN", 0.0,
-                                        broken[name]))  # fmt: skip
-            continue
         first = next((d for d in s["divergences"] if d is not None), None)
         said = ("bit for bit the same" if first is None
                 else f"outputs diverge at t = {first['t_s']:g} s in {first['tag']}")  # fmt: skip

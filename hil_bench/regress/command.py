@@ -84,12 +84,15 @@ def _outcome(runs: list[PlannedRun], versions: dict[str, Version]) -> ScenarioOu
     )  # fmt: skip
 
 
-def _headline(outcomes: list[ScenarioOutcome]) -> str:
+def _headline(outcomes: list[ScenarioOutcome], broken: int) -> str:
+    """The one line: no behavioural change, or how many changed and regressed; first, how
+    many scenarios broke and were not compared."""
+    lost = f"{broken} scenarios broke and were not compared; " if broken else ""
     same = sum(o.identical for o in outcomes)
     if same == len(outcomes):
-        return f"no behavioural change in {len(outcomes)} scenarios"
+        return f"{lost}no behavioural change in {len(outcomes)} scenarios"
     regressed = sum(o.regression for o in outcomes)
-    return (f"behaviour changed in {len(outcomes) - same} of {len(outcomes)} scenarios; "
+    return (f"{lost}behaviour changed in {len(outcomes) - same} of {len(outcomes)} scenarios; "
             f"{regressed} regressed")  # fmt: skip
 
 
@@ -159,7 +162,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
             continue
         outcomes.append(_outcome(mine, versions))
     doc["scenarios"] = [o.to_dict() for o in outcomes]
-    doc["headline"] = _headline(outcomes)
+    doc["headline"] = _headline(outcomes, len(broken))
     doc["capability"] = None
     if args.capability != "none":
         engine = {"scheduler": args.scheduler, "workers": args.workers}

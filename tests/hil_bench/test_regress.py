@@ -300,3 +300,62 @@ def test_regress_html_loads_in_a_browser_with_every_figure_drawn(broken, bench, 
     # the changed scenario's overlaid figures (as compare draws them) and the two polars
     assert len(sizes) >= 2 + 5 and all(w > 200 and h > 150 for w, h in sizes), sizes
     assert dom.index("tunnel_trip") < dom.index("Fig. 3 (paper)") < dom.index("Capability (")
+
+
+@pytest.mark.parametrize(
+    ("base", "new", "differs"),
+    [([1.0, 2.0, 3.0], [2.5, 4.0, 5.0], False),  # NEW's lowest inside BASE's range
+     ([1.0, 2.0, 3.0], [3.5, 4.0, 5.0], True),  # wholly above
+     ([1.0, 2.0, 3.0], [-1.0, 0.0, 0.5], True),  # wholly below
+     ([1.0, 2.0, 3.0], [3.0, 4.0, 5.0], False),  # touching is overlapping
+     ([1.0], [1.0000001], True),  # one seed: any difference is reported
+     ([1.0, 2.0], [1.0, 2.0], False)],
+)  # fmt: skip
+def test_with_three_seeds_a_metric_differs_only_outside_their_ranges(base, new, differs):
+    from hil_bench.regress.outcome import metric_change
+
+    m = metric_change("position_max_m", base, new)
+    assert m.differs is differs
+    assert m.difference == pytest.approx(sum(new) / len(new) - sum(base) / len(base))
+
+
+@pytest.mark.parametrize(
+    ("base", "new", "change"),
+    [("PASS", "FAIL", "regression"), ("XFAIL", "XPASS", "regression"),
+     ("XFAIL", "FAIL", "regression"), ("PASS", "INCOMPLETE", "regression"),
+     ("FAIL", "PASS", "improvement"), ("XPASS", "XFAIL", "improvement"),
+     ("FAIL", "XPASS", "changed"), ("XFAIL", "XFAIL", "same")],
+)  # fmt: skip
+def test_verdict_changes_as_the_issue_names_them(base, new, change):
+    from hil_bench.regress.outcome import verdict_change
+
+    assert verdict_change(base, new) == change
+
+
+def test_a_scan_that_overruns_the_cycle_is_a_cost_regression():
+    from hil_bench.regress.outcome import cost_regression
+
+    def cost(max_ms, overruns):
+        return {"plc_cycle_mean_ms": 1.0, "plc_cycle_max_ms": max_ms, "plc_overruns": overruns}
+
+    assert not cost_regression(cost(10.0, 0), cost(49.0, 0), 50)  # dearer, within the cycle
+    assert cost_regression(cost(10.0, 0), cost(51.0, 0), 50)
+    assert cost_regression(cost(60.0, 1), cost(60.0, 2), 50)  # overruns more often
+    assert not cost_regression(cost(60.0, 2), cost(60.0, 2), 50)
+
+
+def test_a_run_that_broke_is_status_3_and_an_error_of_each_check(bench, tmp_path):
+    """Nothing listens at the target's port: the scenario's runs break, and say so."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    junit = tmp_path / "j.xml"
+    r = hil_bench("regress", "plc/st", "plc/st", "--scenarios", str(bench / "calm"),
+                  "--out", str(tmp_path / "o"), "--capability", "none", "--scheduler", "serial",
+                  "--target", f"modbus://127.0.0.1:{port}", "--junit", str(junit))  # fmt: skip
+    assert r.returncode == 3, r.stderr
+    assert "1 scenarios broke and were not compared" in r.stdout
+    errors = [c for c in ET.parse(junit).getroot().iter("testcase") if c.find("error") is not None]
+    assert len(errors) == 3 and all(str(port) in c.find("error").get("message") for c in errors)
