@@ -36,6 +36,7 @@ nav:
       - Station-keeping capability: capability.md
       - In CI: ci.md
       - Regression of a software change: regress.md
+      - FMUs for the Open Simulation Platform: fmu.md
   - The regulator:
       - The regulator in ST: regulator.md
       - The soft-PLC: softplc.md
