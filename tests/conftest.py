@@ -1,10 +1,24 @@
 """Shared test fixtures; failure reports that cannot take the runner down
-(:mod:`failure_report`)."""
+(:mod:`failure_report`).
+
+The suite runs on every core (pytest-xdist, ``-n auto`` in pyproject.toml's addopts), each
+file whole on one worker (``--dist loadfile``): a module's fixtures are built once. Tests
+take free ports (port 0), their own folders (``tmp_path``) and their own compile cache
+where they fill it, so any two run side by side.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
 import pytest
 from loopthread import LoopThread
+
+from plc import ST_DIR
 
 pytest_plugins = ["failure_report", "pytester"]
 
@@ -14,3 +28,46 @@ def loop_thread():
     lt = LoopThread()
     yield lt
     lt.close()
+
+
+@contextlib.contextmanager
+def one_worker_at_a_time(factory: pytest.TempPathFactory, name: str) -> Iterator[None]:
+    """Hold the lock ``name`` that every xdist worker of this session shares (a file in the
+    folder of their temporary folders); a plain session holds it alone."""
+    base = factory.getbasetemp()
+    folder = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    with open(folder / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        yield
+
+
+@pytest.fixture(scope="session", autouse=True)
+def shipped_st_compiled(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """The shipped regulator (``plc/st``) in the compile cache before any test runs, compiled
+    by one worker while the others wait, so that no two processes compile it side by side:
+    every test that runs it, in process or in a child (a soft-PLC, ``hil-bench run``), then
+    loads it. An ST that does not compile is left to the tests that run it to report."""
+    from plc.softplc import StError, compile_st
+
+    with one_worker_at_a_time(tmp_path_factory, "shipped_st"), contextlib.suppress(StError):
+        compile_st(ST_DIR)
+
+
+@pytest.fixture(scope="session")
+def regulator(shipped_st_compiled: None):
+    """The shipped regulator's project on its default backend, one for the session: each
+    test makes its own instances of it (``regulator.instance("DP_MAIN", cycle_ms=50)``)."""
+    from plc.softplc import compile_st
+
+    return compile_st(ST_DIR)
+
+
+@pytest.fixture(scope="module")
+def own_compile_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """A compile cache of the module's own (``DPHIL_CACHE_DIR``), for tests that compile
+    many throw-away ST projects: they do not push the regulator out of the shared cache
+    (it keeps its most recently used entries only) while other workers need it."""
+    folder = tmp_path_factory.mktemp("compile_cache")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("DPHIL_CACHE_DIR", str(folder))
+        yield folder

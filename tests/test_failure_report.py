@@ -33,11 +33,14 @@ def pytester(pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch) -> pyte
     return pytester
 
 
+@pytest.mark.parametrize("workers", [(), ("-n", "2")], ids=["one process", "two xdist workers"])
 def test_a_failure_pytest_cannot_draw_is_a_failure_and_the_session_goes_on(
-    pytester: pytest.Pytester,
+    pytester: pytest.Pytester, workers: tuple[str, ...]
 ):
+    """In one process, and as the suite runs (under pytest-xdist, the failure is drawn in
+    the worker and sent to the controller already drawn)."""
     pytester.makepyfile(BROKEN_DRAWING)
-    result = pytester.runpytest_subprocess("-p", "failure_report")
+    result = pytester.runpytest_subprocess("-p", "failure_report", *workers)
     assert result.ret == pytest.ExitCode.TESTS_FAILED
     result.assert_outcomes(failed=1, passed=1)
     result.stdout.fnmatch_lines(["*assert 6 * 7 == 43*", "*AssertionError*"])
@@ -49,3 +52,12 @@ def test_without_the_plugin_the_runner_dies(pytester: pytest.Pytester):
     pytester.makepyfile(BROKEN_DRAWING)
     result = pytester.runpytest_subprocess("-p", "no:failure_report")
     assert result.ret == pytest.ExitCode.INTERNAL_ERROR
+
+
+def test_without_the_plugin_an_xdist_worker_loses_the_failure(pytester: pytest.Pytester):
+    """Its check under pytest-xdist, worse: the worker dies drawing, and the failed test is
+    counted nowhere (pytest-xdist 3.9 even exits 0, the other test passed)."""
+    pytester.makepyfile(BROKEN_DRAWING)
+    result = pytester.runpytest_subprocess("-p", "no:failure_report", "-n", "2")
+    result.stdout.fnmatch_lines(["*INTERNALERROR*SystemError: AST constructor*"])
+    assert result.parseoutcomes().get("failed", 0) == 0

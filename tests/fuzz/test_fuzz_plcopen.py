@@ -7,12 +7,17 @@ Mutations: the textual ones of the other fuzzers (truncation, junk characters an
 duplicated, deleted and re-indented lines, snippets) and XML-aware ones (an element
 deleted, duplicated or renamed, an attribute set to junk), one to three, applied to the
 CODESYS-shaped fixture and to the export of the shipped ST. Reproducible as the others.
+The compile is the front end's and the Python backend's, as in ``test_fuzz_st.py`` (the
+compiled backend is fuzzed against it there), in a compile cache of the module's own: most
+mutated exports of the shipped ST still compile, and each is a project of its own.
 """
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
@@ -24,6 +29,8 @@ from plc.softplc.source import load_sources
 
 from .guards import time_limit
 from .mutations import text_mutations
+
+pytestmark = pytest.mark.usefixtures("own_compile_cache")
 
 ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = ROOT / "tests" / "plc" / "data" / "codesys_export.xml"
@@ -80,7 +87,7 @@ def test_a_mutated_plcopen_file_imports_or_gets_one_located_error(tmp_path_facto
     path = tmp_path_factory.mktemp("xml") / "project.xml"
     path.write_bytes(data)
     with time_limit(60):
-        for read in (read_objects, compile_st):
+        for read in (read_objects, partial(compile_st, backend="python")):
             try:
                 read(path)
             except StError as exc:

@@ -64,6 +64,8 @@ from plc.softplc.source import Source, strip_comments
 
 from .guards import Hang, time_limit
 
+pytestmark = pytest.mark.usefixtures("own_compile_cache")  # hundreds of throw-away projects
+
 ROOT = Path(__file__).resolve().parents[2]
 ST_DIR = ROOT / "plc" / "st"
 ST_FILES = sorted(p.name for p in ST_DIR.glob("*.st"))
