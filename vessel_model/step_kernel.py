@@ -3,15 +3,18 @@ wind, sensed pose and sensors at the new time (:meth:`vessel_model.vessel.Vessel
 
 It calls the same kernels as the parts do alone, with the same operations between them
 in the same order, so that a step gives the same bits as the parts called one by one;
-only the Python between them is gone. Arguments come in the order of
-:meth:`vessel_model.vessel.Vessel._bind_kernel`.
+only the Python between them is gone. The arrays and constants it works on (in the order
+of :meth:`vessel_model.vessel.Vessel._bind_kernel`) are bound once into a compiled
+struct (:func:`bind`): a call then hands over one object instead of some eighty arrays,
+each of which would cost its conversion on every call.
 """
 
 from __future__ import annotations
 
 import math
 
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 from vessel_model.hull import rk4_kernel
 from vessel_model.sensors import sensor_kernel
@@ -92,3 +95,30 @@ def vessel_kernel(
     for i in range(state.shape[0]):
         finite = finite and math.isfinite(state[i])
     return t, rel_speed, wind_from, finite
+
+
+@structref.register
+class _BoundType(types.StructRef):
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class Bound(structref.StructRefProxy):
+    """The arguments of :func:`vessel_kernel` after the per-call ones, held by the compiled
+    code (the arrays shared, not copied)."""
+
+
+structref.define_constructor(Bound, _BoundType, ("args",))
+structref.define_boxing(_BoundType, Bound)
+
+
+@njit(cache=True)
+def bind(args):  # pragma: no cover - compiled
+    """A :class:`Bound` of the tuple ``args``."""
+    return Bound(args)
+
+
+@njit(cache=True, nogil=True)
+def step_bound(advance, lost, resample, dt, t, cursor, bound):  # pragma: no cover - compiled
+    """:func:`vessel_kernel` on the arguments ``bound`` holds."""
+    return vessel_kernel(advance, lost, resample, dt, t, cursor, *bound.args)

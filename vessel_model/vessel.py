@@ -25,7 +25,7 @@ from vessel_model.params import VesselParameters, read_vessel_file
 from vessel_model.power import PowerPlant
 from vessel_model.sensors import SensorSuite
 from vessel_model.signals import SignalFrame
-from vessel_model.step_kernel import vessel_kernel
+from vessel_model.step_kernel import bind, step_bound
 from vessel_model.thrusters import AZIMUTH, THRUSTER_FAULTS, ThrusterSet
 from vessel_model.waves import WaveField, dnv_gamma, mean_drift_force
 from vessel_model.wind import GustField, wind_load_kernel
@@ -34,7 +34,7 @@ DEFAULT_DT_S = 0.05
 _NONE = np.zeros(0)
 _NO_RAO = np.zeros((1, 3, 0), complex)
 _NO_QTF = np.zeros((1, 3, 0))
-"""What :func:`vessel_kernel` gets for a sea without waves or a wind without gusts."""
+"""What the vessel's kernel gets for a sea without waves or a wind without gusts."""
 
 
 class Vessel:
@@ -207,14 +207,14 @@ class Vessel:
         self._run_kernel(False, 0.0, resample)
 
     def _run_kernel(self, advance: bool, dt_s: float, resample: bool) -> None:
-        self.t, speed, from_rad, self.finite = vessel_kernel(
+        self.t, speed, from_rad, self.finite = step_bound(
             advance, self.thrusters.command_lost, resample, dt_s, self.t,
-            self.sensors.noise_row(), *self._bound,
+            self.sensors.noise_row(), self._bound,
         )  # fmt: skip
         self.wind_relative = (speed, from_rad)
 
     def _bind_kernel(self) -> None:
-        """Fix the arguments of :func:`vessel_kernel` after the per-call ones (again when
+        """Bind the arguments of :func:`~vessel_model.step_kernel.vessel_kernel` after the per-call ones (again when
         the environment, and so its fields, change)."""
         sensors = self.sensors
         waves, gusts = self._waves, self._gusts
@@ -229,14 +229,14 @@ class Vessel:
             if gusts is not None
             else (False, _NONE, _NONE, _NONE)
         )
-        self._bound = (
+        self._bound = bind((
             self.commands.values, self._cmd_rpm, self._cmd_steer, self._cmd_kind,
             *self.thrusters.kernel_args,
             self.hull.state, self._tau, self.current.velocity_ned, *self.hull.kernel_args,
             *wave_args, self.wave_motion, self.loads["waves"],
             *gust_args, self._wind_mean, *self._wind_to, self._windage, self.loads["wind"],
             self.eta_total, *sensors.kernel_args, sensors.noise, sensors.frame.values,
-        )  # fmt: skip
+        ))  # fmt: skip
 
     # ------------------------------------------------------------- analysis
     def mean_environment_loads(self, env: Environment, heading_rad: float) -> np.ndarray:
