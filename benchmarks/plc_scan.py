@@ -9,8 +9,11 @@ per 50 ms cycle, timing the whole exchange (task, I/O image, one scan) as the
 runner sees it. ``st_scan_us_p50`` is the scan alone on the compiled backend (the
 default), ``st_scan_python_us_p50`` on the Python one; ``st_step_*`` add writing the
 inputs and reading the outputs through the tag conversion. The compile is timed cold
-(an empty compile cache: parse, Python and numba code, numba's compile) and cached (a
-new process loading it all from the cache). The last line printed is JSON.
+(an empty compile cache: parse, the Python and numba code, their C translation and the C
+compiler, or numba's compile where the engine is numba), after an edit to one FB (a
+constant of ``FB_FAL.st`` changed in a copy, the rest in the cache) and cached (a new
+process loading it all from the cache). ``engine`` says what ran the scans (``C`` or
+``numba``). The last line printed is JSON.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -55,32 +59,61 @@ def record_inputs(seconds: float) -> list[dict[str, float]]:
 
 
 CACHED_COMPILE = """
-import time
+import sys, time
 from plc.softplc import compile_st
-from plc.softplc.numba_helpers import _r32
-_r32(1.0)  # numba's own start-up, paid once by any process using it (the vessel's kernels)
+if sys.argv[1] == "numba":
+    from plc.softplc.numba_helpers import _r32
+    _r32(1.0)  # numba's own start-up, paid once by any process using it (the vessel's kernels)
 t = time.perf_counter()
 compile_st("plc/st").instance("DP_MAIN", cycle_ms=50)
 print(time.perf_counter() - t)
 """
+EDITED_FB = "FB_FAL.st"
 
 
-def cold_and_cached_compile() -> tuple[float, float]:
-    """Seconds to compile and instantiate the regulator on the default (compiled) backend:
-    with an empty compile cache, then in a new process from the cache."""
+def timed_compile(st: Path) -> tuple[float, str]:
+    """Seconds to compile and instantiate the regulator in ``st`` on the compiled backend,
+    and the engine that runs it."""
+    t0 = time.perf_counter()
+    project = compile_st(st)
+    project.instance("DP_MAIN", cycle_ms=50)
+    seconds = time.perf_counter() - t0
+    if project.backend != "compiled":
+        raise SystemExit(f"the compiled backend did not compile: {project.fallback}")
+    return seconds, project.engine
+
+
+def edited_copy(folder: Path) -> Path:
+    """A copy of ``plc/st`` in ``folder`` with one constant of :data:`EDITED_FB` changed."""
+    st = folder / "st"
+    st.mkdir()
+    for path in Path("plc/st").glob("*.st"):
+        text = path.read_text(encoding="utf-8")
+        if path.name == EDITED_FB:
+            edited = re.sub(r"REAL#(\d+)\.(\d+)", r"REAL#\1.\g<2>1", text, count=1)
+            if edited == text:
+                raise SystemExit(f"no REAL# constant to change in {EDITED_FB}")
+            text = edited
+        (st / path.name).write_text(text, encoding="utf-8")
+    return st
+
+
+def compile_times() -> dict[str, float | str]:
+    """The compile of the regulator with an empty compile cache, after an edit to one FB,
+    and in a new process from the cache (seconds), with the engine."""
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, ENV_DIR: cache}
         os.environ[ENV_DIR] = cache
-        t0 = time.perf_counter()
-        project = compile_st("plc/st")
-        project.instance("DP_MAIN", cycle_ms=50)
-        cold_s = time.perf_counter() - t0
-        del os.environ[ENV_DIR]
-        if project.backend != "compiled" or not any(Path(cache).glob("*.py")):
-            raise SystemExit(f"the compiled backend did not compile: {project.fallback}")
-        out = subprocess.run([sys.executable, "-c", CACHED_COMPILE], env=env, check=True,
-                             capture_output=True, text=True).stdout  # fmt: skip
-    return cold_s, float(out.split()[-1])
+        try:
+            cold_s, engine = timed_compile(Path("plc/st"))
+            recompile_s, _ = timed_compile(edited_copy(Path(cache)))
+        finally:
+            del os.environ[ENV_DIR]
+        out = subprocess.run([sys.executable, "-c", CACHED_COMPILE, engine], env=env,
+                             check=True, capture_output=True, text=True).stdout  # fmt: skip
+    return {"engine": engine, "compile_s": round(cold_s, 3),
+            "recompile_one_pou_s": round(recompile_s, 3),
+            "compile_cached_s": round(float(out.split()[-1]), 3)}  # fmt: skip
 
 
 def timed_us(frames: list[dict], before, timed) -> np.ndarray:
@@ -101,7 +134,7 @@ def main() -> None:
     args = parser.parse_args()
     frames = record_inputs(args.sim_s)
     tags = load_tags()
-    compile_s, compile_cached_s = cold_and_cached_compile()
+    compiles = compile_times()
     figures = {}
     for backend in ("compiled", "python"):
         project = compile_st("plc/st", backend=backend)
@@ -141,8 +174,7 @@ def main() -> None:
                 "compiled_to_reference": round(p(scan) / p50_ref, 3),
                 "python_to_reference": round(p(scan_py) / p50_ref, 3),
                 "st_exchange_us_p50": p(link_us),
-                "compile_s": round(compile_s, 3),
-                "compile_cached_s": round(compile_cached_s, 3),
+                **compiles,
                 "scans": len(frames),
             }
         )

@@ -16,6 +16,7 @@ import marshal
 import os
 import pickle
 import sys
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 
@@ -31,6 +32,8 @@ _FORMAT = b"softplc-cache-1"
 MAX_ENTRIES = 32
 """Entries kept; on a store beyond it the least recently used ones are removed (a fuzzer
 compiling hundreds of mutated projects must not fill the disk)."""
+MAX_PARSED = 512
+"""Parsed source files kept (``parsed/``), as :data:`MAX_ENTRIES`."""
 
 
 def cache_dir() -> Path:
@@ -119,7 +122,7 @@ def _write(key: str, payload: object, model: Model) -> None:
         with tmp.open("wb") as f:
             pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
-        _prune(folder)
+        _prune(folder, MAX_ENTRIES)
     except Exception:  # a full disk, a read-only folder, a model too deep to pickle
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
@@ -127,14 +130,43 @@ def _write(key: str, payload: object, model: Model) -> None:
         model.evaluate = evaluate
 
 
-def _prune(folder: Path) -> None:
-    """Remove the least recently used entries beyond ``MAX_ENTRIES``."""
+def parsed(src: Source, parse: Callable[[Source], list]) -> list:
+    """``parse(src)``, kept under ``parsed/`` by the hash of the engine and the source's
+    name, GVL and text: an edit to one file parses only that file again."""
+    digest = hashlib.sha256(_FORMAT)
+    for part in (engine_version(), sys.version, src.name, src.gvl, src.text):
+        digest.update(part.encode() + b"\0")
+    folder = cache_dir() / "parsed"
+    path = folder / f"{digest.hexdigest()}.pickle"
+    try:
+        with path.open("rb") as f:
+            items = pickle.load(f)
+        os.utime(path)
+        return items
+    except Exception:  # absent, truncated by a crash, or written by another format
+        pass
+    items = parse(src)
+    tmp = folder / f"{path.stem}.{os.getpid()}.tmp"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tmp.open("wb") as f:
+            pickle.dump(items, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+        _prune(folder, MAX_PARSED)
+    except Exception:  # a full disk, a read-only folder, a tree too deep to pickle
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+    return items
+
+
+def _prune(folder: Path, keep: int) -> None:
+    """Remove the least recently used entries beyond ``keep``."""
     entries = []
     for path in folder.glob("*.pickle"):
         with contextlib.suppress(OSError):  # removed meanwhile by another process
             entries.append((path.stat().st_mtime, path))
     entries.sort(reverse=True)
-    for _, path in entries[MAX_ENTRIES:]:
+    for _, path in entries[keep:]:
         path.unlink(missing_ok=True)
         for suffix in (".py", ".c", ".so"):  # a compiled backend's module and its C build
             path.with_suffix(suffix).unlink(missing_ok=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -47,12 +48,16 @@ def attach_evaluator(model: Model, faults: Faults) -> None:
     model.evaluate = evaluate
 
 
-def compile_sources(sources: list[Source], dialect: str = DEFAULT_DIALECT) -> CompiledCode:
-    """Parse, check and compile ``sources`` (plus the standard function blocks), typing
-    untyped real literals as ``dialect`` does (see :mod:`.dialects`)."""
+def compile_sources(
+    sources: list[Source],
+    dialect: str = DEFAULT_DIALECT,
+    parse: Callable[[Source], list[n.Item]] = parse_source,
+) -> CompiledCode:
+    """Parse (with ``parse``), check and compile ``sources`` (plus the standard function
+    blocks), typing untyped real literals as ``dialect`` does (see :mod:`.dialects`)."""
     user: list[n.Item] = []
     for src in sources:
-        user.extend(parse_source(src))
+        user.extend(parse(src))
     check_declarations(user)
     model = Model([*_stdlib(), *user])
     model.dialect = check_dialect(dialect)

@@ -27,6 +27,7 @@ _RANK = {BOOL: 0, INT: 1, FLOAT: 2}
 CTYPE = {BOOL: "bool", INT: "int64_t", FLOAT: "double", RANGE: "dphil_range"}
 _STATE = {"F": FLOAT, "K": INT, "B": BOOL}
 _INT64_MAX = (1 << 63) - 1
+_UNSEEN = object()
 
 _HELPERS: dict[str, tuple[str | None, str]] = {
     "_r32": (FLOAT, "f"),
@@ -129,7 +130,9 @@ class Translator:
         self.module_constants = dict(self.constants)
         self.constants["_INF"] = (FLOAT, "INFINITY")
         self.constants["_NAN"] = (FLOAT, "NAN")
+        self._memo: dict[ast.expr, str | None] | None = None
         self._infer()
+        self._memo = {}
 
     # ---- types ----------------------------------------------------------------
     def _infer(self) -> None:
@@ -196,7 +199,17 @@ class Translator:
                     self._set(callee, param, typ)
 
     def type_of(self, node: ast.expr) -> str | None:
-        """The numba type of an expression (None: not known yet)."""
+        """The numba type of an expression (None: not known yet); once the types have
+        settled, each node's is kept."""
+        memo = self._memo
+        if memo is None:
+            return self._type_of(node)
+        found = memo.get(node, _UNSEEN)
+        if found is _UNSEEN:
+            found = memo[node] = self._type_of(node)
+        return found
+
+    def _type_of(self, node: ast.expr) -> str | None:
         fn = self._fn
         if isinstance(node, ast.Constant):
             return _constant(node.value)[0]

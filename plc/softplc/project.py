@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 from . import compile_cache, native
@@ -13,6 +14,7 @@ from .compiler import CompiledCode, compile_sources
 from .dialects import BACKENDS, DEFAULT_DIALECT, check_dialect
 from .errors import NotCompilableError, StError, StNameError, StTypeError
 from .instance import ScanCounts
+from .parser import parse_source
 from .paths import Location, resolve, scalar_paths
 from .runtime import helpers, round_real
 from .source import is_source_text, load_sources
@@ -66,7 +68,8 @@ def _compile(spec: str | Path, dialect: str, backend: str) -> Project:
         entry = compile_cache.cache_key(sources, dialect, "python")
         compiled = None if text else compile_cache.load(entry)
         if compiled is None:
-            compiled = compile_sources(sources, dialect)
+            parse = parse_source if text else partial(compile_cache.parsed, parse=parse_source)
+            compiled = compile_sources(sources, dialect, parse)
             if not text:
                 compile_cache.store(entry, compiled)
         return compiled

@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 
 from plc.softplc import StRuntimeError, compile_cache, compile_st
-from plc.softplc import compiler as compiler_module
 from plc.softplc import project as project_module
 from plc.softplc.compile_cache import ENV_DIR
 
@@ -42,14 +41,13 @@ def _parses(monkeypatch) -> list[str]:
     """Records every user source the compiler parses (the standard library is parsed once
     per process, whichever compile comes first)."""
     seen: list[str] = []
-    real = compiler_module.parse_source
+    real = project_module.parse_source
 
     def spy(src):
-        if src.gvl != "STDLIB":
-            seen.append(src.name)
+        seen.append(src.name)
         return real(src)
 
-    monkeypatch.setattr(compiler_module, "parse_source", spy)
+    monkeypatch.setattr(project_module, "parse_source", spy)
     return seen
 
 
@@ -105,8 +103,10 @@ def test_changed_source_is_compiled_again(st_file, monkeypatch):
 
 def test_corrupt_entry_is_compiled_again(st_file, monkeypatch):
     compile_st(st_file, backend="python")
-    (entry,) = (st_file.parent / "cache").glob("*.pickle")
-    entry.write_bytes(b"\x80\x05truncated")
+    entries = list((st_file.parent / "cache").rglob("*.pickle"))
+    assert len(entries) == 2  # the project's, and its one file's parse
+    for entry in entries:
+        entry.write_bytes(b"\x80\x05truncated")
     seen = _parses(monkeypatch)
     project = compile_st(st_file, backend="python")
     assert seen == [str(st_file)]
@@ -114,6 +114,24 @@ def test_corrupt_entry_is_compiled_again(st_file, monkeypatch):
     seen.clear()
     compile_st(st_file, backend="python")  # rewritten by the recompile
     assert seen == []
+
+
+def test_an_edit_to_one_file_parses_only_that_file(tmp_path, monkeypatch):
+    monkeypatch.setenv(ENV_DIR, str(tmp_path / "cache"))
+    folder = tmp_path / "st"
+    folder.mkdir()
+    (folder / "Main.st").write_text(SRC)
+    (folder / "FC_Twice.st").write_text(
+        "FUNCTION FC_Twice : INT\nVAR_INPUT i : INT; END_VAR\nFC_Twice := i * 2;\nEND_FUNCTION\n"
+    )
+    compile_st(folder, backend="python")
+    seen = _parses(monkeypatch)
+    (folder / "FC_Twice.st").write_text(
+        "FUNCTION FC_Twice : INT\nVAR_INPUT i : INT; END_VAR\nFC_Twice := i * 3;\nEND_FUNCTION\n"
+    )
+    project = compile_st(folder, backend="python")
+    assert seen == [str(folder / "FC_Twice.st")]
+    assert "i * 3" in project.python_source.replace("v_i", "i")  # the edit, not the cache
 
 
 def test_source_text_is_not_cached(tmp_path, monkeypatch):
@@ -137,6 +155,7 @@ def test_cached_runtime_error_names_the_place(st_file, backend):
 def test_cache_keeps_the_most_recently_used_entries(tmp_path, monkeypatch):
     monkeypatch.setenv(ENV_DIR, str(tmp_path / "cache"))
     monkeypatch.setattr(compile_cache, "MAX_ENTRIES", 3)
+    monkeypatch.setattr(compile_cache, "MAX_PARSED", 0)  # each compile parses its file
     paths = []
     for k in range(5):
         path = tmp_path / f"P{k}.st"
