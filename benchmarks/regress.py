@@ -5,7 +5,9 @@ SIL-ST, the compiled ST backend) with the quasi-static polar, as a whole process
   software, so both campaigns run: each version compiles and runs every scenario), 1 seed;
 - ``three_seeds_s``: the same with ``--seeds 3``, into a fresh folder;
 - ``base_on_disk_s``: the one-seed regression again with another NEW (a second comment)
-  into the first folder, where BASE's runs and study are on disk: only NEW's run.
+  into the first folder, where BASE's runs and study are on disk: only NEW's run
+  (``runs_base_on_disk`` counts the runs it made; BASE's run again if the soft-PLC engine
+  changed in between, as its hash is an input).
 
 Each must exit 0 (a comment changes no behaviour); the script exits 1 otherwise. The
 targets (issue 23, 2 cores): 180 s, 360 s and half of ``one_seed_s``. Prints one JSON line
@@ -60,16 +62,18 @@ def main() -> int:
         first = commented_copy(tmp / "new1", "a comment: no behaviour")
         second = commented_copy(tmp / "new2", "another comment")
         one, s1 = regress(first, tmp / "out1", *extra)
+        before = len(list((tmp / "out1" / "runs").iterdir()))
         three, s3 = regress(first, tmp / "out3", "--seeds", "3", *extra)
         reuse, s2 = regress(second, tmp / "out1", *extra)
-        runs = len(list((tmp / "out1" / "runs").iterdir()))
+        ran = len(list((tmp / "out1" / "runs").iterdir())) - before
     load = os.getloadavg()
     result = {
         "one_seed_s": round(one, 1),
         "three_seeds_s": round(three, 1),
         "base_on_disk_s": round(reuse, 1),
         "base_on_disk_fraction": round(reuse / one, 2),
-        "run_folders_one_seed_twice": runs,
+        "runs_one_seed": before,
+        "runs_base_on_disk": ran,
         "exit_statuses": [s1, s3, s2],
         "targets_s": {**TARGETS_S, "base_on_disk_s": round(one / 2, 1)},
         "met": one <= TARGETS_S["one_seed_s"] and three <= TARGETS_S["three_seeds_s"]
