@@ -1,8 +1,10 @@
 """The units under test: one :class:`~hil_bench.targets.base.Target` per kind, in one table.
 
 A scenario's ``target:`` names a kind by name (``sil``, ``softplc``, ``embedded``) or a PLC
-by URL, whose scheme names the kind (``opc.tcp://…``, ``modbus://…``). A new kind is one
-module of this package and one row of :data:`TARGETS` (docs/architecture.md).
+by URL, whose scheme names the kind (``opc.tcp://…``, ``modbus://…``). Each kind declares
+the ``link:`` options it takes (:attr:`Target.link_options`, :mod:`.options`), against which
+the scenario loader reads that mapping. A new kind is one module of this package and one
+row of :data:`TARGETS` (docs/architecture.md).
 """
 
 from __future__ import annotations
