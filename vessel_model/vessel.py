@@ -214,8 +214,9 @@ class Vessel:
         self.wind_relative = (speed, from_rad)
 
     def _bind_kernel(self) -> None:
-        """Bind the arguments of :func:`~vessel_model.step_kernel.vessel_kernel` after the per-call ones (again when
-        the environment, and so its fields, change)."""
+        """Bind the arguments of the vessel's kernel after the per-call ones
+        (:func:`~vessel_model.step_kernel.vessel_kernel`), again when the environment, and
+        so its fields, change."""
         sensors = self.sensors
         waves, gusts = self._waves, self._gusts
         wave_args = (
