@@ -14,7 +14,6 @@ import pytest
 from regulator_walk import input_walk
 
 from plc.reference import Regulator
-from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.tags import load_tags
 
@@ -24,9 +23,9 @@ def tags():
     return {t.tag: t for t in load_tags()}
 
 
-def test_st_matches_reference_over_10000_scans(tags):
+def test_st_matches_reference_over_10000_scans(regulator, tags):
     """Every output, every scan: relative 1e-5 or the tag's absolute tolerance."""
-    st = TaggedProgram(compile_st("plc/st").instance("DP_MAIN", cycle_ms=50), tags.values())
+    st = TaggedProgram(regulator.instance("DP_MAIN", cycle_ms=50), tags.values())
     ref = Regulator()
     configs, alarms_seen = set(), set()
     worst: dict[str, tuple[float, int]] = {}

@@ -109,11 +109,6 @@ def tags():
     return load_tags()
 
 
-@pytest.fixture(scope="module")
-def project():
-    return compile_st(ST_DIR)
-
-
 def _f32(x: float) -> float:
     return float(np.float32(x))
 
@@ -165,17 +160,17 @@ CASES = [
 
 
 @pytest.mark.parametrize("tag,label,run", CASES)
-def test_a_bad_value_raises_its_alarm_and_nothing_goes_nan(project, tags, tag, label, run):
+def test_a_bad_value_raises_its_alarm_and_nothing_goes_nan(regulator, tags, tag, label, run):
     alarm, recover_n = EXPECTED[tag]
     last = BAD_FROM + (RUN_SCANS - 1 if run else 0)
     bad = {k: {tag: BAD_VALUES[label]} for k in range(BAD_FROM, last + 1)}
     n_scans = last + recover_n + 40
-    got_st, got_ref = run_both(project, tags, bad, n_scans)
+    got_st, got_ref = run_both(regulator, tags, bad, n_scans)
     _check(got_st, alarm, BAD_FROM, last, recover_n, "ST")
     _check(got_ref, alarm, BAD_FROM, last, recover_n, "reference")
 
 
-def test_bad_values_on_every_input_at_once_then_recovery(project, tags):
+def test_bad_values_on_every_input_at_once_then_recovery(regulator, tags):
     """NaN, +inf and -inf in turn on all of them for 2 s: every sensor alarm and the lost
     alarms rise, the estimate dead-reckons, no output goes NaN; all clear afterwards."""
     last = BAD_FROM + RUN_SCANS - 1
@@ -184,7 +179,7 @@ def test_bad_values_on_every_input_at_once_then_recovery(project, tags):
            for k in range(BAD_FROM, last + 1)}  # fmt: skip
     n_scans = last + max(n for _, n in EXPECTED.values()) + 40
     for who, outputs in zip(
-        ("ST", "reference"), run_both(project, tags, bad, n_scans), strict=True
+        ("ST", "reference"), run_both(regulator, tags, bad, n_scans), strict=True
     ):
         for k, o in enumerate(outputs):
             for name, v in o.items():
@@ -205,12 +200,12 @@ def test_bad_values_on_every_input_at_once_then_recovery(project, tags):
 
 @pytest.mark.parametrize("tag", ["rSpNorth", "rSpEast", "rSpHeading"])
 @pytest.mark.parametrize("label", list(BAD_VALUES))
-def test_a_bad_operator_setpoint_leaves_the_last_in_force(project, tags, tag, label):
+def test_a_bad_operator_setpoint_leaves_the_last_in_force(regulator, tags, tag, label):
     """The reference keeps following the last set-point; xAlmNumeric on for those scans."""
     last = BAD_FROM + RUN_SCANS - 1
     bad = {k: {tag: BAD_VALUES[label]} for k in range(BAD_FROM, last + 1)}
     for who, outputs in zip(
-        ("ST", "reference"), run_both(project, tags, bad, last + 20), strict=True
+        ("ST", "reference"), run_both(regulator, tags, bad, last + 20), strict=True
     ):
         for k, o in enumerate(outputs):
             for name, v in o.items():
@@ -373,19 +368,26 @@ END_PROGRAM
 F32_MAX = float(np.finfo(np.float32).max)
 
 
+@pytest.fixture(scope="module")
+def ieee(tmp_path_factory):
+    """FC_IsFinite of the regulator's sources, called from the IEEE program (compiled once)."""
+    d = tmp_path_factory.mktemp("ieee")
+    shutil.copy(ST_DIR / "FC_IsFinite.st", d)
+    (d / "IEEE.st").write_text(IEEE_PROGRAM)
+    return compile_st(d)
+
+
 @pytest.mark.parametrize(
     "x",
     [0.0, -0.0, 1.0, -2.5, 1e-45, F32_MAX, -F32_MAX, 3.4028235e38, 3.5e38, -1e39,
      math.inf, -math.inf, math.nan, -math.nan,
      2.0**128 - 2.0**103, math.nextafter(2.0**128 - 2.0**103, 0.0)],  # the rounding edge
 )  # fmt: skip
-def test_fc_isfinite_and_nan_comparisons_are_ieee_float32(tmp_path, x):
+def test_fc_isfinite_and_nan_comparisons_are_ieee_float32(ieee, x):
     """FC_IsFinite on the engine (and the reference's real_finite of the float) is numpy's
     isfinite of the float32 the REAL holds; every
     ordered comparison with NaN is FALSE, NaN <> NaN is TRUE; ABS keeps NaN and infinity."""
-    shutil.copy(ST_DIR / "FC_IsFinite.st", tmp_path)
-    (tmp_path / "IEEE.st").write_text(IEEE_PROGRAM)
-    prog = compile_st(tmp_path).instance("IEEE", cycle_ms=50)
+    prog = ieee.instance("IEEE", cycle_ms=50)
     prog["rX"] = x
     prog.scan()
     with np.errstate(over="ignore"):

@@ -24,7 +24,6 @@ from scipy.integrate import solve_ivp
 from plc.reference import Regulator
 from plc.reference.observer import PassiveObserver
 from plc.reference.params import load_parameters
-from plc.softplc import compile_st
 from plc.softplc.tagged import TaggedProgram
 from plc.tags import load_tags
 
@@ -90,13 +89,14 @@ def test_transfer_function_notches_the_wave_peak_and_passes_low_frequencies(k: i
     assert 20.0 * math.log10(abs(notch)) <= -20.0
     low = _discrete_gain(k, 0.002)
     assert abs(low) == pytest.approx(1.0, abs=0.01)
-    # the implementation against the transfer function built from the gains
-    for w in (0.002, 0.05, W0, 1.5 * W0):
-        got = _measured_gain(k, w)
+    # the implementation against the transfer function built from the gains (each response
+    # measured once: 0.002 rad/s takes half a million steps)
+    measured = {w: _measured_gain(k, w) for w in (0.002, 0.05, W0, 1.5 * W0)}
+    for w, got in measured.items():
         want = _discrete_gain(k, w)
         assert abs(got - want) <= 0.02 * max(abs(want), 0.05), (w, got, want)
-    assert 20.0 * math.log10(abs(_measured_gain(k, W0))) <= -20.0
-    assert abs(_measured_gain(k, 0.002)) == pytest.approx(1.0, abs=0.01)
+    assert 20.0 * math.log10(abs(measured[W0])) <= -20.0
+    assert abs(measured[0.002]) == pytest.approx(1.0, abs=0.01)
 
 
 def test_converges_on_its_own_models_noise_free_output_from_wrong_initial_conditions() -> None:
@@ -182,7 +182,7 @@ scans, is about 6e-6 of a state's size; this is eight times that (the first 1e-5
 at scan 9932, at 1.001e-5)."""
 
 
-def test_st_observer_matches_reference_over_the_equivalence_walk() -> None:
+def test_st_observer_matches_reference_over_the_equivalence_walk(regulator) -> None:
     """Every output, every scan, with ``estimator: observer``; the walk loses every
     position reference (reference 1 off by 10 m, reference 2 frozen).
 
@@ -195,7 +195,7 @@ def test_st_observer_matches_reference_over_the_equivalence_walk() -> None:
     more on it.)
     """
     tags = {t.tag: t for t in load_tags()}
-    inst = compile_st("plc/st").instance("DP_MAIN", cycle_ms=50)
+    inst = regulator.instance("DP_MAIN", cycle_ms=50)
     inst["GVL_PAR.iEstimator"] = OBSERVER
     st = TaggedProgram(inst, tags.values())
     ref = Regulator(dataclasses.replace(P, estimator=OBSERVER))

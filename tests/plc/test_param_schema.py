@@ -18,7 +18,6 @@ import yaml
 from dpkit.yamlfile import ParameterError
 from plc.param_schema import SCHEMA, SCHEMA_FILE, load_schema
 from plc.reference.params import PARAMS_FILE, RegulatorParameters, load_parameters
-from plc.softplc import compile_st
 
 ST_DIR = Path(__file__).resolve().parents[2] / "plc" / "st"
 TEXT = PARAMS_FILE.read_text(encoding="utf-8")
@@ -75,8 +74,8 @@ def test_dataclass_has_one_field_per_schema_entry_with_the_files_values() -> Non
         p.cycle_s = 0.1  # type: ignore[misc]
 
 
-def test_gvl_par_declares_exactly_the_schemas_variables() -> None:
-    prog = compile_st(ST_DIR).instance("DP_MAIN", cycle_ms=50)
+def test_gvl_par_declares_exactly_the_schemas_variables(regulator) -> None:
+    prog = regulator.instance("DP_MAIN", cycle_ms=50)
     declared = {
         re.sub(r"\[.*", "", k.split(".", 1)[1])
         for k in prog.variables()

@@ -71,8 +71,14 @@ def _st_objects(folder: Path) -> dict[str, set[str]]:
     return kinds
 
 
-def test_the_export_of_plc_st_is_valid_tc6_and_holds_the_whole_project(tmp_path):
-    xml = export(tmp_path, ST_DIR)
+@pytest.fixture(scope="module")
+def shipped_xml(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """plc/st exported by ``hil-bench plc export``, once for the module's tests (read only)."""
+    return export(tmp_path_factory.mktemp("export"), ST_DIR)
+
+
+def test_the_export_of_plc_st_is_valid_tc6_and_holds_the_whole_project(shipped_xml):
+    xml = shipped_xml
     assert schema_errors(xml) == []
     root = etree.parse(str(xml)).getroot()
     assert root.tag == f"{{{TC6_0200}}}project"
@@ -96,10 +102,10 @@ def test_the_export_of_plc_st_is_valid_tc6_and_holds_the_whole_project(tmp_path)
     assert inputs == ["arTau", "axReady", "arAngleFb", "xReset"]
 
 
-def test_plc_st_exported_and_imported_runs_bit_for_bit(tmp_path):
+def test_plc_st_exported_and_imported_runs_bit_for_bit(regulator, shipped_xml, tmp_path):
     """plc/st, its XML and the ST imported from that XML: the same bits every scan of the
     equivalence walk; and the imported ST exports to the same XML again."""
-    xml = export(tmp_path, ST_DIR)
+    xml = shipped_xml
     folder = tmp_path / "st"
     import_(xml, folder)
     assert sorted(p.stem for p in folder.glob("*.st")) == sorted(
@@ -109,8 +115,8 @@ def test_plc_st_exported_and_imported_runs_bit_for_bit(tmp_path):
     assert _without_dates(again) == _without_dates(xml)
     tags = load_tags()
     progs = [
-        TaggedProgram(compile_st(spec).instance("DP_MAIN", cycle_ms=50), tags)
-        for spec in (ST_DIR, xml, folder)
+        TaggedProgram(project.instance("DP_MAIN", cycle_ms=50), tags)
+        for project in (regulator, compile_st(xml), compile_st(folder))
     ]
     scans = 0
     for _, inputs in _equivalence_walk():
@@ -136,11 +142,10 @@ def _bits(v: object) -> object:
     return struct.pack("<d", v) if isinstance(v, float) else v
 
 
-def test_the_soft_plc_runs_a_plcopen_file_as_its_st(tmp_path):
+def test_the_soft_plc_runs_a_plcopen_file_as_its_st(regulator, shipped_xml):
     """``hil-bench plc --st FILE.xml``: the soft-PLC compiles the XML, with every tag."""
-    xml = export(tmp_path, ST_DIR)
-    plc = SoftPlc(SoftPlcConfig(st_path=xml, modbus=None, opcua=None))
-    shipped = compile_st(ST_DIR).variables("DP_MAIN")
+    plc = SoftPlc(SoftPlcConfig(st_path=shipped_xml, modbus=None, opcua=None))
+    shipped = regulator.variables("DP_MAIN")
     assert plc.task.program.instance.variables() == shipped
 
 

@@ -12,7 +12,6 @@ import pytest
 
 from hil_bench.links import SoftPlcLink
 from plc.reference import Regulator
-from plc.softplc import compile_st
 from plc.tags import check_against_program, load_tags
 from vessel_model import ParameterError
 
@@ -20,8 +19,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def variables():
-    return compile_st(ROOT / "plc" / "st").variables("DP_MAIN")
+def variables(regulator):
+    return regulator.variables("DP_MAIN")
 
 
 def test_every_tag_is_an_st_variable_of_the_same_type(variables):
@@ -54,9 +53,9 @@ def test_gvl_par_is_generated_from_params_yaml():
     assert out.returncode == 0, out.stderr
 
 
-def test_st_parameters_equal_the_yaml():
+def test_st_parameters_equal_the_yaml(regulator):
     """The compiled GVL_PAR holds the YAML's gains (as float32)."""
-    prog = compile_st(ROOT / "plc" / "st").instance("DP_MAIN", cycle_ms=50)
+    prog = regulator.instance("DP_MAIN", cycle_ms=50)
     p = Regulator().p
     for k in range(3):
         assert prog[f"GVL_PAR.arKp[{k + 1}]"] == float(np.float32(p.kp[k]))

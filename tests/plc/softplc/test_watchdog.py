@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import pytest
 
-from plc.softplc import StRuntimeError, StWatchdogError, compile_st
+from plc.softplc import StRuntimeError, StWatchdogError
 from plc.softplc.watchdog import TICK_WORK
 
 from .conftest import program
@@ -130,8 +130,8 @@ def test_a_wall_clock_budget_stops_a_runaway_too():
     assert "wall-clock" in str(err) and err.line == 6 and prog["i"] > 0
 
 
-def test_the_regulator_never_reaches_its_budget():
-    prog = compile_st("plc/st").instance("DP_MAIN", cycle_ms=50)
+def test_the_regulator_never_reaches_its_budget(regulator):
+    prog = regulator.instance("DP_MAIN", cycle_ms=50)
     for _ in range(20):
         prog.scan()
     assert prog.budget.spent_ms() < prog.budget.limit_ms
