@@ -33,6 +33,7 @@ import numpy as np
 from hil_bench.links import SilLink, SoftPlcLink
 from hil_bench.runner import run
 from hil_bench.scenario import load_scenario
+from plc.frames import FrameLayout
 from plc.reference import Regulator
 from plc.softplc import compile_st
 from plc.softplc.compile_cache import ENV_DIR
@@ -52,9 +53,10 @@ def record_inputs(seconds: float) -> list[dict[str, float]]:
     tags = load_tags()
     vessel = load_vessel("psv", seed=1)
     vessel.set_environment(PAPER_CASE)
+    layout = FrameLayout(tags)
     frames: list[dict[str, float]] = []
     run(vessel, SilLink(), tags, seconds, 0.05, (0.0, 0.0, 0.0),
-        [lambda t, v, i, o: frames.append(dict(i))])  # fmt: skip
+        [lambda t, v, i, o: frames.append(layout.named_inputs(i))])  # fmt: skip
     return frames
 
 
@@ -65,7 +67,7 @@ if sys.argv[1] == "numba":
     from plc.softplc.numba_helpers import _r32
     _r32(1.0)  # numba's own start-up, paid once by any process using it (the vessel's kernels)
 t = time.perf_counter()
-compile_st("plc/st").instance("DP_MAIN", cycle_ms=50)
+compile_st(sys.argv[2]).instance("DP_MAIN", cycle_ms=50)
 print(time.perf_counter() - t)
 """
 EDITED_FB = "FB_FAL.st"
@@ -83,33 +85,39 @@ def timed_compile(st: Path) -> tuple[float, str]:
     return seconds, project.engine
 
 
-def edited_copy(folder: Path) -> Path:
-    """A copy of ``plc/st`` in ``folder`` with one constant of :data:`EDITED_FB` changed."""
+def copy_of_st(folder: Path) -> Path:
+    """A copy of ``plc/st`` in ``folder``."""
     st = folder / "st"
     st.mkdir()
     for path in Path("plc/st").glob("*.st"):
-        text = path.read_text(encoding="utf-8")
-        if path.name == EDITED_FB:
-            edited = re.sub(r"REAL#(\d+)\.(\d+)", r"REAL#\1.\g<2>1", text, count=1)
-            if edited == text:
-                raise SystemExit(f"no REAL# constant to change in {EDITED_FB}")
-            text = edited
-        (st / path.name).write_text(text, encoding="utf-8")
+        (st / path.name).write_bytes(path.read_bytes())
     return st
 
 
+def edit_one_fb(st: Path) -> None:
+    """Change one REAL constant of :data:`EDITED_FB` in ``st``, as an engineer would."""
+    path = st / EDITED_FB
+    text = path.read_text(encoding="utf-8")
+    edited = re.sub(r"REAL#(\d+)\.(\d+)", r"REAL#\1.\g<2>1", text, count=1)
+    if edited == text:
+        raise SystemExit(f"no REAL# constant to change in {EDITED_FB}")
+    path.write_text(edited, encoding="utf-8")
+
+
 def compile_times() -> dict[str, float | str]:
-    """The compile of the regulator with an empty compile cache, after an edit to one FB,
-    and in a new process from the cache (seconds), with the engine."""
+    """The compile of a copy of the regulator with an empty compile cache, again after an
+    edit to one FB of it, and in a new process from the cache (seconds), with the engine."""
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, ENV_DIR: cache}
         os.environ[ENV_DIR] = cache
+        st = copy_of_st(Path(cache))
         try:
-            cold_s, engine = timed_compile(Path("plc/st"))
-            recompile_s, _ = timed_compile(edited_copy(Path(cache)))
+            cold_s, engine = timed_compile(st)
+            edit_one_fb(st)
+            recompile_s, _ = timed_compile(st)
         finally:
             del os.environ[ENV_DIR]
-        out = subprocess.run([sys.executable, "-c", CACHED_COMPILE, engine], env=env,
+        out = subprocess.run([sys.executable, "-c", CACHED_COMPILE, engine, str(st)], env=env,
                              check=True, capture_output=True, text=True).stdout  # fmt: skip
     return {"engine": engine, "compile_s": round(cold_s, 3),
             "recompile_one_pou_s": round(recompile_s, 3),
@@ -148,9 +156,11 @@ def main() -> None:
     ref = Regulator()
     ref_us = timed_us(frames, lambda frame: None, ref.step)
     link = SoftPlcLink(tags, TaskConfig(cycle_ms=50))
+    layout = FrameLayout(tags)
+    arrays = [np.array([frame[name] for name in layout.inputs]) for frame in frames]
     times = iter(range(1, len(frames) + 1))
-    link_us = timed_us(frames, lambda frame: None,
-                       lambda frame: link.exchange(next(times) * 0.05, frame))  # fmt: skip
+    link_us = timed_us(arrays, lambda frame: None,
+                       lambda a: link.exchange_frame(next(times) * 0.05, a, layout))  # fmt: skip
 
     def p(values: np.ndarray, q: float = 50) -> float:
         return round(float(np.percentile(values, q)), 2)

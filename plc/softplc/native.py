@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import hashlib
 import os
 import shutil
 import subprocess
@@ -24,10 +25,13 @@ from .watchdog import TICK_WORK, ScanWatchdogError
 
 ENV_NATIVE = "DPHIL_NATIVE"
 """Set to ``0`` to run the numba code even where a C compiler exists."""
-CFLAGS = ("-O1", "-fwrapv", "-ffp-contract=off", "-fno-strict-aliasing", "-shared", "-fPIC")
+CFLAGS = ("-O1", "-fwrapv", "-ffp-contract=off", "-fno-strict-aliasing", "-fPIC")
 """``-fwrapv``: int64 arithmetic wraps as numba's does; ``-ffp-contract=off``: no fused
 multiply-add, so every float operation rounds as numba's and Python's do."""
 HELPERS = Path(__file__).with_name("native_helpers.c")
+FRAMES = Path(__file__).with_name("native_frames.c")
+MAX_OBJECTS = 2048
+"""Object files kept in the compile cache's ``objects/`` (the least recently used go)."""
 
 FAULTS: dict[int, tuple[type[Exception], str]] = {
     1: (ZeroDivisionError, "float division by zero"),
@@ -76,6 +80,10 @@ def build(module_path: Path, programs: list[str]) -> tuple[Path | None, str]:
     """Translate and compile the numba module at ``module_path`` (its PROGRAM bodies
     ``programs`` exported) into ``<stem>.so`` beside it.
 
+    Each translation unit's object is kept under ``objects/`` by the hash of its text, the
+    helpers and the compiler's command, so an edit to one POU compiles only its unit (and
+    the units are compiled side by side, one per core); then the objects are linked.
+
     Returns
     -------
     library, why
@@ -84,27 +92,97 @@ def build(module_path: Path, programs: list[str]) -> tuple[Path | None, str]:
     cc = compiler()
     if cc is None:
         return None, "no C compiler (or DPHIL_NATIVE=0)"
-    library = module_path.with_suffix(".so")
     try:
-        text = Translator(module_path.read_text(encoding="utf-8")).source(TICK_WORK, programs)
+        units = Translator(module_path.read_text(encoding="utf-8")).units(TICK_WORK, programs)
     except NotTranslatableError as exc:
         return None, f"not translated to C: {exc}"
-    source = module_path.with_suffix(".c")
+    library = module_path.with_suffix(".so")
     tmp = module_path.with_suffix(f".{os.getpid()}.so.tmp")
     try:
-        source.write_text(text, encoding="utf-8")
-        args = [cc, *CFLAGS, f"-I{HELPERS.parent}", "-o", str(tmp), str(source), "-lm"]
-        done = subprocess.run(args, capture_output=True, text=True, check=False)
-        if done.returncode != 0:
-            first = (done.stderr.strip().splitlines() or ["no message"])[0]
-            return None, f"C compile failed: {first}"
+        objects = _objects(cc, units, module_path.parent / "objects")
+        link = [cc, "-shared", "-o", str(tmp), *map(str, objects), "-lm"]
+        _run(link)
         os.replace(tmp, library)
-    except OSError as exc:
+    except (OSError, CompileError) as exc:
         return None, f"C compile failed: {exc}"
     finally:
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
     return library, ""
+
+
+class CompileError(Exception):
+    """The C compiler refused a unit (its first line of complaint)."""
+
+
+def _run(args: list[str]) -> None:
+    done = subprocess.run(args, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise CompileError((done.stderr.strip().splitlines() or ["no message"])[0])
+
+
+@cache
+def _helpers_digest() -> bytes:
+    return b"".join(path.read_bytes() for path in (HELPERS, FRAMES))
+
+
+def _objects(cc: str, units: list[str], folder: Path) -> list[Path]:
+    """The object file of each unit: from ``folder`` where one of the same text, helpers
+    and command is there, else compiled (at most one compiler per core at a time)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    command = [cc, *CFLAGS, f"-I{HELPERS.parent}", "-c"]
+    objects, todo = [], []
+    for text in units:
+        digest = hashlib.sha256(_helpers_digest() + "\0".join([*command, text]).encode())
+        obj = folder / f"{digest.hexdigest()}.o"
+        objects.append(obj)
+        if obj.is_file():
+            with contextlib.suppress(OSError):
+                os.utime(obj)  # recently used: kept by the pruning
+        else:
+            todo.append((obj, text))
+    running: list[tuple[subprocess.Popen, Path, Path]] = []
+    try:
+        for obj, text in todo:
+            source = obj.with_suffix(f".{os.getpid()}.c")
+            source.write_text(text, encoding="utf-8")
+            out = obj.with_suffix(f".{os.getpid()}.tmp")
+            args = [*command, "-o", str(out), str(source)]
+            running.append((subprocess.Popen(args, stderr=subprocess.PIPE, text=True), out, obj))
+            while len(running) >= (os.cpu_count() or 1):
+                _finish(running.pop(0))
+        while running:
+            _finish(running.pop(0))
+    finally:
+        for proc, _, _ in running:
+            proc.kill()
+            proc.wait()
+        for obj, _ in todo:
+            for leftover in obj.parent.glob(f"{obj.stem}.{os.getpid()}.*"):
+                with contextlib.suppress(OSError):
+                    leftover.unlink()
+    _prune_objects(folder)
+    return objects
+
+
+def _finish(job: tuple[subprocess.Popen, Path, Path]) -> None:
+    proc, out, obj = job
+    _, stderr = proc.communicate()
+    if proc.returncode != 0:
+        raise CompileError((stderr.strip().splitlines() or ["no message"])[0])
+    os.replace(out, obj)
+
+
+def _prune_objects(folder: Path) -> None:
+    """Keep the :data:`MAX_OBJECTS` most recently used object files."""
+    found = []
+    for path in folder.glob("*.o"):
+        with contextlib.suppress(OSError):
+            found.append((path.stat().st_mtime, path))
+    found.sort(reverse=True)
+    for _, path in found[MAX_OBJECTS:]:
+        with contextlib.suppress(OSError):
+            path.unlink()
 
 
 @cache

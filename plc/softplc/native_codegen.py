@@ -261,13 +261,13 @@ class Translator:
         raise NotTranslatableError(f"expression {ast.unparse(node)[:60]}")
 
     # ---- code ----------------------------------------------------------------------
-    def source(self, tick_work: int, exports: list[str]) -> str:
-        """The C module: the helpers, a prototype and a definition of every function,
-        and ``int dphil_scan_<P>(F, K, B, s)`` for each PROGRAM body ``P`` of
-        ``exports`` (0, or the code of the fault that ended the scan)."""
-        lines = [f"#define DPHIL_TICK_WORK {tick_work}", '#include "native_helpers.c"']
-        for name, (typ, code) in self.module_constants.items():
-            lines.append(f"static const {CTYPE[typ]} {name} = {code};")
+    def units(self, tick_work: int, exports: list[str]) -> list[str]:
+        """The C library as translation units: first the scans' unit, with
+        ``int dphil_scan_<P>(F, K, B, s)`` for each PROGRAM body ``P`` of ``exports`` (0, or
+        the code of the fault that ended the scan) and the frame I/O, then one unit per
+        function. Each unit starts with the helpers, the constants and every function's
+        prototype, so a unit's text changes only with its function or a signature: an edit
+        to one POU compiles one unit again."""
         for name in exports:
             if name not in self.functions or not self.functions[name].is_body:
                 raise NotTranslatableError(f"no PROGRAM body {name}")
@@ -276,11 +276,13 @@ class Translator:
             for name, typ in fn.types.items():
                 if typ is None:
                     raise NotTranslatableError(f"the type of {name} in {fn.node.name}")
-        lines += [self._prototype(fn) + ";" for fn in used]
-        for fn in used:
-            lines += FunctionWriter(self, fn).lines()
+        header = [f"#define DPHIL_TICK_WORK {tick_work}", '#include "native_helpers.c"']
+        for name, (typ, code) in self.module_constants.items():
+            header.append(f"static const {CTYPE[typ]} {name} = {code};")
+        header += [self._prototype(fn) + ";" for fn in used]
+        scans = [*header, '#include "native_frames.c"', "__thread jmp_buf dphil_unwind;"]
         for name in exports:
-            lines += [
+            scans += [
                 f"int dphil_scan_{name}(double *F, int64_t *K, bool *B, int64_t s) {{",
                 "    int code = setjmp(dphil_unwind);",
                 "    if (code) return code;",
@@ -288,13 +290,14 @@ class Translator:
                 "    return 0;",
                 "}",
             ]
-        return "\n".join(lines) + "\n"
+        units = [scans] + [[*header, *FunctionWriter(self, fn).lines()] for fn in used]
+        return ["\n".join(unit) + "\n" for unit in units]
 
     def _prototype(self, fn: Function) -> str:
         params = ["double *F", "int64_t *K", "bool *B"]
         params += [f"{CTYPE[fn.types[p]]} {p}" for p in fn.params[3:]]
         result = "void" if fn.is_body or fn.result is None else CTYPE[fn.result]
-        return f"static {result} {fn.node.name}({', '.join(params)})"
+        return f"{result} {fn.node.name}({', '.join(params)})"
 
 
 class FunctionWriter:

@@ -151,9 +151,9 @@ def test_a_fault_in_c_names_the_line_and_the_message_of_the_python_backend(body,
 
 def test_the_translation_refuses_what_it_does_not_know():
     with pytest.raises(NotTranslatableError, match="print"):
-        Translator("def P_main(F, K, B, s):\n    print(1)\n").source(1024, ["P_main"])
+        Translator("def P_main(F, K, B, s):\n    print(1)\n").units(1024, ["P_main"])
     with pytest.raises(NotTranslatableError, match="unchecked integer division"):
-        Translator("def P_main(F, K, B, s):\n    K[s] = K[s] // 3\n").source(1024, ["P_main"])
+        Translator("def P_main(F, K, B, s):\n    K[s] = K[s] // 3\n").units(1024, ["P_main"])
 
 
 @needs_cc
