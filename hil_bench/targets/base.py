@@ -67,6 +67,8 @@ class Target:
     link_options : tuple of LinkOption
         The keys its scenario's ``link:`` may hold (:mod:`.options`): every kind takes the
         tag file and ``speed``; a kind adds its own.
+    bench_options : tuple of str
+        Those of its keys that the target reads itself, not the link it opens.
     """
 
     kind: ClassVar[str]
@@ -76,6 +78,7 @@ class Target:
     switches_estimator: ClassVar[bool] = False
     by_url: ClassVar[bool] = False
     link_options: ClassVar[tuple[LinkOption, ...]] = (TAGS, SPEED)
+    bench_options: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, name: str) -> None:
         self.name = name

@@ -1,6 +1,6 @@
 """``embedded``: the bench starts the soft-PLC as a child process on loopback, running the
-scenario's ST with the scenario's task timing at ``plc.speed``, and talks OPC UA to it
-(HIL on one machine)."""
+scenario's ST with the scenario's task timing at ``plc.speed``, and talks OPC UA or Modbus
+TCP to it (``link: protocol``; HIL on one machine)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ from hil_bench.links import PlcLink
 from hil_bench.local_plc import SoftPlcExitError, softplc
 from hil_bench.targets.base import BrokenRunError, Target
 from hil_bench.targets.network import MISS_LIMIT_OPTION, TIMEOUT_S, NetworkTarget
+from hil_bench.targets.options import LinkOption
 from plc.tags import Tag
 
 if TYPE_CHECKING:
@@ -25,6 +26,12 @@ if TYPE_CHECKING:
 EMBEDDED_TIMEOUT_S = 0.1
 """Exchange timeout of the embedded soft-PLC's link (wall s): a loopback peer sharing the
 CPU with the bench answers late now and then, which is lateness, not a dead PLC."""
+PROTOCOLS = {"opcua": "OPC UA", "modbus": "Modbus TCP"}
+PROTOCOL = LinkOption(
+    "protocol", "text", "what the bench talks to the soft-PLC it starts: opcua (default) or "
+    "modbus (a whole-image exchange about a seventh of OPC UA's here)", "opcua",
+    choices=tuple(PROTOCOLS),
+)  # fmt: skip
 
 
 class EmbeddedTarget(NetworkTarget):
@@ -36,7 +43,9 @@ class EmbeddedTarget(NetworkTarget):
                             doc=f"the budget of one exchange (wall s); default "
                             f"{EMBEDDED_TIMEOUT_S:g}"),
         MISS_LIMIT_OPTION,
+        PROTOCOL,
     )  # fmt: skip
+    bench_options = ("protocol",)
     runs_st = True
     runs_program = "this ST on the embedded soft-PLC"
     hashes_engine = True
@@ -48,7 +57,8 @@ class EmbeddedTarget(NetworkTarget):
         return None  # a soft-PLC of its own, on its own ports
 
     def describe(self, scenario: Scenario) -> str:
-        return (f"ST program on the embedded soft-PLC over OPC UA, wall clock "
+        return (f"ST program on the embedded soft-PLC over "
+                f"{PROTOCOLS[scenario.link['protocol']]}, wall clock "
                 f"×{scenario.link['speed']:g}")  # fmt: skip
 
     @contextlib.contextmanager
@@ -59,12 +69,16 @@ class EmbeddedTarget(NetworkTarget):
         if "tags" in scenario.link:
             args += ["--tags", str(scenario.link["tags"])]
         log = folder / "softplc.log"  # its output; it ends with why it stopped
+        modbus = scenario.link["protocol"] == "modbus"
         with contextlib.ExitStack() as stack:
             try:
-                plc = stack.enter_context(softplc(*args, modbus=False, log=log))
+                plc = stack.enter_context(softplc(*args, modbus=modbus, opcua=not modbus, log=log))
             except (SoftPlcExitError, TimeoutError) as exc:
                 raise BrokenRunError(f"the embedded soft-PLC did not start: {exc}") from None
-            url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
+            if modbus:
+                url = f"modbus://127.0.0.1:{plc['modbus']}"
+            else:
+                url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"
             yield stack.enter_context(self._connect(scenario, tags, url))
 
 

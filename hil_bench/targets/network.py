@@ -67,7 +67,7 @@ class NetworkTarget(Target):
         self, scenario: Scenario, tags: list[Tag], url: str
     ) -> Iterator[tuple[PlcLink, FastClock]]:
         """The link to the PLC at ``url`` and the wall clock at the link's speed."""
-        opts = dict(scenario.link)
+        opts = {k: v for k, v in scenario.link.items() if k not in self.bench_options}
         # the PLC's heartbeat moves once a scan: exchanges that come oftener find it standing
         opts["period_s"] = max(scenario.dt_s, scenario.plc.cycle_ms / 1e3) / opts["speed"]
         try:

@@ -248,11 +248,22 @@ class NativeFrames:
         self._get_args = (F, *pair(get_index, "F"), B, *pair(get_index, "B"), K)
         self._get_args += pair(get_index, "K")
         self._put, self._get = lib.dphil_put_frame, lib.dphil_get_frame
+        self._frames: list[tuple[np.ndarray | None, int]] = [(None, 0), (None, 0)]
+
+    def _address(self, way: int, frame: np.ndarray) -> int:
+        """``frame``'s data address, looked up once per frame (a bench reuses its frames;
+        numpy makes a ctypes object at each ``.ctypes``); the frame is kept, so its
+        address stays its own."""
+        held, address = self._frames[way]
+        if frame is not held:
+            address = frame.ctypes.data
+            self._frames[way] = (frame, address)
+        return address
 
     def put(self, frame: np.ndarray) -> None:
         """Store ``frame`` (contiguous float64) into the state's input slots."""
-        self._put(frame.ctypes.data, *self._put_args)
+        self._put(self._address(0, frame), *self._put_args)
 
     def get(self, frame: np.ndarray) -> None:
         """Write the state's output slots into ``frame`` (contiguous float64)."""
-        self._get(frame.ctypes.data, *self._get_args)
+        self._get(self._address(1, frame), *self._get_args)
