@@ -10,9 +10,10 @@ It checks the three things a long run must keep:
   few seconds, grows by at most 2 % after the first tenth of the run;
 - the log complete: one row per log interval, its ``step`` column without a gap.
 
-Prints one JSON line last, and exits 1 if a check failed. The speed is the paper case's
-own (``plc.speed``, ×2) unless ``--speed`` says otherwise: ``--sim-s 21600 --speed 10``
-(6 h in 36 min) is the long soak; CI runs ``--sim-s 240`` (2 min at ×2).
+Prints one JSON line last, and exits 1 if a check failed. The link is OPC UA at ×2, the
+fastest at which it holds real time here (the case itself runs Modbus TCP at ×8), unless
+``--protocol`` and ``--speed`` say otherwise: ``--sim-s 21600 --speed 10`` (6 h in 36 min)
+is the long soak; CI runs ``--sim-s 240`` (2 min at ×2).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ sys.path.insert(0, str(ROOT))
 from hil_bench.overrides import override  # noqa: E402
 from hil_bench.scenario import load_scenario  # noqa: E402
 from hil_bench.session import finish, run_scenario  # noqa: E402
+from hil_bench.targets.embedded import PROTOCOLS  # noqa: E402
 from plc.softplc.cli import quiet_protocol_libraries  # noqa: E402
 
 GROWTH_LIMIT = 0.02
@@ -114,19 +116,16 @@ def log_gaps(log: Path, every: int) -> tuple[int, int]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sim-s", type=float, default=21600.0, help="simulated duration (s)")
-    parser.add_argument(
-        "--speed", type=float, help="wall-clock speed factor (default: the scenario's, x2)"
-    )
+    parser.add_argument("--speed", type=float, default=2.0, help="wall-clock speed factor")
+    parser.add_argument("--protocol", choices=PROTOCOLS, default="opcua",
+                        help="what the bench talks to the soft-PLC")  # fmt: skip
     parser.add_argument("--sample-s", type=float, default=5.0, help="memory sample interval")
     parser.add_argument("--out", type=Path, help="keep the run folder here (default: dropped)")
     args = parser.parse_args()
     quiet_protocol_libraries()  # the link counts its timeouts; the library need not print them
-    scenario = override(
-        load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml"),
-        target="embedded",
-        duration_s=args.sim_s,
-        speed=args.speed,
-    )
+    paper = load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml",
+                          {"link.protocol": args.protocol})  # fmt: skip
+    scenario = override(paper, target="embedded", duration_s=args.sim_s, speed=args.speed)
     speed = scenario.link["speed"]
     every = max(1, round(scenario.log_interval_s / scenario.dt_s))
     sampler = MemorySampler(args.sample_s)

@@ -105,15 +105,21 @@ def _st_path(s: Section) -> Path:
 
 
 def _link_options(
-    s: Section, kind: Target, default_speed: float, overrides: Mapping[str, object]
+    s: Section,
+    kind: Target,
+    default_speed: float,
+    overrides: Mapping[str, object],
+    target_file: str | None,
 ) -> tuple[dict, list[str]]:
     """The ``link`` section, read against the options ``kind`` declares: its values (paths
     resolved against the folder of the file that states them, ``speed`` by default
     ``default_speed``), and the keys dropped.
 
     A key only another kind takes is refused, naming the kinds that take it, unless the
-    target was overridden (``overrides`` has ``target``): then it was the file's own
-    target's, and it is dropped. A key the overrides set is never dropped.
+    target was overridden (``overrides`` has ``target``) or is stated by another file than
+    the key (``target_file``: a file that ``extends`` a base with a target of its own):
+    then it was the base's target's, and it is dropped. A key the overrides set is never
+    dropped.
 
     Raises
     ------
@@ -132,7 +138,8 @@ def _link_options(
         takers = [k.form() for k in TARGETS.values() if k.link_option(str(key)) is not None]
         if not takers:
             raise s.error(str(key), "unknown key")
-        if "target" in overrides and f"link.{key}" not in overrides:
+        inherited = target_file is not None and s.where_of(str(key)) != target_file
+        if ("target" in overrides or inherited) and f"link.{key}" not in overrides:
             dropped.append(str(key))
             continue
         why = f"not an option of the target {kind.name}; {_taken_by(takers)}"
@@ -350,6 +357,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, object] | None = Non
         kind,
         kind.default_speed(_embedded_speed(root.section("plc", {}))),
         overrides or {},
+        root.where_of("target") if "target" in root.data else None,
     )
     criteria_section = root.section("criteria", {})
     try:  # the roles the bench, the grader and the report rely on

@@ -18,17 +18,18 @@ environment:
 # 300 s, the start-up, are not graded). The DP-2 set starts settled instead.
 initial: {state: rest, north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
 setpoint: {north_m: 0.0, east_m: 0.0, heading_deg: 0.0}
-# No target: the embedded soft-PLC, started as a child process and run over OPC UA
-# (HIL on loopback). `--target softplc` runs the same ST in process in fast time (SIL-ST),
-# `--target sil` the Python reference (SIL).
+# No target: the embedded soft-PLC, started as a child process and run over Modbus TCP
+# (HIL on loopback; `link: {protocol: opcua}` for OPC UA). `--target softplc` runs the same
+# ST in process in fast time (SIL-ST), `--target sil` the Python reference (SIL).
 # A PLC on the network (`--target modbus://...`) runs at link.speed, 1 unless stated: an
 # AC500 keeps real time. `plc.speed` is only the embedded soft-PLC's.
+link:
+  protocol: modbus               # a whole-image exchange of 0.76 ms p50 here, OPC UA's 5.3 ms
 plc:                             # the emulated AC500 task
-  speed: 2                       # the embedded soft-PLC runs 2x faster than the wall clock: a
-                                 # 25 ms step, whose compute p99 (an OPC UA exchange of ~6 ms
-                                 # p50, the vessel, the log) stays under 60 % of it with another
-                                 # process busy on one core; at 4x it took 98 %, at 10x every
-                                 # step overran
+  speed: 8                       # the embedded soft-PLC runs 8x faster than the wall clock: a
+                                 # 6.25 ms step, which holds real time over Modbus with another
+                                 # process busy on one core (over OPC UA, whose exchange
+                                 # alone takes most of such a step, 2x is the fastest)
   cycle_ms: 50
   execution: modelled            # operations x PM591 instruction times
   input_delay_ms: 0

@@ -86,14 +86,17 @@ def test_a_key_no_kind_takes_is_unknown(tmp_path, target):
 
 
 def test_each_kind_gets_its_own_defaults(tmp_path):
-    """The defaults each kind declares: the embedded soft-PLC's exchange budget is 0.1 s, a
-    network PLC's is the link's own (its exchange period: no key); Modbus is big-endian."""
+    """The defaults each kind declares: the embedded soft-PLC's exchange budget is 0.1 s and
+    its protocol OPC UA, a network PLC's budget is the link's own (its exchange period: no
+    key); Modbus is big-endian."""
     links = {}
     for target in ("sil", "embedded", OPCUA, MODBUS):
         path, _ = _scenario(tmp_path, target, "  speed: 2\n")
         links[target] = load_scenario(path).link
     assert links["sil"] == {"speed": 2.0}
-    assert links["embedded"] == {"speed": 2.0, "timeout_s": 0.1, "miss_limit": 3}
+    assert links["embedded"] == {
+        "speed": 2.0, "timeout_s": 0.1, "miss_limit": 3, "protocol": "opcua"
+    }  # fmt: skip
     assert links[OPCUA] == {"speed": 2.0, "miss_limit": 3}
     assert links[MODBUS] == {"speed": 2.0, "miss_limit": 3, "word_order": "big"}
 
@@ -122,7 +125,8 @@ def test_an_option_the_command_line_sets_for_a_kind_that_takes_none_is_refused(t
 
 def test_the_network_kinds_declare_what_their_links_take():
     """The keys each link module takes from a scenario (its own list, in its own module)
-    are the keys its kind declares beyond every kind's ``tags`` and ``speed``."""
+    are the keys its kind declares beyond every kind's ``tags`` and ``speed`` (and the
+    embedded kind's own ``protocol``, which picks the link)."""
     from hil_bench.links.base import COMMON_OPTIONS
     from hil_bench.links.opcua import SCENARIO_OPTIONS
 
@@ -132,5 +136,23 @@ def test_the_network_kinds_declare_what_their_links_take():
     common = set(COMMON_OPTIONS) - {"period_s", "heartbeat_tag"}  # set by the bench
     assert own("opc.tcp") == set(SCENARIO_OPTIONS) | common
     assert own("modbus") == {"word_order"} | common
-    assert own("embedded") == common
+    assert own("embedded") == common | {"protocol"}
+    assert TARGETS["embedded"].bench_options == ("protocol",)
     assert own("sil") == own("softplc") == set()
+
+
+def test_a_base_files_option_for_its_own_target_is_dropped_where_a_child_changes_it(tmp_path):
+    """``extends``: the paper's case names ``link.protocol`` for its embedded soft-PLC; a
+    DP-2 file that extends it with ``target: softplc`` does not take it over, and a child
+    that states the key itself for a target without it is refused at its own line."""
+    base = tmp_path / "base.yaml"
+    base.write_text("name: b\nvessel: psv\nduration_s: 100\ntarget: embedded\n"
+                    "link: {protocol: modbus}\n", encoding="utf-8")  # fmt: skip
+    child = tmp_path / "child.yaml"
+    child.write_text("extends: base.yaml\nname: c\ntarget: softplc\n", encoding="utf-8")
+    assert "protocol" not in load_scenario(child).link
+    assert load_scenario(base).link["protocol"] == "modbus"
+    text = "extends: base.yaml\nname: c\ntarget: softplc\nlink: {protocol: opcua}\n"
+    child.write_text(text, encoding="utf-8")
+    message = _refused(child)
+    assert message.startswith(f"{child}:{line_of(text, 'link:')}: link.protocol: not an option")

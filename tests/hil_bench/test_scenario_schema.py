@@ -491,12 +491,14 @@ def test_link_speed_defaults_by_target(tmp_path, target, plc, link, speed):
 
 def test_dp2_scenario_against_a_network_plc_runs_at_1():
     """The README's FAT step 3: a DP-2 scenario with ``--target modbus://`` is on the wall
-    clock at 1, as an AC500 runs; the paper's case still runs its embedded soft-PLC at 4."""
+    clock at 1, as an AC500 runs; the paper's case still runs its embedded soft-PLC at its
+    plc.speed."""
     from hil_bench.overrides import override
 
     dp2 = load_scenario(ROOT / "scenarios" / "dp2" / "posref1_jump.yaml")
     assert override(dp2, target="modbus://192.168.0.10:502").link["speed"] == 1.0
-    assert load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml").link["speed"] == 2.0
+    paper = load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml")
+    assert paper.link["speed"] == paper.data["plc"]["speed"] == 8.0
 
 
 def test_extends_hash_covers_the_base(tmp_path):
