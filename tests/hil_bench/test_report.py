@@ -8,6 +8,7 @@ from __future__ import annotations
 import base64
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -93,18 +94,31 @@ def _assert_every_figure(page: str, skipped: tuple[str, ...] = ()) -> None:
     assert not re.search(r'(src|href)="(?!data:|#)', page)
 
 
-def test_report_has_every_figure(runs, tmp_path):
-    run = runs["SIL-ST"]
-    path = write_report(run, tmp_path)
-    assert path == tmp_path / "report.html"
+@pytest.fixture(scope="module")
+def sil_st_report(runs, tmp_path_factory) -> tuple[Path, Path]:
+    """(folder, page) of the SIL-ST run's report, drawn once for the tests that read it."""
+    folder = tmp_path_factory.mktemp("report")
+    return folder, write_report(runs["SIL-ST"], folder)
+
+
+@pytest.fixture(scope="module")
+def comparison(runs, tmp_path_factory) -> tuple[Path, Path]:
+    """(folder, page) of the SIL and HIL runs' comparison, drawn once for its readers."""
+    folder = tmp_path_factory.mktemp("compare")
+    return folder, write_comparison([runs["SIL"], runs["HIL"]], folder)
+
+
+def test_report_has_every_figure(sil_st_report):
+    folder, path = sil_st_report
+    assert path == folder / "report.html"
     page = path.read_text()
     _assert_every_figure(page)
     assert '<div class="banner pass">PASS</div>' in page
     assert "INCOMPLETE" not in page
 
 
-def test_report_lists_events(runs, tmp_path):
-    page = write_report(runs["SIL-ST"], tmp_path / "r.html").read_text()
+def test_report_lists_events(sil_st_report):
+    page = sil_st_report[1].read_text()
     assert f"Events ({len(EVENTS)})" in page
     for t_s, kind, detail in EVENTS:
         assert f'<td class="num">{t_s:g}</td><td>{kind}</td><td>{detail}</td>' in page
@@ -160,7 +174,7 @@ def test_event_numbers_sit_above_the_axes_clear_of_the_curves(runs):
                 assert not a.overlaps(b)
 
 
-def test_event_key_and_table_use_the_figures_numbers(runs, tmp_path):
+def test_event_key_and_table_use_the_figures_numbers(runs, comparison):
     styled = overlay_styles([runs["SIL"], runs["HIL"]])
     key = event_key(styled)
     # by hand: EVENTS in time order
@@ -168,7 +182,7 @@ def test_event_key_and_table_use_the_figures_numbers(runs, tmp_path):
         "Events: 1 run_start at 0 s, 2 sensor_jump at 300 s, 3 comms_loss at 400 s, "
         "4 comms_restored at 405 s."
     )
-    page = write_comparison([runs["SIL"], runs["HIL"]], tmp_path).read_text()
+    page = comparison[1].read_text()
     assert page.count(f"<p>{key}</p>") == 8  # under every figure with time axes
     assert '<td class="num">3</td><td class="num">400</td><td>comms_loss</td><td>run 2</td>' in page
 
@@ -308,9 +322,9 @@ def test_verdict_word_of_the_summary(tmp_path):
     assert '<div class="banner pass">XFAIL</div>' in write_report(run, tmp_path).read_text()
 
 
-def test_round_trip_note(runs, tmp_path):
+def test_round_trip_note(runs, sil_st_report, tmp_path):
     note = "in process: no round trip"
-    assert note in write_report(runs["SIL-ST"], tmp_path / "a.html").read_text()
+    assert note in sil_st_report[1].read_text()
     assert note not in write_report(runs["HIL"], tmp_path / "b.html").read_text()
 
 
@@ -359,7 +373,7 @@ def test_single_run_legend_has_no_run_name(runs):
     assert legend == ["PLC demand", "thrust"]
 
 
-def test_overlay_legend_numbers_runs_and_the_run_table_names_them(runs, tmp_path):
+def test_overlay_legend_numbers_runs_and_the_run_table_names_them(runs, comparison):
     fig = trajectory(overlay_styles([runs["SIL"], runs["HIL"]]))
     legend = [text.get_text() for text in fig.axes[0].get_legend().get_texts()]
     assert legend[:2] == ["run 1 LF position", "run 2 LF position"]
@@ -368,15 +382,15 @@ def test_overlay_legend_numbers_runs_and_the_run_table_names_them(runs, tmp_path
             entries = ax.get_legend().get_texts() if ax.get_legend() else []
             assert all(t.get_text().startswith(("run 1", "run 2", "limit", "Lpp/4"))
                        for t in entries), spec.anchor  # fmt: skip
-    page = write_comparison([runs["SIL"], runs["HIL"]], tmp_path).read_text()
+    page = comparison[1].read_text()
     for k, mode in ((1, "SIL"), (2, "HIL")):
         assert (f"<tr class=\"\"><td>run {k}</td><td>{runs[mode].name}</td>"
                 f"<td>paper_beam_sea</td><td>{mode}</td>") in page  # fmt: skip
 
 
-def test_comparison_page(runs, tmp_path):
-    path = write_comparison([runs["SIL"], runs["HIL"]], tmp_path)
-    assert path == tmp_path / "compare.html"
+def test_comparison_page(runs, comparison):
+    folder, path = comparison
+    assert path == folder / "compare.html"
     page = path.read_text()
     _assert_every_figure(page)
     assert runs["SIL"].name in page and runs["HIL"].name in page
