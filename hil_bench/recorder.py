@@ -134,6 +134,7 @@ class Recorder:
             None if self._stopped_tag is None else layout.output_slot[self._stopped_tag]
         )
         self._plc_stopped = False
+        self._warm(layout)
         log = self.folder / "log.csv"
         log.write_text(",".join(self.columns) + "\n", encoding="utf-8")
         self._writer = subprocess.Popen(
@@ -188,6 +189,15 @@ class Recorder:
         self._rows += 1
         if time.perf_counter() - self._last_write >= self.flush_s:
             self._write()
+
+    def _warm(self, layout: FrameLayout) -> None:
+        """Compile the row kernel (or load it from numba's cache) now, with the types of a
+        step's call, into a scratch row: on a fresh install its first compile takes seconds,
+        which at a paced run's first row would lose real time."""
+        scratch = np.zeros((1, self._block.shape[1]))
+        fill_row(scratch, 0, 0.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, self.every_steps,
+                 0.0, True, 0, True, 0, layout.output_frame(), self._plc_at,
+                 *self._vessel_arrays)  # fmt: skip
 
     def _stop_detail(self) -> str:
         """Why the PLC stopped, as far as its link knows: the in-process soft-PLC names the

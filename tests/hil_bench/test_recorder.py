@@ -338,3 +338,30 @@ def test_writer_process_writes_whole_rows_of_a_block_cut_short(tmp_path):
                           input=payload, capture_output=True, timeout=60)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert path.read_text() == "a,b,c\n1,,2.5\n1e-07,-3,1.23457e+08\n7,8,9\n"
+
+
+def test_the_row_kernel_is_compiled_before_the_first_row_with_the_types_of_a_step(
+    tmp_path, monkeypatch
+):
+    """On a fresh install the row kernel's first compile takes seconds: made at a paced run's
+    first row, it lost real time (a cold CI's Quick start was 5.5 s behind at t = 1 s). The
+    recorder compiles it when made, with the types a step passes, so the run compiles no
+    other signature of it."""
+    import dataclasses
+
+    from hil_bench.log_row import fill_row
+    from hil_bench.session import run_scenario
+
+    paper = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "paper_beam_sea.yaml")
+    made: list[int] = []
+    warm = Recorder._warm
+
+    def counted(self, layout):
+        warm(self, layout)
+        made.append(len(fill_row.signatures))
+
+    monkeypatch.setattr(Recorder, "_warm", counted)
+    run_scenario(dataclasses.replace(paper, target="sil", duration_s=2.0), tmp_path / "r",
+                 report=False)  # fmt: skip
+    assert made and made[0] >= 1
+    assert len(fill_row.signatures) == made[0]  # the rows added no signature
