@@ -1,10 +1,10 @@
 """Shared test fixtures; failure reports that cannot take the runner down
 (:mod:`failure_report`).
 
-The suite runs on every core (pytest-xdist, ``-n auto`` in pyproject.toml's addopts), each
-file whole on one worker (``--dist loadfile``): a module's fixtures are built once. Tests
-take free ports (port 0), their own folders (``tmp_path``) and their own compile cache
-where they fill it, so any two run side by side.
+The suite runs on every core (pytest-xdist, ``-n auto --dist loadgroup`` in pyproject.toml's
+addopts), in the groups :func:`pytest_collection_modifyitems` gives. Tests take free ports
+(port 0), their own folders (``tmp_path``) and their own compile cache where they fill it,
+so any two run side by side.
 """
 
 from __future__ import annotations
@@ -21,6 +21,23 @@ from loopthread import LoopThread
 from plc import ST_DIR
 
 pytest_plugins = ["failure_report", "pytester"]
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Which tests run on one xdist worker, one after the other, and which come first.
+
+    Each test module is a group, so that its module fixtures are built once. The modules that
+    hold a ``wallclock`` test are one group together: two runs paced by the wall clock never
+    share the two cores, each has one core beside the other worker's, as the bench is used.
+    That group goes first, then the modules holding a ``slow`` test: the longest work starts
+    first, and the short modules fill in at the end.
+    """
+    wallclock = {item.path for item in items if item.get_closest_marker("wallclock")}
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    for item in items:
+        group = "wallclock" if item.path in wallclock else item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group(group))
+    items.sort(key=lambda item: (item.path not in wallclock, item.path not in slow))
 
 
 @pytest.fixture(scope="module")

@@ -707,6 +707,7 @@ def _bits(value: object) -> object:
     return (type(value).__name__, value)
 
 
+@pytest.mark.slow
 @fuzz(200)
 @given(body=typed_statements())
 def test_typed_program_on_both_backends(body):

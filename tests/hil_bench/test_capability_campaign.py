@@ -82,6 +82,7 @@ def test_any_other_trial_is_drawn_on_demand(serial):
     assert "<html" in (folder / "report.html").read_text()
 
 
+@pytest.mark.slow
 def test_local_cluster_and_a_resume_give_the_serial_numbers(serial, tmp_path):
     _, expected = serial
     out = tmp_path / "out"
@@ -101,6 +102,7 @@ def test_local_cluster_and_a_resume_give_the_serial_numbers(serial, tmp_path):
     assert (trials[0] / "trial.json").exists() and (trials[1] / "trial.json").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.network
 def test_a_real_cluster_that_loses_a_worker_gives_the_same_numbers(serial, tmp_path):
     _, expected = serial
@@ -130,6 +132,7 @@ def test_a_real_cluster_that_loses_a_worker_gives_the_same_numbers(serial, tmp_p
     assert len(list((out / "trials").glob("*/trial.json"))) == 8
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_what_is_done_and_a_rerun_completes(serial, tmp_path):
     _, expected = serial
     out = tmp_path / "out"

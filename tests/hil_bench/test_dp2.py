@@ -51,6 +51,7 @@ def _summary(case) -> dict:
     return json.loads((Path(case.folder) / "summary.json").read_text())
 
 
+@pytest.mark.slow
 def test_the_short_copies_are_the_shipped_scenarios_cut_at_700_s(suite):
     for path in DP2:
         full = load_scenario(path)
@@ -67,6 +68,7 @@ def test_the_short_copies_are_the_shipped_scenarios_cut_at_700_s(suite):
         assert short.environment == full.environment
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", DP2, ids=[p.stem for p in DP2])
 def test_dp2_verdict_is_the_predicted_one(suite, path):
     """PASS for every single failure but the worst thruster, which the design predicts lost
@@ -94,6 +96,7 @@ def test_only_worst_thruster_predicts_a_loss():
     assert expects == {p.stem: ("fail" if p.stem == "worst_thruster" else "pass") for p in DP2}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", DP2, ids=[p.stem for p in DP2])
 def test_dp2_expected_alarms_come_after_the_fault(suite, path):
     """Each expected alarm row passed, raised at or a few seconds after the fault at 600 s;
@@ -120,6 +123,7 @@ def test_dp2_expected_alarms_come_after_the_fault(suite, path):
             assert FAULT_S <= row["at_s"] <= FAULT_S + 3.0, row
 
 
+@pytest.mark.slow
 def test_dp2_alarms_quiet_before_the_fault(suite):
     """No expected alarm is on in the 100 s before the fault (the alarms are the fault's)."""
     for scenario, case in suite.values():
@@ -133,6 +137,7 @@ def test_dp2_alarms_quiet_before_the_fault(suite):
             assert not np.any(data.columns[f"plc.{tag}"][before] > 0.5), (scenario.name, name)
 
 
+@pytest.mark.slow
 def test_worst_thruster_drifts_off_after_the_trip(suite):
     """Held to 2 m before; with bt1 lost the error grows past twice Lpp/4 within 100 s."""
     _, case = suite["dp2_worst_thruster"]
@@ -228,6 +233,7 @@ def test_losing_an_azimuth_leaves_a_feasible_split():
 
 
 # ------------------------------------------------------------------ calm-water box
+@pytest.mark.slow
 def test_calm_box_passes(suite):
     scenario, case = suite["calm_box"]
     summary = _summary(case)
@@ -235,6 +241,7 @@ def test_calm_box_passes(suite):
     assert summary["simulated_s"] == pytest.approx(scenario.duration_s)
 
 
+@pytest.mark.slow
 def test_calm_box_error_just_after_each_step_is_the_step(suite):
     """Right after a set-point step the vessel has not moved yet: the error is the step
     (10 m, or 10°), give or take the error just before (triangle inequality) and 0.2 m

@@ -43,6 +43,7 @@ def suite(tmp_path_factory):
     return {s.name: (s, r) for s, r in zip(scenarios, results, strict=True)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", DP2, ids=[p.stem for p in DP2])
 def test_dp2_with_the_observer_gives_the_declared_verdict_and_alarms(suite, path):
     full = load_scenario(path)
@@ -62,6 +63,7 @@ def test_dp2_with_the_observer_gives_the_declared_verdict_and_alarms(suite, path
         assert rows[f"alarm {name}"]["passed"], rows[f"alarm {name}"]
 
 
+@pytest.mark.slow
 def test_the_observers_bias_was_the_feedforward(suite):
     """On DP before the failures, the feed-forward each run logged is the observer's bias,
     not the moving average (which the regulator keeps computing): they differ by more than

@@ -152,6 +152,7 @@ def test_disk_full_for_the_log_stops_the_run_with_what_it_recorded(tmp_path):
     assert summary["simulated_s"] < 600.0
 
 
+@pytest.mark.slow
 def test_bench_killed_then_started_again_against_the_same_plc(tmp_path):
     tags = load_tags()
     with softplc("--speed", str(SPEED), modbus=False) as plc:

@@ -83,6 +83,7 @@ def _measured_gain(k: int, w: float, periods: int = 12) -> complex:
     return complex(s, c)  # |H| sin(wt + φ) = |H| cos φ sin wt + |H| sin φ cos wt
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [0, 1, 2])
 def test_transfer_function_notches_the_wave_peak_and_passes_low_frequencies(k: int) -> None:
     notch = _discrete_gain(k, W0)

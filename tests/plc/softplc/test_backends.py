@@ -112,6 +112,7 @@ def dp2_logs(tmp_path_factory):
     return {"compiled": folders[: len(DP2)], "python": folders[len(DP2) :]}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", range(len(DP2)), ids=[p.stem for p in DP2])
 def test_backends_agree_under_every_dp2_fault(dp2_logs, k):
     fast, slow = read_run(dp2_logs["compiled"][k]), read_run(dp2_logs["python"][k])
