@@ -104,6 +104,8 @@ def load_module(key: str) -> CompiledModule | None:
     except Exception:  # absent, truncated by a crash, or written by another format
         return None
     attach_evaluator(module.layout.model, module.faults)
+    with contextlib.suppress(OSError):
+        os.utime(cache_dir() / f"{key}.pickle")  # recently used: kept by the pruning
     return module
 
 
