@@ -115,21 +115,26 @@ def store_module(key: str, module: CompiledModule) -> None:
 
 
 def _write(key: str, payload: object, model: Model) -> None:
-    folder = cache_dir()
-    path = folder / f"{key}.pickle"
-    tmp = folder / f"{key}.{os.getpid()}.tmp"
     evaluate, model.evaluate = model.evaluate, None  # a closure: re-attached on load
+    try:
+        _dump(cache_dir(), key, payload, MAX_ENTRIES)
+    finally:
+        model.evaluate = evaluate
+
+
+def _dump(folder: Path, stem: str, payload: object, keep: int) -> None:
+    """Pickle ``payload`` to ``folder/stem.pickle`` atomically, then keep the ``keep`` most
+    recently used entries there; silently skipped if it cannot be written."""
+    tmp = folder / f"{stem}.{os.getpid()}.tmp"
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with tmp.open("wb") as f:
             pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-        _prune(folder, MAX_ENTRIES)
-    except Exception:  # a full disk, a read-only folder, a model too deep to pickle
+        os.replace(tmp, folder / f"{stem}.pickle")
+        _prune(folder, keep)
+    except Exception:  # a full disk, a read-only folder, a tree too deep to pickle
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
-    finally:
-        model.evaluate = evaluate
 
 
 def parsed(src: Source, parse: Callable[[Source], list]) -> list:
@@ -148,16 +153,7 @@ def parsed(src: Source, parse: Callable[[Source], list]) -> list:
     except Exception:  # absent, truncated by a crash, or written by another format
         pass
     items = parse(src)
-    tmp = folder / f"{path.stem}.{os.getpid()}.tmp"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tmp.open("wb") as f:
-            pickle.dump(items, f, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-        _prune(folder, MAX_PARSED)
-    except Exception:  # a full disk, a read-only folder, a tree too deep to pickle
-        with contextlib.suppress(OSError):
-            tmp.unlink(missing_ok=True)
+    _dump(folder, path.stem, items, MAX_PARSED)
     return items
 
 

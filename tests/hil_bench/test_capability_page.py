@@ -6,22 +6,18 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
-import subprocess
 import urllib.parse
 from pathlib import Path
 
 import pytest
+from browser import CHROMIUM, load_page
 from clirun import hil_bench
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 TABLE = """name: two
 steps:
   - {number: 1, wind_m_s: 1.5, hs_m: 0.1, tp_s: 3.5, current_m_s: 0.25}
   - {number: 2, wind_m_s: 60.0, hs_m: 16.0, tp_s: 14.0, current_m_s: 3.0}
 """
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run"]  # fmt: skip
 
 pytestmark = pytest.mark.skipif(
     CHROMIUM is None, reason="chromium is not installed (Debian: apt-get install -y chromium)"
@@ -43,14 +39,7 @@ def test_the_page_loads_draws_its_figures_and_its_links_resolve(tmp_path):
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
     page = td / "capability.html"
-    run = subprocess.run(
-        [CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr",
-         "--v=0", "--virtual-time-budget=5000", "--dump-dom", page.as_uri()],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
-    assert run.returncode == 0, run.stderr
-    dom = run.stdout
-    console = [line for line in run.stderr.splitlines() if "CONSOLE" in line]
+    dom, console = load_page(page, tmp_path / "profile")
     assert console == [], console
     sizes = json.loads(
         re.search(r'data-figure-sizes="([^"]*)"', dom).group(1).replace("&quot;", '"')

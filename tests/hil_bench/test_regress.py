@@ -17,6 +17,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from browser import CHROMIUM, load_page
 from clirun import ROOT, hil_bench
 
 CALM = """extends: {root}/scenarios/calm_box.yaml
@@ -45,9 +46,6 @@ criteria: {{settle_s: 0, expect: pass, expected_alarms: [thruster], position_max
 plc: {{backend: python}}
 """
 FAST = ["--scheduler", "serial"]
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run"]  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -285,15 +283,8 @@ def test_an_st_error_names_its_version_file_and_line(tmp_path):
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
 def test_regress_html_loads_in_a_browser_with_every_figure_drawn(broken, bench, tmp_path):
     page = bench / "broken.html"
-    run = subprocess.run(
-        [CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr",
-         "--v=0", "--virtual-time-budget=5000", "--dump-dom", page.as_uri()],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
-    assert run.returncode == 0, run.stderr
-    console = [line for line in run.stderr.splitlines() if "CONSOLE" in line]
+    dom, console = load_page(page, tmp_path / "profile")
     assert console == [], console
-    dom = run.stdout
     sizes = json.loads(
         re.search(r'data-figure-sizes="([^"]*)"', dom).group(1).replace("&quot;", '"')
     )
