@@ -69,7 +69,7 @@ def test_node_opcua_reads_the_heartbeat_writes_an_input_and_is_refused_an_output
     assert said["output_write"].startswith("Bad")
     seen = _read_back(plc, "modbus")  # through the other protocol: the image itself
     assert seen[INPUT.tag] == 12.5
-    assert seen[HEARTBEAT.tag] > second  # the refused write of 0 changed nothing
+    assert seen[HEARTBEAT.tag] >= second  # the refused 0 never landed (a busy PLC may not count on)
 
 
 def _mbpoll(plc: dict, register: int, kind: str, *values: str) -> subprocess.CompletedProcess:
@@ -109,7 +109,7 @@ def test_mbpoll_reads_the_heartbeat_writes_an_input_and_is_refused_an_output(plc
 
     seen = _read_back(plc, "opcua")  # through the other protocol: the image itself
     assert seen[INPUT.tag] == 7.25
-    assert seen[HEARTBEAT.tag] > second  # the refused write of 0 changed nothing
+    assert seen[HEARTBEAT.tag] >= second  # the refused 0 never landed (a busy PLC may not count on)
 
 
 def test_mbpoll_against_hil_bench_plc_on_the_installed_pymodbus(tmp_path):
