@@ -185,6 +185,7 @@ def scenario_cases(draw: st.DrawFn) -> tuple[Path, Path, bytes]:
 
 
 # ------------------------------------------------------------------ scenarios
+@pytest.mark.slow
 @settings(FUZZ, max_examples=150)
 @given(case=scenario_cases())
 def test_mutated_scenario_validates_or_gets_one_clear_error(scenario_copy: Path, case) -> None:
@@ -220,6 +221,7 @@ def short_version(rel: Path) -> dict:
 SHORT = {rel: short_version(rel) for rel in SHIPPED}
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=8)
 @given(
     case=st.sampled_from(sorted(SHORT)).flatmap(
@@ -277,6 +279,7 @@ def check_tags(tags: list) -> None:
         assert t.tolerance is None or (0 < t.tolerance < float("inf"))
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=120)
 @given(data=mutated_file(TAGS_TEXT))
 def test_mutated_tag_file_loads_or_names_file_and_line(tmp_path_factory, data: bytes) -> None:

@@ -453,6 +453,7 @@ def probe_answers(s: socket.socket) -> None:
 # -- fuzzers ------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=300)
 @given(data=st.data())
 def test_a_bad_frame_gets_its_exception_or_a_close(bench, data):

@@ -265,6 +265,7 @@ def bench(loop_thread, tmp_path_factory) -> Iterator[Bench]:
 # -- fuzzers ------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=60)
 @given(nids=st.lists(node_ids, min_size=1, max_size=8), attrs=st.data())
 def test_unknown_node_ids_are_refused(bench, nids, attrs):

@@ -81,6 +81,7 @@ def mutated_project(draw: st.DrawFn) -> bytes:
     return data
 
 
+@pytest.mark.slow
 @FUZZ
 @given(data=mutated_project())
 def test_a_mutated_plcopen_file_imports_or_gets_one_located_error(tmp_path_factory, data):

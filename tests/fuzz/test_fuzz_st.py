@@ -326,6 +326,7 @@ def test_unmutated_regulator_runs(project_copy):
     assert run_checked(project, texts, 20, dp_inputs) == "ran"
 
 
+@pytest.mark.slow
 @fuzz(90)
 @given(mutation=mutated_file())
 def test_mutated_regulator(project_copy, mutation):
@@ -547,6 +548,7 @@ def check_text(src: str, scans: int = 3) -> str:
         return "error" if project is None else run_checked(project, texts, scans)
 
 
+@pytest.mark.slow
 @fuzz(150)
 @given(src=programs())
 def test_generated_program(src):

@@ -177,6 +177,7 @@ def coarse(vessel):
     return hs, out
 
 
+@pytest.mark.slow
 def test_intact_is_never_below_worst(coarse):
     hs, out = coarse
     for cases in out.values():

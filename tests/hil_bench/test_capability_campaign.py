@@ -52,6 +52,7 @@ def serial(tmp_path_factory):
     return tmp / "out", numbers(tmp / "out")
 
 
+@pytest.mark.slow
 def test_each_limit_holds_and_the_step_above_fails(serial):
     out, (number, _) = serial
     assert number == [1, 1, 1, 1]
@@ -69,6 +70,7 @@ def test_each_limit_holds_and_the_step_above_fails(serial):
     assert doc["cases"]["intact"]["limiting_wind_m_s"] == [1.5] * 4
 
 
+@pytest.mark.slow
 def test_any_other_trial_is_drawn_on_demand(serial):
     """A trial the page does not link has its log and summary: ``hil-bench report`` draws
     it as a normal report."""

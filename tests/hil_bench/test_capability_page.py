@@ -24,6 +24,7 @@ pytestmark = pytest.mark.skipif(
 )
 
 
+@pytest.mark.slow
 def test_the_page_loads_draws_its_figures_and_its_links_resolve(tmp_path):
     qs = tmp_path / "qs"
     r = hil_bench("capability", "--headings-step", "30", "--out", str(qs))

@@ -64,6 +64,7 @@ def test_benchmark_prints_json_last():
     assert last["wave_components"] >= 100
 
 
+@pytest.mark.slow
 def test_run_paper_case_passes_the_criteria(tmp_path):
     """`hil-bench run` on the paper's case: the ST on the soft-PLC (in process) holds it; exit 0."""
     out = hil_bench(
@@ -77,6 +78,7 @@ def test_run_paper_case_passes_the_criteria(tmp_path):
     assert "verdict: PASS" in out.stdout
 
 
+@pytest.mark.slow
 def test_run_exits_1_when_the_criteria_fail(tmp_path):
     """With Newman slow drift the beam-on case is lost (the README's finding): exit 1."""
     text = (ROOT / "scenarios" / "paper_beam_sea.yaml").read_text()

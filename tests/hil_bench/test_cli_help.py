@@ -160,6 +160,7 @@ def test_messages_are_one_line_when_the_output_is_not_a_terminal(tmp_path):
     assert len(ok) == 1 and str(good) in ok[0], out.stdout
 
 
+@pytest.mark.slow
 def test_an_unreachable_plc_is_status_3_from_probe_as_from_run(tmp_path):
     """Nothing listens at the URL: probe and run both say so in one line and exit 3."""
     url = "modbus://127.0.0.1:9"

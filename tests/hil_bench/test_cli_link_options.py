@@ -25,6 +25,7 @@ def _moved_map(folder):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.network
 @pytest.mark.wallclock
 def test_run_takes_the_tag_file_and_word_order_on_its_command_line(tmp_path):

@@ -203,6 +203,7 @@ def test_sigterm_stops_a_run_with_130_graded_as_far_as_it_got(tmp_path):
 
 
 # ------------------------------------------------------------------ suite and JUnit
+@pytest.mark.slow
 def test_suite_junit_counts_the_failure(tmp_path):
     """Two passing short cases and one failing: exit 1, JUnit tests=3 failures=1 errors=0."""
     folder = tmp_path / "cases"
@@ -227,6 +228,7 @@ def test_suite_junit_counts_the_failure(tmp_path):
         assert summary["verdict"] == ("FAIL" if name == "c_tiny_limit" else "PASS")
 
 
+@pytest.mark.slow
 @pytest.mark.network
 def test_suite_with_a_broken_case_exits_3_and_junit_counts_an_error(tmp_path):
     folder = tmp_path / "cases"
@@ -248,6 +250,7 @@ def test_suite_with_a_broken_case_exits_3_and_junit_counts_an_error(tmp_path):
 
 
 # ------------------------------------------------------------------ compare
+@pytest.mark.slow
 def test_compare_sil_against_softplc(tmp_path):
     """The same short case in SIL and SIL-ST: `compare` prints the criteria rows of both
     and writes compare.html with its figures."""

@@ -55,6 +55,7 @@ def sil_st():
     return _errors(SoftPlcLink(load_tags(), TaskConfig(cycle_ms=50)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["sil", "sil_st"])
 def test_paper_case_meets_the_design_criteria(mode, request):
     """Lpp/4 on position and 15° on heading, every step after settling."""

@@ -90,6 +90,7 @@ def _local(argv: list[str], opcua_port: int, modbus_port: int, out: Path) -> lis
     return mapped
 
 
+@pytest.mark.slow
 def test_the_services_run_here_as_in_their_containers(compose, tmp_path):
     """The soft-PLC's command, its health check, then the bench's suite against it over OPC
     UA, shortened to 60 simulated seconds (6 s of wall time at the compose file's 10x)."""

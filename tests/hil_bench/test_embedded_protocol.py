@@ -33,6 +33,7 @@ criteria: {{settle_s: 0}}
 SERVES = {"modbus": "Modbus TCP 127.0.0.1:", "opcua": "OPC UA opc.tcp://127.0.0.1:"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("protocol", ["modbus", "opcua"])
 def test_the_embedded_soft_plc_serves_and_is_run_over_the_protocol_asked(tmp_path, protocol):
     scenario = tmp_path / "s.yaml"

@@ -271,6 +271,7 @@ def test_suite_folder_is_searched_recursively():
     assert files == sorted(files)
 
 
+@pytest.mark.slow
 def test_suite_runs_nested_cases_and_target_overrides_theirs(tmp_path):
     """A case in a subfolder runs too; --target sil overrides the unreachable PLC it names."""
     folder = tmp_path / "cases"

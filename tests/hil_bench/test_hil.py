@@ -44,6 +44,7 @@ def _errors(rec) -> tuple[np.ndarray, np.ndarray]:
     return pos, head
 
 
+@pytest.mark.slow
 def test_paper_case_in_hil_at_10x_meets_the_criteria_and_agrees_with_sil_st():
     """The ST on a soft-PLC process, over Modbus, on the wall clock ×10: Lpp/4 and 15°.
 
@@ -132,6 +133,7 @@ def test_killed_plc_is_noticed_and_the_link_recovers():
     assert link.health.losses >= 1
 
 
+@pytest.mark.slow
 def test_cli_runs_a_scenario_against_the_soft_plc_over_opc_ua(tmp_path):
     """The FAT workflow: a soft-PLC process, then `hil-bench run` with an opc.tcp:// target."""
     root = Path(__file__).resolve().parents[2]

@@ -55,6 +55,7 @@ def _read_back(plc: dict, protocol: str) -> dict[str, float]:
     return probe(url, TAGS)[0]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(_missing_node() is not None, reason=str(_missing_node()))
 def test_node_opcua_reads_the_heartbeat_writes_an_input_and_is_refused_an_output(plc, tmp_path):
     url = f"opc.tcp://127.0.0.1:{plc['opcua']}/dp"

@@ -66,6 +66,7 @@ def _sigterm(proc: subprocess.Popen) -> None:
     os.kill(proc.pid, signal.SIGTERM)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("send", [_ctrl_c, _sigterm], ids=["ctrl-c", "sigterm"])
 @pytest.mark.parametrize("target", ["embedded", "softplc"])
 def test_an_interrupted_run_is_graded_so_far_and_its_folder_reads_back(tmp_path, send, target):
@@ -93,6 +94,7 @@ def test_an_interrupted_run_is_graded_so_far_and_its_folder_reads_back(tmp_path,
     assert "warning" not in rep.stderr
 
 
+@pytest.mark.slow
 def test_report_passes_over_a_damaged_event_row_and_names_it(tmp_path):
     out = tmp_path / "run"
     scenario = tmp_path / "short.yaml"

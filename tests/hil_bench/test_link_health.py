@@ -223,6 +223,7 @@ def test_a_network_stall_loses_the_plc_on_the_third_miss_and_it_comes_back(plc, 
         assert health.alive and health.losses == 1 and health.reconnects >= 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", list(SCHEMES))
 def test_a_plc_restart_is_one_loss_and_the_link_reconnects_by_itself(scheme):
     with softplc() as first:

@@ -204,6 +204,7 @@ def test_off_a_terminal_lines_say_link_and_mode_and_a_loss_at_once(vessel):
     assert len(lines) == 4
 
 
+@pytest.mark.slow
 @pytest.mark.wallclock
 def test_a_run_whose_plc_stalls_shows_lost_and_back_as_the_events_file_has_them(tmp_path):
     """A real run over Modbus against a soft-PLC at x5 behind a loopback proxy that stalls

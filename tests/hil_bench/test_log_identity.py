@@ -22,6 +22,7 @@ def test_every_case_has_a_digest():
     assert sorted(EXPECTED) == sorted(cases())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(cases()))
 def test_log_is_the_previous_implementations(name, tmp_path):
     assert run_case(name, tmp_path) == EXPECTED[name]

@@ -20,6 +20,7 @@ HEARTBEAT = "GVL_IO.udiPlcHeartbeat"
 BENCH_HEARTBEAT = "GVL_IO.udiBenchHeartbeat"
 
 
+@pytest.mark.slow
 def test_readers_alongside_the_bench_leave_its_run_alone(tmp_path):
     """An HMI or a FAT engineer's probe reads every tag while the bench runs: each read
     sees the PLC and the bench counting, and the run keeps its link."""
@@ -47,6 +48,7 @@ def test_readers_alongside_the_bench_leave_its_run_alone(tmp_path):
     assert all(b > a for a, b in itertools.pairwise(bench_beats))
 
 
+@pytest.mark.slow
 def test_one_bench_process_runs_against_two_soft_plcs_at_once(tmp_path):
     """Two runs in one process, each against its own soft-PLC: each PLC counts only its
     own bench's heartbeat, and both runs hold station with their links. Two loops share

@@ -129,6 +129,7 @@ def _scenario(folder, url: str):
     return load_scenario(path)
 
 
+@pytest.mark.slow
 @pytest.mark.network
 @pytest.mark.wallclock
 def test_a_fresh_and_a_used_plc_give_the_same_graded_result(tmp_path):

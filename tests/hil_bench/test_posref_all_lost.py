@@ -34,6 +34,7 @@ def _largest_5s_change(t: np.ndarray, x: np.ndarray) -> float:
     return float(np.max(np.abs(mean[k:] - mean[:-k])))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("estimator", ["lowpass", "observer"])
 def test_all_references_lost_and_back(tmp_path: Path, estimator: str) -> None:
     scenario = dataclasses.replace(

@@ -86,6 +86,7 @@ def _counted(warning: str) -> int:
     return int(re.search(r"counted (\d+) in", warning).group(1))
 
 
+@pytest.mark.slow
 def test_a_wrong_word_order_on_an_idle_plc_is_a_warning_not_silence():
     """A soft-PLC serving little word order, probed big: every REAL of the idle PLC reads 0
     either way, but its heartbeat counts in its low register, read as the high one, in

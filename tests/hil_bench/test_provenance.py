@@ -41,6 +41,7 @@ def _meta(folder: Path) -> dict:
     return json.loads((folder / "run.json").read_text())
 
 
+@pytest.mark.slow
 def test_run_json_hashes_every_input_of_a_sil_st_run(tmp_path):
     out = tmp_path / "run"
     res = hil_bench("run", str(_short(tmp_path, "a")), "--target", "softplc", "--out", str(out))
@@ -70,6 +71,7 @@ def test_sil_hashes_the_reference_and_a_network_plc_says_what_it_cannot_hash():
     assert any(k.startswith("st/") for k in inputs)
 
 
+@pytest.mark.slow
 def test_compare_names_the_inputs_two_real_runs_differ_in(tmp_path):
     tags = tmp_path / "tags.yaml"
     tags.write_text((ROOT / "plc" / "tags.yaml").read_text() + "# a FAT engineer's copy\n")
@@ -99,6 +101,7 @@ def test_input_differences_name_versions_and_runs_without_inputs():
     ]
 
 
+@pytest.mark.slow
 def test_duration_override_is_in_the_scenario_as_run_and_reproduces_it(tmp_path):
     """--duration-s 40 on the paper's case: the default settle_s follows (half of a run
     shorter than 600 s: 20 s), is written, and the written file runs the same run."""

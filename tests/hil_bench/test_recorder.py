@@ -265,6 +265,7 @@ def _rows_and_last_t(path: Path) -> tuple[int, float | None]:
     return len(rows), float(rows[-1][0])
 
 
+@pytest.mark.slow
 def test_sigkill_keeps_the_log_and_report_grades_it_incomplete(tmp_path):
     out = tmp_path / "killed"
     log = out / "log.csv"

@@ -127,6 +127,7 @@ def test_a_pure_refactor_is_bit_for_bit_the_same(bench, tmp_path):
     assert doc["change"]["params"] == []
 
 
+@pytest.mark.slow
 def test_a_yaw_gain_moves_the_heading_and_cannot_reach_the_counts(bench, tmp_path):
     """kp of heading x1.6: the heading metric differs. The heartbeat watchdog, the invalid
     commands, the link and the thruster limits are counts the gain cannot reach in calm
@@ -174,6 +175,7 @@ def broken(bench, tmp_path_factory):
     return r, doc, junit
 
 
+@pytest.mark.slow
 def test_a_broken_degraded_mode_is_a_regression_of_its_scenario_and_capability(broken):
     r, doc, junit = broken
     assert r.returncode == 1, r.stderr

@@ -264,6 +264,7 @@ def test_thrusters_come_from_run_json(tmp_path):
     assert sorted(y for y in rated if abs(y) == 150.0) == [-150.0, 150.0]
 
 
+@pytest.mark.slow
 def test_failed_criterion_in_verdict_table(tmp_path):
     cols = write_run(tmp_path / "run", duration_s=600.0)
     summary = summary_for(cols, position_limit_m=5.0)

@@ -34,6 +34,7 @@ def _criterion(summary: dict, name: str) -> dict:
     return next(r for r in summary["criteria"] if r["name"] == name)
 
 
+@pytest.mark.slow
 def test_plc_killed_and_restarted_is_a_lost_plc_in_the_report(tmp_path):
     with softplc("--speed", str(SPEED), modbus=False) as plc:
         ports = {"opcua": plc["opcua"], "modbus": None}
@@ -81,6 +82,7 @@ def proxied_plc():
             proxy.close()
 
 
+@pytest.mark.slow
 def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(tmp_path, proxied_plc):
     proxy, url = proxied_plc
     out = tmp_path / "run"
@@ -101,6 +103,7 @@ def test_network_stall_beyond_the_tolerance_loses_the_plc_until_it_clears(tmp_pa
     assert summary["verdict"] == "FAIL" and not _criterion(summary, "plc_link_held")["passed"]
 
 
+@pytest.mark.slow
 def test_network_delay_within_the_tolerance_is_late_but_not_lost(tmp_path, proxied_plc):
     """1 ms on every chunk through the proxy (the Write and the Read go one after the other,
     so at least 4 ms a round trip), with the link's timeout set for that network: every

@@ -62,6 +62,7 @@ def _beam_load_kn() -> float:
     return load_vessel("psv").mean_environment_loads(env, 0.0)[1] / 1e3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target", ["sil", "softplc"])
 def test_settled_start_has_the_thrusters_loaded_at_t0(runs, target):
     data = runs[target, "settled"]

@@ -78,6 +78,7 @@ def test_speed_mismatch_by_hand() -> None:
     assert "the bench at ×5" in speed_mismatch(80.0, 1.0, 50.0, 5.0, spread_s=0.02)
 
 
+@pytest.mark.slow
 @pytest.mark.wallclock
 def test_a_bench_at_10_against_a_plc_at_5_stops_naming_both_speeds(tmp_path) -> None:
     with softplc("--speed", "5") as plc:
@@ -92,6 +93,7 @@ def test_a_bench_at_10_against_a_plc_at_5_stops_naming_both_speeds(tmp_path) -> 
     assert not [k for _, k, _ in events_of(tmp_path / "run") if k in ("plc_ready", "run_end")]
 
 
+@pytest.mark.slow
 @pytest.mark.wallclock
 def test_matching_speeds_run_and_say_the_plc_clock_was_checked(tmp_path) -> None:
     with softplc("--speed", "10") as plc:
@@ -109,6 +111,7 @@ def test_matching_speeds_run_and_say_the_plc_clock_was_checked(tmp_path) -> None
 # -- broken from the start
 
 
+@pytest.mark.slow
 def test_modbus_at_the_opcua_port_is_broken_at_once_in_run_and_probe(tmp_path) -> None:
     with softplc() as plc:
         url = f"modbus://127.0.0.1:{plc['opcua']}"
@@ -125,6 +128,7 @@ def test_modbus_at_the_opcua_port_is_broken_at_once_in_run_and_probe(tmp_path) -
     ]
 
 
+@pytest.mark.slow
 def test_opcua_at_the_modbus_port_is_broken_at_once_in_run_and_probe(tmp_path) -> None:
     with softplc() as plc:
         url = f"opc.tcp://127.0.0.1:{plc['modbus']}/dp"
@@ -137,6 +141,7 @@ def test_opcua_at_the_modbus_port_is_broken_at_once_in_run_and_probe(tmp_path) -
         assert url in line and "no OPC UA answer (another protocol's port" in line, line
 
 
+@pytest.mark.slow
 def test_a_register_map_moved_by_1000_is_broken_at_start(tmp_path) -> None:
     """The soft-PLC serves every register 1000 further on; the bench has the shipped file."""
     with softplc("--tags", str(_moved(tmp_path, 1000))) as plc:
@@ -151,6 +156,7 @@ def test_a_register_map_moved_by_1000_is_broken_at_start(tmp_path) -> None:
         assert "ILLEGAL DATA ADDRESS; does its map match the tag file?" in line
 
 
+@pytest.mark.slow
 def test_inputs_the_plc_refuses_end_the_run_at_its_first_exchanges(tmp_path) -> None:
     """Outputs where the tag file says, inputs elsewhere: the link opens (it reads), and
     its first writes are refused. The start check ends the run there, naming the error."""
@@ -168,6 +174,7 @@ def test_inputs_the_plc_refuses_end_the_run_at_its_first_exchanges(tmp_path) -> 
 # -- a link error later in a run
 
 
+@pytest.mark.slow
 @pytest.mark.wallclock
 def test_a_map_refused_mid_run_is_a_lost_plc_graded_so(tmp_path) -> None:
     """Mid-run the bench's connection is switched (a loopback proxy) from a PLC with the
@@ -227,6 +234,7 @@ def _at(words: list[str], url: str, tags: str) -> list[str]:
             for w in words]  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.wallclock
 def test_the_manual_fat_steps_against_a_moved_little_endian_soft_plc(tmp_path) -> None:
     """The soft-PLC serves a map moved by 1000 in little word order, at speed 1 as an AC500

@@ -59,6 +59,7 @@ def test_a_plc_is_known_by_its_host():
     assert target_of("opc.tcp://LOCALHOST:4840/dp").plc_host() == "127.0.0.1"
 
 
+@pytest.mark.slow
 @pytest.mark.network
 def test_a_suite_through_a_real_scheduler_and_worker(tmp_path):
     """hil-bench suite --scheduler against `dask scheduler` and `dask worker` on loopback:
@@ -87,6 +88,7 @@ def test_a_suite_through_a_real_scheduler_and_worker(tmp_path):
         assert (tmp_path / "runs" / f"{k:02d}-{name}" / "summary.json").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.network
 @pytest.mark.wallclock
 def test_two_scenarios_against_one_network_plc_never_overlap(tmp_path):
@@ -109,6 +111,7 @@ def test_two_scenarios_against_one_network_plc_never_overlap(tmp_path):
     assert first.start_unix_s < first.end_unix_s <= second.start_unix_s < second.end_unix_s
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_the_cases_done(tmp_path):
     """SIGINT after the first of three cases: exit 130, that case in the table and the
     JUnit, its run folder whole, no traceback."""

@@ -88,10 +88,12 @@ def _check(tmp_path: Path, *scheduler: str) -> None:
     assert (runs / "04-e_good" / "summary.json").exists()
 
 
+@pytest.mark.slow
 def test_serial_suite_runs_the_good_and_names_every_broken_one(tmp_path: Path) -> None:
     _check(tmp_path, "--scheduler", "serial")
 
 
+@pytest.mark.slow
 @pytest.mark.network
 def test_dask_suite_runs_the_good_and_names_every_broken_one(tmp_path: Path) -> None:
     """On an embedded LocalCluster of one worker: the ST error is found on the worker."""

@@ -105,6 +105,7 @@ def _one_error_line(res) -> str:
 
 
 # ------------------------------------------------------------ 1. watchdog trips in events
+@pytest.mark.slow
 def test_a_watchdog_trip_between_two_log_rows_fails_the_live_grade(tmp_path):
     """SIL-ST, rows every 10 s, no exchange 21 s to 23.5 s: the PLC's 2 s bench watchdog
     trips at about 23 s and clears at the restore, between the rows at 20 s and 30 s. The
@@ -133,6 +134,7 @@ def test_a_watchdog_trip_between_two_log_rows_fails_the_live_grade(tmp_path):
     assert _rows(_summary(result.folder))["no_watchdog_trip"] == trip
 
 
+@pytest.mark.slow
 def test_report_counts_a_watchdog_trip_only_the_events_saw(runs, tmp_path):
     """The issue's run folder: ``plc_mode safe`` at 7.3 s and ``auto`` at 7.4 s in the events
     (SAFE is the regulator's mode of a lost bench heartbeat), no row showing the alarm: one

@@ -73,6 +73,7 @@ def _spectrum_axes(fig) -> dict[str, object]:
     return {ax.get_title().split()[0]: ax for ax in fig.axes if ax.get_title()}
 
 
+@pytest.mark.slow
 def test_figure_says_which_estimator_ran(folders, overlay):
     assert overlay.get_suptitle() == "run 1: lowpass, run 2: observer"
     for name in ESTIMATORS:

@@ -102,6 +102,7 @@ def test_the_export_of_plc_st_is_valid_tc6_and_holds_the_whole_project(shipped_x
     assert inputs == ["arTau", "axReady", "arAngleFb", "xReset"]
 
 
+@pytest.mark.slow
 def test_plc_st_exported_and_imported_runs_bit_for_bit(regulator, shipped_xml, tmp_path):
     """plc/st, its XML and the ST imported from that XML: the same bits every scan of the
     equivalence walk; and the imported ST exports to the same XML again."""

@@ -80,10 +80,12 @@ def test_compiled_is_the_default_for_files_and_python_for_text():
         compile_st(ST_DIR, backend="llvm")
 
 
+@pytest.mark.slow
 def test_backends_agree_over_the_equivalence_walk(projects):
     assert drive(projects, (inputs for _, inputs in input_walk()), full_every=100) == 10_000
 
 
+@pytest.mark.slow
 def test_backends_agree_on_the_paper_case_recorded_inputs(projects):
     scenario = load_scenario(ROOT / "scenarios" / "paper_beam_sea.yaml")
     vessel = load_vessel("psv", seed=1)
