@@ -21,7 +21,7 @@ from dpkit.yamlfile import LineDict, Section, plain
 from hil_bench.runner import Bench
 from vessel_model import Environment
 from vessel_model.params import VesselParameters
-from vessel_model.sensors import channels_of, value_channels
+from vessel_model.sensor_params import channels_of, value_channels
 
 MODES = {"auto": 1.0, "standby": 0.0}
 

@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 
 from dpkit.yamlfile import ParameterError, Section, load_yaml
-from vessel_model.hull import HullParameters, crossflow_strips
+from vessel_model.hull_params import HullParameters, crossflow_strips
 from vessel_model.hydro import HydroTables, load_hydro
-from vessel_model.power import BusTie, Consumer, Generator, PowerPlantParameters
-from vessel_model.sensors import SensorParameters
-from vessel_model.thrusters import ThrusterParameters
-from vessel_model.wind import Windage
+from vessel_model.power_params import BusTie, Consumer, Generator, PowerPlantParameters
+from vessel_model.sensor_params import SensorParameters
+from vessel_model.thruster_params import ThrusterParameters
+from vessel_model.wind_params import Windage
 
 DATA_DIR = Path(__file__).parent / "data"
 

@@ -8,47 +8,13 @@ factor (fast load reduction), so that the island is never overloaded.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
-
-@dataclass(frozen=True)
-class Generator:
-    """A diesel generator set: ``rated_kw`` electrical, on section ``bus``."""
-
-    name: str
-    bus: str
-    rated_kw: float
-
-
-@dataclass(frozen=True)
-class Consumer:
-    """A fixed electrical load (hotel, auxiliaries) on section ``bus``."""
-
-    name: str
-    bus: str
-    load_kw: float
-
-
-@dataclass(frozen=True)
-class BusTie:
-    """A breaker between two sections, closed or open at start."""
-
-    name: str
-    between: tuple[str, str]
-    closed: bool
-
-
-@dataclass(frozen=True)
-class PowerPlantParameters:
-    """Sections, generators, consumers and ties of one vessel."""
-
-    buses: tuple[str, ...]
-    generators: tuple[Generator, ...]
-    consumers: tuple[Consumer, ...]
-    ties: tuple[BusTie, ...]
+if TYPE_CHECKING:
+    from vessel_model.power_params import PowerPlantParameters
 
 
 class PowerPlant:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vessel_model.params import RedundancyGroup, VesselParameters
-from vessel_model.thrusters import ThrusterParameters
+from vessel_model.thruster_params import ThrusterParameters
 
 POWER_POINTS = 41
 """Samples of each thruster's power curve over its thrust range."""

@@ -9,7 +9,8 @@ import pytest
 
 from vessel_model import Current, Environment, load_vessel
 from vessel_model.directions import KNOT_M_S
-from vessel_model.hull import Hull, HullParameters
+from vessel_model.hull import Hull
+from vessel_model.hull_params import HullParameters
 
 DT = 0.05
 

@@ -17,7 +17,8 @@ import yaml
 from vessel_model import Environment, load_vessel
 from vessel_model.directions import KNOT_M_S
 from vessel_model.params import DATA_DIR
-from vessel_model.wind import GustField, Windage, blendermann, norsok_spectrum, wind_load_kernel
+from vessel_model.wind import GustField, blendermann, norsok_spectrum, wind_load_kernel
+from vessel_model.wind_params import Windage
 
 
 @pytest.fixture(scope="module")
