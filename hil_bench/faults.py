@@ -15,13 +15,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dpkit.yamlfile import LineDict, Section, plain
-from hil_bench.runner import Bench
 from vessel_model import Environment
 from vessel_model.params import VesselParameters
 from vessel_model.sensor_params import channels_of, value_channels
+
+if TYPE_CHECKING:  # the runner loads the simulator's kernels: reading a timeline needs none
+    from hil_bench.runner import Bench
 
 MODES = {"auto": 1.0, "standby": 0.0}
 

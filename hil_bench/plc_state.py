@@ -14,12 +14,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from plc.frames import FrameLayout
 from plc.tags import Tag, TagRoles
-from vessel_model import Vessel
+
+if TYPE_CHECKING:  # the vessel loads its kernels: the state's names are read without them
+    from vessel_model import Vessel
 
 STANDBY, AUTO, SAFE = 0, 1, 2
 """The regulator's modes as its ``GVL_IO.iModeCmd`` and ``iModeActive`` carry them

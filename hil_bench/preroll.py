@@ -23,12 +23,16 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
-from hil_bench.runner import Bench, Observer, run
 from plc.tags import Tag
-from vessel_model import Environment, Vessel
+
+if TYPE_CHECKING:  # the runner and the vessel load the simulator's kernels: a scenario
+    # is read without them
+    from hil_bench.runner import Bench, Observer
+    from vessel_model import Environment, Vessel
 
 STATES = ("rest", "settled")
 """``initial.state``: ``rest`` (thrusters idle at t = 0, the paper's start) or ``settled``."""
@@ -112,6 +116,8 @@ def run_preroll(
     ``observers`` should be a live view at most: nothing here is recorded. The ramp needs
     ``preroll.ramp_s`` at most ``preroll.duration_s``.
     """
+    from hil_bench.runner import run
+
     vessel: Vessel = bench.vessel
     steps = max(1, round(preroll.duration_s / dt_s))
     vessel.t = -steps * dt_s  # the ramp's first stage resamples the sensors at this time

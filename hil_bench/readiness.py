@@ -36,15 +36,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from hil_bench.clock import FastClock
 from hil_bench.links import PlcLink
 from hil_bench.plc_state import AUTO, STANDBY, mode_name
-from hil_bench.runner import Bench, run
-from hil_bench.scenario import Scenario
 from hil_bench.targets import BrokenRunError
 from plc.tags import Tag, TagRoles
-from vessel_model import Vessel, load_vessel
+
+if TYPE_CHECKING:  # the runner and the vessel load the simulator's kernels: what a
+    # scenario's wait says is read without them
+    from hil_bench.runner import Bench
+    from hil_bench.scenario import Scenario
+    from vessel_model import Vessel
 
 ESTIMATE_ALARMS = ("posref1", "posref2", "posreflost", "gyro1", "gyro2", "gyrolost")
 """Alarm names of the estimate's inputs: none may stand for the estimates to be fresh."""
@@ -113,6 +117,9 @@ def wait_ready(
     BrokenRunError
         If the PLC is not ready within :data:`READY_TIMEOUT_S`.
     """
+    from hil_bench.runner import run
+    from vessel_model import load_vessel
+
     roles = TagRoles.of(tags)
     mode_tag = roles.status.get("mode")
     if mode_tag is None:

@@ -23,15 +23,17 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dpkit.yamlfile import Section
-from plc.softplc.dialects import DEFAULT_DIALECT, DIALECTS, check_dialect
+from plc.softplc.dialects import BACKENDS, DEFAULT_DIALECT, DIALECTS, check_dialect
 from plc.softplc.errors import StWatchdogError
-from plc.softplc.project import BACKENDS
-from plc.softplc.tagged import TaggedProgram
 from plc.softplc.watchdog import CPU_US_PER_OP, cpu_costs, modelled_us
+
+if TYPE_CHECKING:  # a task's configuration is read without the compiler
+    from plc.softplc.tagged import TaggedProgram
 
 STATUS_TAGS = ("SYS.udiScans", "SYS.rCycleMinMs", "SYS.rCycleAvgMs", "SYS.rCycleMaxMs",
                "SYS.udiOverruns", "SYS.xStopped")  # fmt: skip
