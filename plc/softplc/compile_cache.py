@@ -5,12 +5,17 @@ An entry is keyed by the SHA-256 of the engine (the soft-PLC's own source files,
 change to the compiler invalidates every entry), the Python version (the code object is
 stored with ``marshal``), the backend, the dialect and every source's name, GVL and text.
 A missing, stale or unreadable entry is compiled afresh and rewritten atomically; a
-failure to write one only costs the next run its compile.
+failure to write one only costs the next run its compile. A compiled backend's entry holds
+its POUs without their statements: its scans run the generated code, and what else it is
+asked (paths, types, constants) reads the declarations, so it loads in a fraction of the
+time (the Python backend's entry keeps them: a compiled backend's module is generated from
+it).
 """
 
 from __future__ import annotations
 
 import contextlib
+import copyreg
 import hashlib
 import marshal
 import os
@@ -20,6 +25,7 @@ from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 
+from . import nodes as n
 from .compiled import CompiledModule
 from .compiler import CompiledCode, attach_evaluator
 from .source import Source
@@ -110,26 +116,37 @@ def load_module(key: str) -> CompiledModule | None:
 
 
 def store_module(key: str, module: CompiledModule) -> None:
-    """Write the compiled backend's ``module`` under ``key`` (as :func:`store`)."""
-    _write(key, module, module.layout.model)
+    """Write the compiled backend's ``module`` under ``key`` (as :func:`store`), its POUs
+    without their statements."""
+    _write(key, module, module.layout.model, {n.Pou: _without_body})
 
 
-def _write(key: str, payload: object, model: Model) -> None:
+def _without_body(pou: n.Pou) -> tuple:
+    """How a POU is pickled without its statements (the POU itself is left as it is)."""
+    return copyreg.__newobj__, (n.Pou,), {**vars(pou), "body": []}
+
+
+def _write(key: str, payload: object, model: Model, reducers: dict | None = None) -> None:
     evaluate, model.evaluate = model.evaluate, None  # a closure: re-attached on load
     try:
-        _dump(cache_dir(), key, payload, MAX_ENTRIES)
+        _dump(cache_dir(), key, payload, MAX_ENTRIES, reducers)
     finally:
         model.evaluate = evaluate
 
 
-def _dump(folder: Path, stem: str, payload: object, keep: int) -> None:
-    """Pickle ``payload`` to ``folder/stem.pickle`` atomically, then keep the ``keep`` most
-    recently used entries there; silently skipped if it cannot be written."""
+def _dump(
+    folder: Path, stem: str, payload: object, keep: int, reducers: dict | None = None
+) -> None:
+    """Pickle ``payload`` to ``folder/stem.pickle`` atomically, the types of ``reducers``
+    by their reducer (:mod:`copyreg`), then keep the ``keep`` most recently used entries
+    there; silently skipped if it cannot be written."""
     tmp = folder / f"{stem}.{os.getpid()}.tmp"
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with tmp.open("wb") as f:
-            pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
+            pickler = pickle.Pickler(f, protocol=pickle.HIGHEST_PROTOCOL)
+            pickler.dispatch_table = {**copyreg.dispatch_table, **(reducers or {})}
+            pickler.dump(payload)
         os.replace(tmp, folder / f"{stem}.pickle")
         _prune(folder, keep)
     except Exception:  # a full disk, a read-only folder, a tree too deep to pickle

@@ -90,6 +90,26 @@ def test_second_compile_is_loaded_not_parsed(st_file, monkeypatch, backend):
     assert [row[1] for row in trace] == [7 * k for k in range(1, 41)]
 
 
+def test_a_compiled_entry_holds_the_declarations_not_the_statements(st_file, monkeypatch):
+    """The compiled backend's entry leaves its POUs' statements out, not those of the
+    compile that wrote it; its module, made again from the Python backend's entry (which
+    keeps them) once its own entry is gone, runs as the first did."""
+    fresh = compile_st(st_file)
+    assert all(pou.node.body for pou in fresh.model.pous.values())
+    cached = compile_st(st_file)
+    assert cached.backend == "compiled"
+    assert not any(pou.node.body for pou in cached.model.pous.values())
+    trace = _trace(fresh, 40)
+    assert _trace(cached, 40) == trace
+    for module in (st_file.parent / "cache").glob("*.py"):
+        for suffix in (".pickle", ".py", ".so"):
+            module.with_suffix(suffix).unlink(missing_ok=True)
+    seen, made = _parses(monkeypatch), _generates(monkeypatch)
+    again = compile_st(st_file)
+    assert (seen, len(made), again.backend) == ([], 1, "compiled")
+    assert _trace(again, 40) == trace
+
+
 def test_changed_source_is_compiled_again(st_file, monkeypatch):
     seen = _parses(monkeypatch)
     compile_st(st_file)
