@@ -24,6 +24,9 @@ from hil_bench.limits import MAX_DURATION_S
 from plc.tags import TAGS_FILE
 
 PASSED, FAILED, BAD_INPUT, BROKEN, INTERRUPTED = 0, 1, 2, 3, 130
+COMMAND_MODULES = {"validate": "hil_bench.validation"}
+"""The module of a command that is not in :mod:`hil_bench.commands` (which loads the runner
+and the simulator)."""
 
 
 def build_parser(plc_options: bool = True) -> argparse.ArgumentParser:
@@ -186,8 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     from hil_bench.targets import BrokenRunError
 
     func = args.func
-    if isinstance(func, str):  # a command of hil_bench.commands, imported only now
-        func = getattr(importlib.import_module("hil_bench.commands"), func)
+    if isinstance(func, str):  # a command's function, its module imported only now
+        module = COMMAND_MODULES.get(func, "hil_bench.commands")
+        func = getattr(importlib.import_module(module), func)
     console = terminal.console()
     errors = terminal.console(stderr=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)

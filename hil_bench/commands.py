@@ -19,7 +19,6 @@ from hil_bench.links import URL_FORMS, scheme_of
 from hil_bench.live import LiveView, lag_bound_s
 from hil_bench.overrides import option_keys, override
 from hil_bench.probe import inspect
-from hil_bench.readiness import FRESH_S
 from hil_bench.scenario import Scenario, load_scenario
 from hil_bench.session import RunInterrupted, RunResult, RunStoppedError, finish, run_scenario
 from hil_bench.simulate import run_drift
@@ -31,6 +30,7 @@ from hil_bench.suite import (
     run_suite,
     scenario_files,
 )
+from hil_bench.validation import start
 from hil_bench.views import drift_table, probe_table, suite_table, verdict_table, verdict_text
 from plc.tags import load_tags
 
@@ -69,18 +69,8 @@ def _show(result: RunResult, console: Console) -> None:
 
 def _describe(scenario: Scenario) -> str:
     kind = scenario.kind
-    how = f"{kind.mode}: {kind.describe(scenario)}{_start(scenario)}"
+    how = f"{kind.mode}: {kind.describe(scenario)}{start(scenario)}"
     return f"vessel {scenario.vessel}, {scenario.duration_s:g} s, {how}"
-
-
-def _start(scenario: Scenario) -> str:
-    """How the run starts: after the wait for a PLC to be ready, and settled or at rest."""
-    wait = ""
-    if scenario.kind.wall_clock:
-        wait = (f"; first waits for the PLC: standby with its references and gyros admitted "
-                f"for {FRESH_S:g} s of its time, then auto")  # fmt: skip
-    p = scenario.preroll
-    return wait + ("" if p is None else f"; starts settled, after a {p.duration_s:g} s pre-roll")
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
@@ -161,27 +151,6 @@ def suite(args: argparse.Namespace, console: Console) -> int:
     if any(c.verdict == "BROKEN" for c in results):
         return BROKEN
     return PASSED if all(c.verdict in PASSING for c in results) else FAILED
-
-
-def validate(args: argparse.Namespace, console: Console) -> int:
-    status = PASSED
-    for path in args.scenarios:
-        try:
-            s = load_scenario(path)
-            s.kind.check(s)
-        except ParameterError as exc:
-            terminal.console(stderr=True).print(
-                f"[red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True
-            )
-            status = BAD_INPUT
-            continue
-        events = f", {len(s.timeline)} events" if s.timeline else ""
-        console.print(
-            "[green]ok[/] "
-            + escape(f"{path}: {s.name}, {s.duration_s:g} s on {s.target}{events}{_start(s)}"),
-            highlight=False,
-        )
-    return status
 
 
 def report(args: argparse.Namespace, console: Console) -> int:
