@@ -138,10 +138,11 @@ class Target:
             With the file:line of the cause.
         """
         if self.runs_st:
-            from plc.softplc import StError, compile_st
+            from plc.softplc import StError
+            from plc.softplc.compile_check import check_compiles
 
             try:
-                compile_st(scenario.st_path, scenario.plc.dialect, "python")
+                check_compiles(scenario.st_path, scenario.plc.dialect)
             except StError as exc:
                 raise ParameterError(str(exc)) from None
 

@@ -24,12 +24,15 @@ import sys
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import nodes as n
-from .compiled import CompiledModule
-from .compiler import CompiledCode, attach_evaluator
 from .source import Source
 from .symbols import Model
+
+if TYPE_CHECKING:
+    from .compiled import CompiledModule
+    from .compiler import CompiledCode
 
 ENV_DIR = "DPHIL_CACHE_DIR"
 """Environment variable naming the cache folder (default: the user's cache folder)."""
@@ -81,6 +84,8 @@ def cache_key(sources: list[Source], dialect: str, backend: str) -> str:
 
 def load(key: str) -> CompiledCode | None:
     """The cached compile under ``key``, or ``None`` if absent or unreadable."""
+    from .compiler import CompiledCode, attach_evaluator
+
     path = cache_dir() / f"{key}.pickle"
     try:
         with path.open("rb") as f:
@@ -94,6 +99,15 @@ def load(key: str) -> CompiledCode | None:
     return compiled
 
 
+def holds(key: str) -> bool:
+    """An entry is stored under ``key``; it is marked recently used, as a load marks it."""
+    try:
+        os.utime(cache_dir() / f"{key}.pickle")
+    except OSError:  # absent, or a cache that is not ours to touch
+        return False
+    return True
+
+
 def store(key: str, compiled: CompiledCode) -> None:
     """Write ``compiled`` under ``key`` (atomically; silently skipped if it cannot be)."""
     payload = (compiled.model, compiled.faults, compiled.source, marshal.dumps(compiled.code))
@@ -102,6 +116,8 @@ def store(key: str, compiled: CompiledCode) -> None:
 
 def load_module(key: str) -> CompiledModule | None:
     """The compiled backend's module cached under ``key`` (its file still there), or None."""
+    from .compiler import attach_evaluator
+
     try:
         with (cache_dir() / f"{key}.pickle").open("rb") as f:
             module = pickle.load(f)

@@ -3,10 +3,9 @@ protocol stack, no certificates, no asyncio, no plotting, no cluster; ``--help``
 NumPy. Each command runs in a process of its own, which then names every module it
 loaded.
 
-``validate`` still loads numba, scipy (through numba) and lark: the vessel's parameter
-classes live beside their kernels, the soft-PLC's task configuration beside its engine,
-and the ST check parses through the engine. That is what stands in the way of the
-0.5 s asked (``benchmarks/cli_start.py`` measures it).
+``validate`` reads the scenario, the vessel's parameters and the task configuration
+without the simulator's numba kernels (nor numba's scipy), and checks ST compiled before
+from the compile cache without the soft-PLC's compiler (lark) or its compiled backend.
 """
 
 from __future__ import annotations
@@ -14,8 +13,6 @@ from __future__ import annotations
 import subprocess
 import sys
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 CHILD = """
@@ -31,26 +28,37 @@ sys.exit(status)
 NOWHERE = ("asyncua", "pymodbus", "cryptography", "asyncio", "matplotlib", "dask",
            "distributed")  # fmt: skip
 """Packages neither command needs."""
+KERNELS = ("numba", "llvmlite", "scipy", "lark")
+"""Packages of the simulator's kernels and the soft-PLC's compiler."""
+RUNNING = ("hil_bench.runner", "vessel_model.vessel", "vessel_model.step_kernel",
+           "plc.softplc.compiler", "plc.softplc.compiled", "plc.softplc.native")  # fmt: skip
+"""Modules that run a scenario or compile ST, which a check of files compiled before does
+without."""
+VALIDATED = ("scenarios/paper_beam_sea.yaml", "scenarios/paper_beam_sea_opcua.yaml",
+             "scenarios/paper_beam_sea_modbus.yaml")  # fmt: skip
 
 
 def _loaded(*args: str) -> set[str]:
-    """The top-level packages a ``hil-bench`` process with ``args`` loaded; it exits 0."""
+    """The modules a ``hil-bench`` process with ``args`` loaded; it exits 0."""
     done = subprocess.run([sys.executable, "-c", CHILD, *args], cwd=ROOT, capture_output=True,
                           text=True, timeout=300)  # fmt: skip
     assert done.returncode == 0, done.stdout + done.stderr
     line = next(ln for ln in done.stdout.splitlines() if ln.startswith("MODULES "))
-    return {name.split(".")[0] for name in line.split()[1:]}
+    return set(line.split()[1:])
 
 
-@pytest.mark.parametrize(
-    ("args", "absent"),
-    [
-        (("--help",), (*NOWHERE, "numpy", "numba", "scipy", "lark")),
-        (("validate", "scenarios/paper_beam_sea.yaml", "scenarios/paper_beam_sea_opcua.yaml",
-          "scenarios/paper_beam_sea_modbus.yaml"), NOWHERE),
-    ],
-    ids=["help", "validate"],
-)  # fmt: skip
-def test_a_command_loads_only_what_it_uses(args, absent):
-    loaded = _loaded(*args)
-    assert not loaded & set(absent), sorted(loaded & set(absent))
+def _packages(modules: set[str]) -> set[str]:
+    return {name.split(".")[0] for name in modules}
+
+
+def test_help_loads_only_what_it_uses():
+    loaded = _packages(_loaded("--help"))
+    absent = {*NOWHERE, *KERNELS, "numpy"}
+    assert not loaded & absent, sorted(loaded & absent)
+
+
+def test_validate_loads_neither_the_kernels_nor_the_compiler():
+    _loaded("validate", *VALIDATED)  # the first check of the ST may compile it
+    loaded = _loaded("validate", *VALIDATED)
+    found = (_packages(loaded) & {*NOWHERE, *KERNELS}) | (loaded & set(RUNNING))
+    assert not found, sorted(found)

@@ -8,9 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from plc.softplc import StRuntimeError, compile_cache, compile_st
+from plc.softplc import StError, StRuntimeError, compile_cache, compile_st
 from plc.softplc import project as project_module
 from plc.softplc.compile_cache import ENV_DIR
+from plc.softplc.compile_check import check_compiles
 
 SRC = """PROGRAM Main
 VAR
@@ -108,6 +109,22 @@ def test_a_compiled_entry_holds_the_declarations_not_the_statements(st_file, mon
     again = compile_st(st_file)
     assert (seen, len(made), again.backend) == ([], 1, "compiled")
     assert _trace(again, 40) == trace
+
+
+def test_a_check_of_st_compiled_before_loads_nothing(st_file, monkeypatch):
+    """``check_compiles`` answers from the entry of the compile that succeeded, without
+    loading it; ST edited to an error is compiled, and the error names its place."""
+    compile_st(st_file, backend="python")
+    loaded: list[str] = []
+    monkeypatch.setattr(compile_cache, "load", lambda key: loaded.append(key))
+    seen = _parses(monkeypatch)
+    check_compiles(st_file)
+    assert (seen, loaded) == ([], [])
+    st_file.write_text(SRC.replace("n := n / d;", "n := m;"))
+    with pytest.raises(StError) as info:
+        check_compiles(st_file)
+    assert (info.value.file, info.value.line, seen) == (str(st_file), 13, [str(st_file)])
+    assert "unknown variable 'm'" in info.value.message
 
 
 def test_changed_source_is_compiled_again(st_file, monkeypatch):
