@@ -16,7 +16,6 @@ QUANTITIES = ("lf_mass", "lf_damping")
 """What an entry of the schema may take from the vessel file."""
 
 
-@lru_cache(maxsize=8)
 def vessel_diagonal(vessel: str, quantity: str) -> tuple[float, float, float]:
     """The surge, sway and yaw diagonal of ``quantity`` for ``vessel`` (a name or path).
 
@@ -25,8 +24,14 @@ def vessel_diagonal(vessel: str, quantity: str) -> tuple[float, float, float]:
     ParameterError
         From reading the vessel file.
     """
+    return _diagonals(vessel)[quantity]
+
+
+@lru_cache(maxsize=8)
+def _diagonals(vessel: str) -> dict[str, tuple[float, float, float]]:
+    """Each of :data:`QUANTITIES` for ``vessel``, from one read of its file."""
     from vessel_model.params import read_vessel_file
 
     hull = read_vessel_file(vessel).hull
-    matrix = hull.mass_matrix if quantity == "lf_mass" else hull.linear_damping
-    return tuple(float(x) / 1000.0 for x in np.diag(matrix))
+    matrices = {"lf_mass": hull.mass_matrix, "lf_damping": hull.linear_damping}
+    return {q: tuple(float(x) / 1000.0 for x in np.diag(m)) for q, m in matrices.items()}

@@ -26,13 +26,13 @@ from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from . import nodes as n
 from .source import Source
-from .symbols import Model
 
 if TYPE_CHECKING:
+    from . import nodes as n
     from .compiled import CompiledModule
     from .compiler import CompiledCode
+    from .symbols import Model
 
 ENV_DIR = "DPHIL_CACHE_DIR"
 """Environment variable naming the cache folder (default: the user's cache folder)."""
@@ -134,12 +134,14 @@ def load_module(key: str) -> CompiledModule | None:
 def store_module(key: str, module: CompiledModule) -> None:
     """Write the compiled backend's ``module`` under ``key`` (as :func:`store`), its POUs
     without their statements."""
-    _write(key, module, module.layout.model, {n.Pou: _without_body})
+    from .nodes import Pou
+
+    _write(key, module, module.layout.model, {Pou: _without_body})
 
 
 def _without_body(pou: n.Pou) -> tuple:
     """How a POU is pickled without its statements (the POU itself is left as it is)."""
-    return copyreg.__newobj__, (n.Pou,), {**vars(pou), "body": []}
+    return copyreg.__newobj__, (type(pou),), {**vars(pou), "body": []}
 
 
 def _write(key: str, payload: object, model: Model, reducers: dict | None = None) -> None:

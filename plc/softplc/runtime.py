@@ -6,9 +6,12 @@ import math
 import struct
 from dataclasses import dataclass
 from types import TracebackType
+from typing import TYPE_CHECKING
 
 from .errors import StRuntimeError
-from .nodes import Pos
+
+if TYPE_CHECKING:
+    from .nodes import Pos
 
 CODE_FILE = "<softplc>"
 _F32 = struct.Struct("<f")
