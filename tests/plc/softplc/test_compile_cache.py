@@ -8,9 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from plc.softplc import StRuntimeError, compile_cache, compile_st
+from plc.softplc import StError, StRuntimeError, compile_cache, compile_st
 from plc.softplc import project as project_module
 from plc.softplc.compile_cache import ENV_DIR
+from plc.softplc.compile_check import check_compiles
 
 SRC = """PROGRAM Main
 VAR
@@ -88,6 +89,42 @@ def test_second_compile_is_loaded_not_parsed(st_file, monkeypatch, backend):
     trace = _trace(cached, 40)
     assert trace == _trace(fresh, 40)
     assert [row[1] for row in trace] == [7 * k for k in range(1, 41)]
+
+
+def test_a_compiled_entry_holds_the_declarations_not_the_statements(st_file, monkeypatch):
+    """The compiled backend's entry leaves its POUs' statements out, not those of the
+    compile that wrote it; its module, made again from the Python backend's entry (which
+    keeps them) once its own entry is gone, runs as the first did."""
+    fresh = compile_st(st_file)
+    assert all(pou.node.body for pou in fresh.model.pous.values())
+    cached = compile_st(st_file)
+    assert cached.backend == "compiled"
+    assert not any(pou.node.body for pou in cached.model.pous.values())
+    trace = _trace(fresh, 40)
+    assert _trace(cached, 40) == trace
+    for module in (st_file.parent / "cache").glob("*.py"):
+        for suffix in (".pickle", ".py", ".so"):
+            module.with_suffix(suffix).unlink(missing_ok=True)
+    seen, made = _parses(monkeypatch), _generates(monkeypatch)
+    again = compile_st(st_file)
+    assert (seen, len(made), again.backend) == ([], 1, "compiled")
+    assert _trace(again, 40) == trace
+
+
+def test_a_check_of_st_compiled_before_loads_nothing(st_file, monkeypatch):
+    """``check_compiles`` answers from the entry of the compile that succeeded, without
+    loading it; ST edited to an error is compiled, and the error names its place."""
+    compile_st(st_file, backend="python")
+    loaded: list[str] = []
+    monkeypatch.setattr(compile_cache, "load", lambda key: loaded.append(key))
+    seen = _parses(monkeypatch)
+    check_compiles(st_file)
+    assert (seen, loaded) == ([], [])
+    st_file.write_text(SRC.replace("n := n / d;", "n := m;"))
+    with pytest.raises(StError) as info:
+        check_compiles(st_file)
+    assert (info.value.file, info.value.line, seen) == (str(st_file), 13, [str(st_file)])
+    assert "unknown variable 'm'" in info.value.message
 
 
 def test_changed_source_is_compiled_again(st_file, monkeypatch):
