@@ -52,16 +52,11 @@ class DpRegulator(BenchSlave):
         for t in self.tags:
             name, kind, text = variable_name(t), FMI_TYPES[t.iec_type], describe(t)
             if t.direction == TO_PLC:
-                k = self.layout.input_slot[t.tag]
-                self.variable(name, kind, Fmi2Causality.input, lambda k=k: self.inputs[k],
-                              lambda v, k=k: self._input(k, v), text)  # fmt: skip
+                self.slot_variable(name, kind, Fmi2Causality.input, "inputs",
+                                   self.layout.input_slot[t.tag], text)  # fmt: skip
             elif plc_publishes(t):
-                k = self.layout.output_slot[t.tag]
-                self.variable(name, kind, Fmi2Causality.output, lambda k=k: self.outputs[k],
-                              description=text)  # fmt: skip
-
-    def _input(self, slot: int, value: float) -> None:
-        self.inputs[slot] = value
+                self.slot_variable(name, kind, Fmi2Causality.output, "outputs",
+                                   self.layout.output_slot[t.tag], text)  # fmt: skip
 
     def build(self) -> None:
         """Compile the ST and start its task from the ``plc.*`` parameters, as SIL-ST does;

@@ -1,15 +1,20 @@
 """What both FMUs share: their build settings in the FMU's resources, and variables that read
-and write the bench's own frames."""
+and write the bench's own frames (a list at a time where they are slots of one frame:
+:mod:`hil_bench.fmu.slots`)."""
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 from urllib.parse import unquote, urlparse
 
+import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+
+from hil_bench.fmu.slots import FrameSlots
 
 SETTINGS = "dp_fmu.json"
 """The build settings in the FMU's resources: its files there and its parameters' values."""
@@ -46,6 +51,7 @@ class BenchSlave(Fmi2Slave):
         self.settings = json.loads((self.resources_path / SETTINGS).read_text(encoding="utf-8"))
         self.parameters: dict[str, Any] = {}
         self._changed = True
+        self._slots = FrameSlots()
         for name, (fmi_type, value, description) in self.settings["parameters"].items():
             self._parameter(name, fmi_type, value, description)
 
@@ -77,6 +83,65 @@ class BenchSlave(Fmi2Slave):
             name, causality=causality, variability=variability, description=description,
             getter=getter, setter=setter,
         ))  # fmt: skip
+
+    def slot_variable(
+        self,
+        name: str,
+        fmi_type: str,
+        causality: Fmi2Causality,
+        frame: str,
+        slot: int,
+        description: str = "",
+    ) -> None:
+        """Register an input or output that is slot ``slot`` of the frame array at the
+        attribute path ``frame`` (``"io.inputs"``); an input is set there."""
+        settable = causality == Fmi2Causality.input
+        array = attrgetter(frame)
+
+        def assign(v: Any) -> None:
+            array(self)[slot] = v
+
+        self.variable(name, fmi_type, causality, lambda: array(self)[slot],
+                      assign if settable else None, description)  # fmt: skip
+        self._slots.add(len(self.vars) - 1, fmi_type, frame, slot, settable)
+
+    def get_real(self, vrs: list[int]) -> list[float]:
+        plan = self._slots.plan(vrs, "Real", setting=False)
+        if plan is None:
+            return super().get_real(vrs)
+        return plan.frame(self)[plan.slots].tolist()
+
+    def get_integer(self, vrs: list[int]) -> list[int]:
+        plan = self._slots.plan(vrs, "Integer", setting=False)
+        values = None if plan is None else plan.frame(self)[plan.slots]
+        if values is None or not np.isfinite(values).all():  # int() refuses a NaN as before
+            return super().get_integer(vrs)
+        return values.astype(np.int64).tolist()
+
+    def get_boolean(self, vrs: list[int]) -> list[bool]:
+        plan = self._slots.plan(vrs, "Boolean", setting=False)
+        if plan is None:
+            return super().get_boolean(vrs)
+        return (plan.frame(self)[plan.slots] != 0.0).tolist()
+
+    def set_real(self, vrs: list[int], values: list[float]) -> None:
+        if not self._set(vrs, values, "Real"):
+            super().set_real(vrs, values)
+
+    def set_integer(self, vrs: list[int], values: list[int]) -> None:
+        if not self._set(vrs, values, "Integer"):
+            super().set_integer(vrs, values)
+
+    def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
+        if not self._set(vrs, values, "Boolean"):
+            super().set_boolean(vrs, values)
+
+    def _set(self, vrs: list[int], values: list[Any], fmi_type: str) -> bool:
+        """Scatter ``values`` into the slots of ``vrs`` if they have a plan; whether they had."""
+        plan = self._slots.plan(vrs, fmi_type, setting=True)
+        if plan is not None:
+            plan.frame(self)[plan.slots] = values
+        return plan is not None
 
     def build_if_changed(self) -> None:
         """Build the model anew from :attr:`parameters` if one changed since the last build."""

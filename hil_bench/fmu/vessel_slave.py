@@ -84,27 +84,21 @@ class DpVessel(BenchSlave):
         for t in self.tags:
             name, kind, text = variable_name(t), FMI_TYPES[t.iec_type], describe(t)
             if vessel_takes(t):
-                k = self.layout.output_slot[t.tag]
-                self.variable(name, kind, Fmi2Causality.input, lambda k=k: self.commands[k],
-                              lambda v, k=k: self._command(k, v), text)  # fmt: skip
+                self.slot_variable(name, kind, Fmi2Causality.input, "commands",
+                                   self.layout.output_slot[t.tag], text)  # fmt: skip
             elif vessel_gives(t):
-                k = self.layout.input_slot[t.tag]
-                self.variable(name, kind, Fmi2Causality.output, lambda k=k: self.io.inputs[k],
-                              description=text)  # fmt: skip
+                self.slot_variable(name, kind, Fmi2Causality.output, "io.inputs",
+                                   self.layout.input_slot[t.tag], text)  # fmt: skip
                 covered.add(t.bench)
         sensors = self.vessel.sensors.frame
         for name in sensors.names:  # a signal no tag carries: by the vessel's name for it
             if name not in covered:
-                k = sensors.index[name]
-                self.variable(name, "Real", Fmi2Causality.output,
-                              lambda k=k: self.vessel.sensors.frame.values[k],
-                              description="sensor signal no tag carries")  # fmt: skip
+                self.slot_variable(name, "Real", Fmi2Causality.output,
+                                   "vessel.sensors.frame.values", sensors.index[name],
+                                   "sensor signal no tag carries")  # fmt: skip
         for column, read in state_outputs(self.vessel):
             self.variable(column, "Real", Fmi2Causality.output, lambda r=read: r(self.vessel),
                           description="as the log.csv column")  # fmt: skip
-
-    def _command(self, slot: int, value: float) -> None:
-        self.commands[slot] = value
 
     def build(self) -> None:
         """The vessel from the parameters, placed and in its environment as a run sets it
