@@ -80,7 +80,7 @@ class DpRegulator(BenchSlave):
                          tolerance: float | None) -> None:  # fmt: skip
         self.start_s = start_time
 
-    def do_step(self, current_time: float, step_size: float) -> bool:
+    def step(self, current_time: float, step_size: float) -> bool:
         t_s = current_time - self.start_s
         task = self.link.task
         task.write_frame(t_s, self.inputs)

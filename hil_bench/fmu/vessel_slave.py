@@ -125,7 +125,7 @@ class DpVessel(BenchSlave):
                          tolerance: float | None) -> None:  # fmt: skip
         self.start_s = start_time
 
-    def do_step(self, current_time: float, step_size: float) -> bool:
+    def step(self, current_time: float, step_size: float) -> bool:
         dt = self.dt_s
         steps = round(step_size / dt)
         if steps < 1 or abs(steps * dt - step_size) > STEP_TOLERANCE * step_size:
