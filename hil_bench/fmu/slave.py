@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import unquote, urlparse
 
-import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 
 from hil_bench.fmu.hold import GroupHold, held
@@ -119,17 +118,16 @@ class BenchSlave(Fmi2Slave):
     @held
     def get_integer(self, vrs: list[int]) -> list[int]:
         plan = self._slots.plan(vrs, "Integer", setting=False)
-        values = None if plan is None else plan.frame(self)[plan.slots]
-        if values is None or not np.isfinite(values).all():  # int() refuses a NaN as before
+        if plan is None:
             return super().get_integer(vrs)
-        return values.astype(np.int64).tolist()
+        return list(map(int, plan.frame(self)[plan.slots].tolist()))  # a NaN refused, as before
 
     @held
     def get_boolean(self, vrs: list[int]) -> list[bool]:
         plan = self._slots.plan(vrs, "Boolean", setting=False)
         if plan is None:
             return super().get_boolean(vrs)
-        return (plan.frame(self)[plan.slots] != 0.0).tolist()
+        return list(map(bool, plan.frame(self)[plan.slots].tolist()))
 
     @held
     def set_real(self, vrs: list[int], values: list[float]) -> None:

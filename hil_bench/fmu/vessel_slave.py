@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 from pythonfmu import DefaultExperiment, Fmi2Causality
 from pythonfmu.enums import Fmi2Status
 
@@ -139,7 +138,7 @@ class DpVessel(BenchSlave):
         self.io.apply_outputs(self.commands)
         for _ in range(steps):
             vessel.step(dt)
-        if not np.isfinite(vessel.hull.state).all():
+        if not all(map(math.isfinite, vessel.hull.state.tolist())):
             return self._refuse(f"the simulation diverged: the vessel's state is not finite "
                                 f"at t = {self.start_s + vessel.t:g} s")  # fmt: skip
         self.io.read_inputs()
