@@ -161,7 +161,7 @@ class BenchSlave(Fmi2Slave):
         raise NotImplementedError
 
     def terminate(self) -> None:
-        self.hold.give_back()
+        self.hold.terminate()
 
     def _set(self, vrs: list[int], values: list[Any], fmi_type: str) -> bool:
         """Scatter ``values`` into the slots of ``vrs`` if they have a plan; whether they had."""
