@@ -154,7 +154,7 @@ class GroupHold:
         if len(groups) != 1 or groups[ident] < SETTLED_GROUPS:
             return False
         t_s, slack = self._time_s, TIME_TOLERANCE * max(1.0, abs(self._time_s))
-        for key, next_s in self._workers.next_s.items():
+        for key, next_s in list(self._workers.next_s.items()):  # another thread may add one
             if key != self._key and abs(next_s - t_s) <= slack:
                 return True
         return False
