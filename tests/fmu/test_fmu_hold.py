@@ -5,6 +5,8 @@ left to the next FMU due at the same time."""
 
 from __future__ import annotations
 
+import threading
+
 from hil_bench.fmu.hold import SETTLED_GROUPS, STEP, GroupHold, Workers, kind_of
 
 OUTPUTS = ["get_real", "get_integer", "get_boolean"]
@@ -71,3 +73,21 @@ def test_in_one_settled_thread_a_group_leaves_the_hold_to_the_next_fmu_due_then(
     plc.terminate()
     _group(vessel, k + 1, ["set_real"], OUTPUTS)
     assert workers.held == {}  # none due: given back
+
+
+def test_once_a_second_thread_holds_a_group_each_group_gives_its_hold_back():
+    workers = Workers()
+    vessel, plc = GroupHold(workers), GroupHold(workers)
+
+    def steps(first: int, last: int) -> None:
+        for k in range(first, last):
+            _group(vessel, k, ["set_real"], OUTPUTS)
+            _group(plc, k, ["set_real"], ["get_real"])
+
+    other = threading.Thread(target=steps, args=(0, 1))
+    other.start()
+    other.join()
+    steps(1, SETTLED_GROUPS + 2)
+    _group(vessel, SETTLED_GROUPS + 2, ["set_real"], OUTPUTS)
+    assert len(workers.groups) == 2
+    assert threading.get_ident() not in workers.held  # not left to the PLC: two threads
