@@ -13,7 +13,7 @@ from urllib.parse import unquote, urlparse
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 
-from hil_bench.fmu.hold import GroupHold, held
+from hil_bench.fmu.keep import keep
 from hil_bench.fmu.slots import FrameSlots
 
 SETTINGS = "dp_fmu.json"
@@ -43,8 +43,6 @@ class BenchSlave(Fmi2Slave):
         :data:`SETTINGS`, read.
     parameters : dict
         Each parameter's value by name, as the master set it (else its build value).
-    hold : GroupHold
-        The thread state held through each group of calls (:mod:`hil_bench.fmu.hold`).
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -54,7 +52,6 @@ class BenchSlave(Fmi2Slave):
         self.parameters: dict[str, Any] = {}
         self._changed = True
         self._slots = FrameSlots()
-        self.hold = GroupHold()
         for name, (fmi_type, value, description) in self.settings["parameters"].items():
             self._parameter(name, fmi_type, value, description)
 
@@ -108,60 +105,43 @@ class BenchSlave(Fmi2Slave):
                       assign if settable else None, description)  # fmt: skip
         self._slots.add(len(self.vars) - 1, fmi_type, frame, slot, settable)
 
-    @held
     def get_real(self, vrs: list[int]) -> list[float]:
         plan = self._slots.plan(vrs, "Real", setting=False)
         if plan is None:
             return super().get_real(vrs)
         return plan.frame(self)[plan.slots].tolist()
 
-    @held
     def get_integer(self, vrs: list[int]) -> list[int]:
         plan = self._slots.plan(vrs, "Integer", setting=False)
         if plan is None:
             return super().get_integer(vrs)
         return list(map(int, plan.frame(self)[plan.slots].tolist()))  # a NaN refused, as before
 
-    @held
     def get_boolean(self, vrs: list[int]) -> list[bool]:
         plan = self._slots.plan(vrs, "Boolean", setting=False)
         if plan is None:
             return super().get_boolean(vrs)
         return list(map(bool, plan.frame(self)[plan.slots].tolist()))
 
-    @held
     def set_real(self, vrs: list[int], values: list[float]) -> None:
         if not self._set(vrs, values, "Real"):
             super().set_real(vrs, values)
 
-    @held
     def set_integer(self, vrs: list[int], values: list[int]) -> None:
         if not self._set(vrs, values, "Integer"):
             super().set_integer(vrs, values)
 
-    @held
     def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
         if not self._set(vrs, values, "Boolean"):
             super().set_boolean(vrs, values)
 
-    @held
-    def get_string(self, vrs: list[int]) -> list[str]:
-        return super().get_string(vrs)
-
-    @held
-    def set_string(self, vrs: list[int], values: list[str]) -> None:
-        super().set_string(vrs, values)
-
-    @held
     def do_step(self, current_time: float, step_size: float) -> bool:
+        keep()  # this worker thread's Python state, kept for its life (hil_bench.fmu.keep)
         return self.step(current_time, step_size)
 
     def step(self, current_time: float, step_size: float) -> bool:
         """Step the model from ``current_time`` by ``step_size`` (s); False refuses it."""
         raise NotImplementedError
-
-    def terminate(self) -> None:
-        self.hold.terminate()
 
     def _set(self, vrs: list[int], values: list[Any], fmi_type: str) -> bool:
         """Scatter ``values`` into the slots of ``vrs`` if they have a plan; whether they had."""
