@@ -18,6 +18,7 @@ the interpreter's exit corrupted the heap. Threads that Python started (the main
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import os
 import threading
@@ -33,9 +34,18 @@ _clear = _api.PyThreadState_Clear
 _clear.argtypes, _clear.restype = [ctypes.c_void_p], None
 _delete = _api.PyThreadState_Delete
 _delete.argtypes, _delete.restype = [ctypes.c_void_p], None
+_id = _api.PyThreadState_GetID
+_id.argtypes, _id.restype = [ctypes.c_void_p], ctypes.c_uint64
+_interpreter = _api.PyInterpreterState_Get
+_interpreter.argtypes, _interpreter.restype = [], ctypes.c_void_p
+_head = _api.PyInterpreterState_ThreadHead
+_head.argtypes, _head.restype = [ctypes.c_void_p], ctypes.c_void_p
+_next = _api.PyThreadState_Next
+_next.argtypes, _next.restype = [ctypes.c_void_p], ctypes.c_void_p
 
-_kept: dict[int, tuple[int, int]] = {}
-"""Thread ident to what ``PyGILState_Ensure`` returned there and the thread state it keeps."""
+_kept: dict[int, tuple[int, int, int]] = {}
+"""Thread ident to what ``PyGILState_Ensure`` returned there, and the address and id of the
+thread state it keeps (an address may be reused, an id is not)."""
 _python: set[int] = set()
 """Idents of threads that Python started (a worker that takes one after it ends is not kept)."""
 
@@ -45,12 +55,22 @@ def _at_thread_end(_marker: int | None) -> None:
     kept = _kept.pop(threading.get_ident(), None)
     if kept is None:
         return
-    state, tstate = kept
-    if _current() == tstate:
+    state, tstate, ident = kept
+    if _id(_current()) == ident:
         _release(state)
-    else:  # the thread's slot was cleared before this destructor: this call has its own
+    elif _alive(tstate, ident):  # the thread's slot was cleared first: this call has its own
         _clear(tstate)
         _delete(tstate)
+
+
+def _alive(tstate: int, ident: int) -> bool:
+    """Whether the interpreter still has thread state ``tstate`` of id ``ident``."""
+    here = _head(_interpreter())
+    while here:
+        if here == tstate and _id(here) == ident:
+            return True
+        here = _next(here)
+    return False
 
 
 _DESTRUCTOR = ctypes.CFUNCTYPE(None, ctypes.c_void_p)
@@ -61,8 +81,11 @@ if _posix:
     _libc = ctypes.CDLL(None)
     _libc.pthread_key_create.argtypes = [ctypes.POINTER(ctypes.c_uint), _DESTRUCTOR]
     _libc.pthread_setspecific.argtypes = [ctypes.c_uint, ctypes.c_void_p]
+    _libc.pthread_key_delete.argtypes = [ctypes.c_uint]
     _posix = _libc.pthread_key_create(ctypes.byref(_key), _AT_THREAD_END) == 0
     os.register_at_fork(after_in_child=_kept.clear)
+    if _posix:  # no call back into an interpreter that is shutting down
+        atexit.register(_libc.pthread_key_delete, _key)
 
 
 def keep() -> None:
@@ -74,5 +97,6 @@ def keep() -> None:
     if any(t.ident == ident for t in threading.enumerate()):
         _python.add(ident)
         return
-    _kept[ident] = (_ensure(), _current())
+    state, tstate = _ensure(), _current()
+    _kept[ident] = (state, tstate, _id(tstate))
     _libc.pthread_setspecific(_key, ctypes.c_void_p(1))

@@ -3,8 +3,10 @@ thread that Python did not start, until that thread ends, when it is given back 
 
 from __future__ import annotations
 
+import _thread
 import ctypes
 import threading
+import time
 
 from hil_bench.fmu import keep as keeping
 
@@ -42,3 +44,19 @@ def test_threads_python_started_are_left_alone():
     other.start()
     other.join()
     assert other.ident not in keeping._kept
+
+
+def test_a_raw_python_thread_that_ends_with_its_own_state_deleted_is_left_alone():
+    done = threading.Event()
+
+    def body() -> None:  # not threading's: kept, and Python deletes its state as it ends
+        keeping.keep()
+        done.set()
+
+    _thread.start_new_thread(body, ())
+    assert done.wait(10.0)
+    for _ in range(100):  # the thread's end, after the event, comes a moment later
+        if not keeping._kept:
+            break
+        time.sleep(0.01)
+    assert keeping._kept == {}
