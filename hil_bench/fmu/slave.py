@@ -1,6 +1,7 @@
-"""What both FMUs share: their build settings in the FMU's resources, and variables that read
+"""What both FMUs share: their build settings in the FMU's resources, variables that read
 and write the bench's own frames (a list at a time where they are slots of one frame:
-:mod:`hil_bench.fmu.slots`)."""
+:mod:`hil_bench.fmu.slots`), and the step, which keeps a host worker thread's Python state
+(:mod:`hil_bench.fmu.keep`)."""
 
 from __future__ import annotations
 
