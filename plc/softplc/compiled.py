@@ -57,6 +57,9 @@ from .watchdog import (
 
 _TIME_MASK = 0xFFFFFFFF
 _SIGNATURE = "void(float64[::1], int64[::1], boolean[::1], int64)"
+_EXACT = 2.0**53
+"""Integers a float64 frame holds exactly: beyond, :meth:`CompiledInstance.frame_io` leaves them
+to its caller."""
 
 
 @dataclass
@@ -341,54 +344,70 @@ class CompiledInstance(ScanCounts):
         return put
 
     def frame_io(
-        self, inputs: list[tuple[str, int]], outputs: list[tuple[str, int]]
-    ) -> tuple[Callable[[np.ndarray], None], Callable[[np.ndarray], None]]:
+        self,
+        inputs: list[tuple[str, int]],
+        outputs: list[tuple[str, int]],
+        sizes: tuple[int, int],
+    ) -> tuple[Callable[[np.ndarray], int], Callable[[], np.ndarray]]:
         """Frame I/O in one compiled call each way (:mod:`plc.softplc.frame_io`, or its C
         twins).
 
         Parameters
         ----------
         inputs : list of (path, slot)
-            REAL and BOOL variables, each with its slot in an input frame.
+            REAL, BOOL and plain integer variables, each with its slot in an input frame.
         outputs : list of (path, slot)
             REAL, BOOL and integer variables, each with its slot in an output frame.
+        sizes : (int, int)
+            The lengths of an input and an output frame.
 
         Returns
         -------
         put, get : callable
             ``put(frame)`` stores the inputs as :meth:`scatter_reals` and
-            :meth:`scatter_bools` do; ``get(frame)`` writes the outputs into their slots.
+            :meth:`scatter_bools` do, and each integer in order, rounded half to even,
+            while it is within its type's bounds (and ±2**53); it returns the position
+            among the integer inputs of the first it did not store, or -1. ``get()``
+            returns a new output frame: the outputs in their slots, NaN elsewhere.
         """
         views = {id(v): k for k, v in self._views.items()}
+        bounds: tuple[list[float], list[float]] = ([], [])
 
-        def split(pairs: list[tuple[str, int]]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        def split(pairs: list[tuple[str, int]], bounded: bool) -> dict[str, tuple]:
             kinds: dict[str, list[tuple[int, int]]] = {"F": [], "B": [], "K": []}
             for path, at in pairs:
-                holder, item, _ = self.slot(path)
+                holder, item, typ = self.slot(path)
                 kind = views[id(holder)]
                 if kind not in kinds:
                     raise StTypeError(f"'{path}' is a STRING: no frame slot holds it")
                 kinds[kind].append((item, at))
+                if bounded and kind == "K":
+                    base = t.base_of(typ)
+                    bounds[0].append(max(float(base.lo), -_EXACT))
+                    bounds[1].append(min(float(base.hi), _EXACT))
             return {
                 k: tuple(np.array([pair[j] for pair in c], np.int64) for j in (0, 1))
                 for k, c in kinds.items()
             }
 
-        i, o = split(inputs), split(outputs)
-        if len(i["K"][0]):
-            raise StTypeError("put_frame stores REAL and BOOL variables only")
+        i, o = split(inputs, True), split(outputs, False)
+        lo, hi = (np.array(b, np.float64) for b in bounds)
         if self._module.library is not None:
-            frames = native.NativeFrames(self._module.library, (self.F, self.K, self.B), i, o)
+            state = (self.F, self.K, self.B)
+            frames = native.NativeFrames(self._module.library, state, i, o, (lo, hi), sizes)
             return frames.put, frames.get
         from .frame_io import get_frame, put_frame  # numba
 
         F, B, K = self.F, self.B, self.K
+        blank = np.full(sizes[1], np.nan)
 
-        def put(frame: np.ndarray) -> None:
-            put_frame(frame, F, *i["F"], B, *i["B"])
+        def put(frame: np.ndarray) -> int:
+            return put_frame(frame, F, *i["F"], B, *i["B"], K, *i["K"], lo, hi)
 
-        def get(frame: np.ndarray) -> None:
-            get_frame(frame, F, *o["F"], B, *o["B"], K, *o["K"])
+        def get() -> np.ndarray:
+            out = blank.copy()
+            get_frame(out, F, *o["F"], B, *o["B"], K, *o["K"])
+            return out
 
         return put, get
 

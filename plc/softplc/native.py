@@ -188,8 +188,8 @@ def _prune_objects(folder: Path) -> None:
 @cache
 def _library(path: Path) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(path))
-    lib.dphil_put_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I)
-    lib.dphil_put_frame.restype = None
+    lib.dphil_put_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P, _P, _P, _I)
+    lib.dphil_put_frame.restype = ctypes.c_int64
     lib.dphil_get_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P, _I)
     lib.dphil_get_frame.restype = None
     return lib
@@ -216,7 +216,8 @@ def scanner(
 
 class NativeFrames:
     """Frame I/O (as :mod:`.frame_io`) by the library's ``dphil_put_frame`` and
-    ``dphil_get_frame``.
+    ``dphil_get_frame``, through a frame buffer each way whose address is taken once
+    (numpy makes a ctypes object at each ``.ctypes``).
 
     Parameters
     ----------
@@ -225,8 +226,12 @@ class NativeFrames:
     state
         The instance's ``F``, ``K`` and ``B`` arrays.
     put_index, get_index
-        ``"F"``, ``"B"`` (and for ``get_index`` ``"K"``) → (slots, frame slots) int64
-        arrays; kept here as long as the pointers to them are used.
+        ``"F"``, ``"B"`` and ``"K"`` → (slots, frame slots) int64 arrays; kept here as long
+        as the pointers to them are used.
+    bounds
+        The float64 lower and upper bounds of ``put_index["K"]``'s integers.
+    sizes
+        The lengths of an input and an output frame.
     """
 
     def __init__(
@@ -235,35 +240,33 @@ class NativeFrames:
         state: tuple[np.ndarray, np.ndarray, np.ndarray],
         put_index: dict[str, tuple[np.ndarray, np.ndarray]],
         get_index: dict[str, tuple[np.ndarray, np.ndarray]],
+        bounds: tuple[np.ndarray, np.ndarray],
+        sizes: tuple[int, int],
     ) -> None:
         lib = _library(library)
-        self._keep = (state, put_index, get_index)
+        self._in = np.zeros(sizes[0])
+        self._out = np.full(sizes[1], np.nan)  # the slots get_index does not name stay NaN
+        self._keep = (state, put_index, get_index, bounds)
         F, K, B = (a.ctypes.data for a in state)
 
         def pair(index: dict, kind: str) -> tuple[int, int, int]:
             slots, at = index[kind]
             return slots.ctypes.data, at.ctypes.data, len(slots)
 
-        self._put_args = (F, *pair(put_index, "F"), B, *pair(put_index, "B"))
-        self._get_args = (F, *pair(get_index, "F"), B, *pair(get_index, "B"), K)
-        self._get_args += pair(get_index, "K")
+        put_f, put_b, (iK, sK, nK) = (pair(put_index, kind) for kind in "FBK")
+        lo, hi = (a.ctypes.data for a in bounds)
+        self._put_args = (self._in.ctypes.data, F, *put_f, B, *put_b, K, iK, sK, lo, hi, nK)
+        get_f, get_b, get_k = (pair(get_index, kind) for kind in "FBK")
+        self._get_args = (self._out.ctypes.data, F, *get_f, B, *get_b, K, *get_k)
         self._put, self._get = lib.dphil_put_frame, lib.dphil_get_frame
-        self._frames: list[tuple[np.ndarray | None, int]] = [(None, 0), (None, 0)]
 
-    def _address(self, way: int, frame: np.ndarray) -> int:
-        """``frame``'s data address, looked up once per frame (a bench reuses its frames;
-        numpy makes a ctypes object at each ``.ctypes``); the frame is kept, so its
-        address stays its own."""
-        held, address = self._frames[way]
-        if frame is not held:
-            address = frame.ctypes.data
-            self._frames[way] = (frame, address)
-        return address
+    def put(self, frame: np.ndarray) -> int:
+        """Store input frame ``frame`` into the state's slots; the position in the
+        integers of the first not stored, or -1."""
+        self._in[:] = frame
+        return self._put(*self._put_args)
 
-    def put(self, frame: np.ndarray) -> None:
-        """Store ``frame`` (contiguous float64) into the state's input slots."""
-        self._put(self._address(0, frame), *self._put_args)
-
-    def get(self, frame: np.ndarray) -> None:
-        """Write the state's output slots into ``frame`` (contiguous float64)."""
-        self._get(self._address(1, frame), *self._get_args)
+    def get(self) -> np.ndarray:
+        """A new output frame of the state's output slots (NaN elsewhere)."""
+        self._get(*self._get_args)
+        return self._out.copy()

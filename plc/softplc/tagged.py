@@ -48,6 +48,8 @@ class TaggedProgram:
         self._reals = [name for name, kind in kinds.items() if kind == _REAL]
         self._bools = [name for name, kind in kinds.items() if kind == _BOOL]
         self._rest = [name for name, kind in kinds.items() if kind not in (_REAL, _BOOL)]
+        self._ints = [name for name in self._rest if kinds[name] == _INT]
+        self._others = [name for name in self._rest if kinds[name] != _INT]
         self._put_reals = instance.scatter_reals(self._reals)
         self._put_bools = instance.scatter_bools(self._bools)
         self._out_names, self._gather = instance.gather(self.outputs)
@@ -56,6 +58,8 @@ class TaggedProgram:
         self._in_reals = np.array([into[name] for name in self._reals], np.int64)
         self._in_bools = np.array([into[name] for name in self._bools], np.int64)
         self._in_rest = np.array([into[name] for name in self._rest], np.int64)
+        self._in_ints = np.array([into[name] for name in self._ints], np.int64)
+        self._in_others = np.array([into[name] for name in self._others], np.int64)
         out = self.layout.output_slot
         self._out_slots = np.array([out[name] for name in self._out_names], np.int64)
         frame_io = getattr(instance, "frame_io", None)  # the compiled backend's
@@ -63,8 +67,9 @@ class TaggedProgram:
             None
             if frame_io is None
             else frame_io(
-                [(n, into[n]) for n in self._reals + self._bools],
+                [(n, into[n]) for n in self._reals + self._bools + self._ints],
                 [(n, out[n]) for n in self._out_names],
+                (len(self.layout.inputs), len(self.layout.outputs)),
             )
         )
         by_name = {t.tag: t for t in tags}
@@ -75,13 +80,17 @@ class TaggedProgram:
 
         Values convert as :meth:`write` converts them.
         """
-        if self._frame_io is not None:
-            self._frame_io[0](frame)
+        if self._frame_io is not None:  # integers too, up to the first out of its bounds
+            if (k := self._frame_io[0](frame)) >= 0:
+                values = frame[self._in_ints[k:]].tolist()
+                self._write_items(zip(self._ints[k:], values, strict=True))
+            rest, at = self._others, self._in_others
         else:  # the Python backend, on Python floats and bools
             self._put_reals(frame[self._in_reals].tolist())
             self._put_bools((frame[self._in_bools] != 0.0).tolist())
-        if len(self._rest):
-            self._write_items(zip(self._rest, frame[self._in_rest].tolist(), strict=True))
+            rest, at = self._rest, self._in_rest
+        if rest:
+            self._write_items(zip(rest, frame[at].tolist(), strict=True))
 
     def input_frame(self) -> np.ndarray:
         """A new input frame of the program's input values now (inputs it lacks 0)."""
@@ -93,11 +102,10 @@ class TaggedProgram:
 
     def read_frame(self) -> np.ndarray:
         """A new output frame of the program's outputs (the runtime's slots NaN)."""
-        frame = self.layout.output_frame()
         if self._frame_io is not None:
-            self._frame_io[1](frame)
-        else:
-            frame[self._out_slots] = self._gather()
+            return self._frame_io[1]()
+        frame = self.layout.output_frame()
+        frame[self._out_slots] = self._gather()
         return frame
 
     def named(self, frame: np.ndarray) -> dict[str, bool | int | float]:

@@ -246,6 +246,34 @@ def test_tagged_writes_convert_like_item_assignment(project):
         prog.write({"GVL.eIn": 2.0})
 
 
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_tagged_frame_writes_convert_like_item_assignment(backend):
+    """A frame's integers round half to even and are range-checked as one by one; the
+    compiled backend's stores them in one call up to the first it leaves to that path."""
+    prog = TaggedProgram(compile_st(SRC, backend=backend).instance("Main"), TAGS)
+    slot = prog.layout.input_slot
+    frame = prog.layout.input_frame()
+    for name, value in {"GVL.iIn": -3.5, "GVL.eIn": 1.0, "GVL.udIn": 2.5, "GVL.xIn": 2.0}.items():
+        frame[slot[name]] = value
+    prog.write_frame(frame)
+    inst = prog.instance
+    assert (inst["GVL.iIn"], inst["GVL.eIn"], inst["GVL.udIn"], inst["GVL.xIn"]) == (-4, 1, 2, True)
+    assert type(inst["GVL.udIn"]) is int
+    frame[slot["GVL.udIn"]] = 4294967295.4
+    prog.write_frame(frame)
+    assert inst["GVL.udIn"] == 4294967295
+    for value, error in ((5e9, StTypeError), (math.nan, ValueError), (-0.6, StTypeError)):
+        frame[slot["GVL.iIn"]] = 12.0
+        frame[slot["GVL.udIn"]] = value
+        with pytest.raises(error):
+            prog.write_frame(frame)
+        assert inst["GVL.iIn"] == 12  # the integer before it is stored
+    frame[slot["GVL.udIn"]] = 1.0
+    frame[slot["GVL.eIn"]] = 2.0
+    with pytest.raises(StTypeError, match="not one of its values"):
+        prog.write_frame(frame)
+
+
 # ---- FB and PROGRAM member state across RETURN, faults, instances and aliasing paths ---
 _COUNTER = """
 FUNCTION_BLOCK FB_Count
