@@ -348,9 +348,13 @@ class CompiledInstance(ScanCounts):
         inputs: list[tuple[str, int]],
         outputs: list[tuple[str, int]],
         sizes: tuple[int, int],
-    ) -> tuple[Callable[[np.ndarray], int], Callable[[], np.ndarray]]:
+    ) -> tuple[
+        Callable[[np.ndarray], int],
+        Callable[[], np.ndarray],
+        Callable[[np.ndarray | None, int], np.ndarray | int] | None,
+    ]:
         """Frame I/O in one compiled call each way (:mod:`plc.softplc.frame_io`, or its C
-        twins).
+        twins), and on C a scan between them in one call.
 
         Parameters
         ----------
@@ -369,6 +373,10 @@ class CompiledInstance(ScanCounts):
             while it is within its type's bounds (and ±2**53); it returns the position
             among the integer inputs of the first it did not store, or -1. ``get()``
             returns a new output frame: the outputs in their slots, NaN elsewhere.
+        cycle : callable or None
+            ``cycle(frame, now_ms)``: ``put(frame)`` (unless None), ``scan(now_ms)`` and
+            ``get()``; where ``put`` leaves an integer, it returns that one's position
+            instead, and scans not. None where the numba code runs.
         """
         views = {id(v): k for k, v in self._views.items()}
         bounds: tuple[list[float], list[float]] = ([], [])
@@ -394,8 +402,19 @@ class CompiledInstance(ScanCounts):
         lo, hi = (np.array(b, np.float64) for b in bounds)
         if self._module.library is not None:
             state = (self.F, self.K, self.B)
-            frames = native.NativeFrames(self._module.library, state, i, o, (lo, hi), sizes)
-            return frames.put, frames.get
+            frames = native.NativeFrames(
+                self._module.library, state, i, o, (lo, hi), sizes, self._program.py, self._base
+            )
+
+            def cycle(frame: np.ndarray | None, now_ms: int) -> np.ndarray | int:
+                self.time_ms = int(now_ms)
+                try:
+                    k = frames.cycle(frame, self.time_ms & _TIME_MASK)
+                except Exception as exc:
+                    raise self._fault(exc) from None
+                return frames.last() if k < 0 else k
+
+            return frames.put, frames.get, cycle
         from .frame_io import get_frame, put_frame  # numba
 
         F, B, K = self.F, self.B, self.K
@@ -409,7 +428,7 @@ class CompiledInstance(ScanCounts):
             get_frame(out, F, *o["F"], B, *o["B"], K, *o["K"])
             return out
 
-        return put, get
+        return put, get, None
 
     def gather(self, paths: list[str]) -> tuple[list[str], Callable[[], list]]:
         """As :meth:`ProgramInstance.gather`: REALs, then BOOLs, then integers, each kind

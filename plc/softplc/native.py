@@ -185,14 +185,40 @@ def _prune_objects(folder: Path) -> None:
             path.unlink()
 
 
+class _Index(ctypes.Structure):
+    _fields_ = (("at", _P), ("slot", _P), ("n", _I))
+
+
+class _Frames(ctypes.Structure):
+    """``dphil_frames`` of ``native_frames.c``."""
+
+    _fields_ = (
+        *((name, _P) for name in ("frame_in", "frame_out", "F", "K", "B")),
+        *((f"{way}_{kind}", _Index) for way in ("put", "get") for kind in "FBK"),
+        ("lo", _P),
+        ("hi", _P),
+        ("scan", _P),
+        ("base", _I),
+        ("now", _I),
+    )
+
+
 @cache
 def _library(path: Path) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(path))
-    lib.dphil_put_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P, _P, _P, _I)
+    lib.dphil_put_frame.argtypes = (ctypes.POINTER(_Frames),)
     lib.dphil_put_frame.restype = ctypes.c_int64
-    lib.dphil_get_frame.argtypes = (_P, _P, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P, _I)
+    lib.dphil_get_frame.argtypes = (ctypes.POINTER(_Frames),)
     lib.dphil_get_frame.restype = None
+    lib.dphil_cycle.argtypes = (ctypes.POINTER(_Frames), ctypes.c_bool)
+    lib.dphil_cycle.restype = ctypes.c_int64
     return lib
+
+
+def _raise_fault(code: int) -> None:
+    """Raise the exception of the helper that ended a scan with fault ``code``."""
+    cls, message = FAULTS[code]
+    raise cls(message) if message else cls()
 
 
 def scanner(
@@ -208,16 +234,16 @@ def scanner(
     def scan() -> None:
         code = fn(*args)
         if code:
-            cls, message = FAULTS[code]
-            raise cls(message) if message else cls()
+            _raise_fault(code)
 
     return scan
 
 
 class NativeFrames:
     """Frame I/O (as :mod:`.frame_io`) by the library's ``dphil_put_frame`` and
-    ``dphil_get_frame``, through a frame buffer each way whose address is taken once
-    (numpy makes a ctypes object at each ``.ctypes``).
+    ``dphil_get_frame``, and a scan between the two by ``dphil_cycle``, through a frame
+    buffer each way whose address is taken once (numpy makes a ctypes object at each
+    ``.ctypes``).
 
     Parameters
     ----------
@@ -232,6 +258,8 @@ class NativeFrames:
         The float64 lower and upper bounds of ``put_index["K"]``'s integers.
     sizes
         The lengths of an input and an output frame.
+    program, base
+        The PROGRAM body :meth:`cycle` scans, and its instance's slot.
     """
 
     def __init__(
@@ -242,31 +270,58 @@ class NativeFrames:
         get_index: dict[str, tuple[np.ndarray, np.ndarray]],
         bounds: tuple[np.ndarray, np.ndarray],
         sizes: tuple[int, int],
+        program: str,
+        base: int,
     ) -> None:
         lib = _library(library)
         self._in = np.zeros(sizes[0])
         self._out = np.full(sizes[1], np.nan)  # the slots get_index does not name stay NaN
         self._keep = (state, put_index, get_index, bounds)
-        F, K, B = (a.ctypes.data for a in state)
-
-        def pair(index: dict, kind: str) -> tuple[int, int, int]:
-            slots, at = index[kind]
-            return slots.ctypes.data, at.ctypes.data, len(slots)
-
-        put_f, put_b, (iK, sK, nK) = (pair(put_index, kind) for kind in "FBK")
-        lo, hi = (a.ctypes.data for a in bounds)
-        self._put_args = (self._in.ctypes.data, F, *put_f, B, *put_b, K, iK, sK, lo, hi, nK)
-        get_f, get_b, get_k = (pair(get_index, kind) for kind in "FBK")
-        self._get_args = (self._out.ctypes.data, F, *get_f, B, *get_b, K, *get_k)
-        self._put, self._get = lib.dphil_put_frame, lib.dphil_get_frame
+        frames = _Frames()
+        F, K, B = state
+        pointers = {"frame_in": self._in, "frame_out": self._out, "F": F, "K": K, "B": B,
+                    "lo": bounds[0], "hi": bounds[1]}  # fmt: skip
+        for name, array in pointers.items():
+            setattr(frames, name, array.ctypes.data)
+        for way, index in (("put", put_index), ("get", get_index)):
+            for kind in "FBK":
+                at, slot = index[kind]
+                setattr(frames, f"{way}_{kind}", _Index(at.ctypes.data, slot.ctypes.data, len(at)))
+        frames.scan = ctypes.cast(getattr(lib, f"dphil_scan_{program}"), _P).value
+        frames.base = base
+        self._frames = frames
+        self._ref = ctypes.byref(frames)
+        self._put, self._get, self._cycle = (
+            lib.dphil_put_frame,
+            lib.dphil_get_frame,
+            lib.dphil_cycle,
+        )
 
     def put(self, frame: np.ndarray) -> int:
         """Store input frame ``frame`` into the state's slots; the position in the
         integers of the first not stored, or -1."""
         self._in[:] = frame
-        return self._put(*self._put_args)
+        return self._put(self._ref)
 
     def get(self) -> np.ndarray:
         """A new output frame of the state's output slots (NaN elsewhere)."""
-        self._get(*self._get_args)
+        self._get(self._ref)
+        return self._out.copy()
+
+    def cycle(self, frame: np.ndarray | None, now: int) -> int:
+        """Store input frame ``frame`` (unless None), scan at PLC time ``now`` (ms, within
+        32 bits), read the outputs for :meth:`last`: as :meth:`put`, the instance's scan
+        and :meth:`get`, in one call. Returns -1, or the position in the integers of the
+        first not stored (nothing scanned then); raises the exception of the helper that
+        faulted."""
+        self._frames.now = now
+        if frame is not None:
+            self._in[:] = frame
+        code = self._cycle(self._ref, frame is not None)
+        if code > 0:
+            _raise_fault(code)
+        return -1 - code if code < 0 else -1
+
+    def last(self) -> np.ndarray:
+        """A new output frame of what the last :meth:`cycle` read."""
         return self._out.copy()

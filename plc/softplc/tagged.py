@@ -72,6 +72,7 @@ class TaggedProgram:
                 (len(self.layout.inputs), len(self.layout.outputs)),
             )
         )
+        self._cycle = None if self._frame_io is None or self._others else self._frame_io[2]
         by_name = {t.tag: t for t in tags}
         self._out_types = [_python_type(by_name[name]) for name in self.outputs]
 
@@ -91,6 +92,20 @@ class TaggedProgram:
             rest, at = self._rest, self._in_rest
         if rest:
             self._write_items(zip(rest, frame[at].tolist(), strict=True))
+
+    def scan_frame(self, frame: np.ndarray | None, now_ms: int) -> np.ndarray:
+        """:meth:`write_frame` (unless ``frame`` is None), one scan at PLC time ``now_ms``
+        and :meth:`read_frame`; on C in one call."""
+        if self._cycle is not None:
+            out = self._cycle(frame, now_ms)
+            if type(out) is not int:
+                return out
+            values = frame[self._in_ints[out:]].tolist()  # an integer left to the general way
+            self._write_items(zip(self._ints[out:], values, strict=True))
+        elif frame is not None:
+            self.write_frame(frame)
+        self.instance.scan(now_ms=now_ms)
+        return self.read_frame()
 
     def input_frame(self) -> np.ndarray:
         """A new input frame of the program's input values now (inputs it lacks 0)."""

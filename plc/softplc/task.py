@@ -227,20 +227,23 @@ class PlcTask:
             self._scan(start)
 
     def _scan(self, start_s: float) -> None:
-        while self._inputs and self._inputs[0][0] <= start_s + 1e-9:
-            self._latched = self._inputs.popleft()[1]
+        inputs = self._inputs
+        while inputs and inputs[0][0] <= start_s + 1e-9:
+            self._latched = inputs.popleft()[1]
         prog = self.program
-        if self._latched is not None:
-            prog.write_frame(self._latched)
         instance = prog.instance
         st = self.stats
+        now_ms = round(start_s * 1000.0)
+        outputs = None  # read at the publication where not by the scan's own call
         try:
             if self._measured:
+                if self._latched is not None:
+                    prog.write_frame(self._latched)
                 wall = time.perf_counter()
-                instance.scan(now_ms=round(start_s * 1000.0))
+                instance.scan(now_ms=now_ms)
                 exec_s = time.perf_counter() - wall
             else:
-                instance.scan(now_ms=round(start_s * 1000.0))
+                outputs = prog.scan_frame(self._latched, now_ms)
                 exec_s = modelled_us(instance.last_scan_counts, self._cost_us) * 1e-6
         except StWatchdogError as exc:  # E2 while the scan runs, at the same limit
             st.overruns += 1
@@ -249,8 +252,10 @@ class PlcTask:
         exec_s *= self.config.execution_scale
         st.scans += 1
         exec_ms = exec_s * 1000.0
-        st.exec_min_ms = min(st.exec_min_ms, exec_ms)
-        st.exec_max_ms = max(st.exec_max_ms, exec_ms)
+        if exec_ms < st.exec_min_ms:
+            st.exec_min_ms = exec_ms
+        if exec_ms > st.exec_max_ms:
+            st.exec_max_ms = exec_ms
         st.exec_sum_ms += exec_ms
         end_s = start_s + exec_s
         self._busy_until_s = end_s
@@ -274,7 +279,7 @@ class PlcTask:
         else:
             self._overruns_in_row = 0
         publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
-        self._published.append((publish, prog.read_frame()))
+        self._published.append((publish, prog.read_frame() if outputs is None else outputs))
 
     def _stop(self, at_s: float, fault: str) -> None:
         """The CPU stops at ``at_s`` (AC500 error E2) for ``fault``: from then on, safe

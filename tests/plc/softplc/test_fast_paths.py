@@ -274,6 +274,27 @@ def test_tagged_frame_writes_convert_like_item_assignment(backend):
         prog.write_frame(frame)
 
 
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_a_scan_between_frames_is_a_write_a_scan_and_a_read(backend):
+    tags = [tag for tag in TAGS if tag.tag != "GVL.eIn"]  # no enum: on C, in one call
+    prog = TaggedProgram(compile_st(SRC, backend=backend).instance("Main"), tags)
+    slot, inst = prog.layout.input_slot, prog.instance
+    frame = prog.layout.input_frame()
+    frame[slot["rLocal"]] = 0.1
+    frame[slot["GVL.udIn"]] = 7.5
+    out = prog.scan_frame(frame, 50)
+    assert out[prog.layout.output_slot["rOut"]] == float(np.float32(0.1))
+    assert (inst["GVL.udIn"], inst.time_ms) == (8, 50)
+    frame[slot["rLocal"]] = 0.2
+    out = prog.scan_frame(None, 100)  # no frame: the image as it stands
+    assert out[prog.layout.output_slot["rOut"]] == float(np.float32(0.1))
+    frame[slot["GVL.iIn"]] = -2.0
+    frame[slot["GVL.udIn"]] = 4294967296.0  # the general way, from this integer on
+    with pytest.raises(StTypeError, match="outside its range"):
+        prog.scan_frame(frame, 150)
+    assert (inst["GVL.iIn"], inst["rLocal"]) == (-2, float(np.float32(0.2)))
+
+
 # ---- FB and PROGRAM member state across RETURN, faults, instances and aliasing paths ---
 _COUNTER = """
 FUNCTION_BLOCK FB_Count
