@@ -157,8 +157,9 @@ class Recorder:
     def __call__(self, t_s: float, vessel: Vessel, inputs: np.ndarray, outputs: np.ndarray) -> None:
         """Account the step's timing; every ``every_steps`` steps, add a row."""
         bench = self.bench
-        if bench.lateness_s > self._late_max_s:
-            self._late_max_s = bench.lateness_s
+        late = bench.lateness_s
+        if late > self._late_max_s:
+            self._late_max_s = late
         self._compute_sum_s += bench.compute_s
         if bench.invalid_outputs != self._invalid_seen:  # a PLC sent NaN or infinity
             if not self._invalid_last_step:  # once at the start of each burst
@@ -166,22 +167,22 @@ class Recorder:
                            "the last good set-point stands")  # fmt: skip
             self._invalid_seen = bench.invalid_outputs
             self._invalid_last_step = True
-        else:
+        elif self._invalid_last_step:
             self._invalid_last_step = False
-        stopped = self._stopped_slot is not None and outputs[self._stopped_slot] > 0.5
-        if stopped != self._plc_stopped:  # the PLC's task stopped (E2), or runs again
-            self._plc_stopped = stopped
-            if stopped:
+        slot = self._stopped_slot
+        if slot is not None and (outputs[slot] > 0.5) != self._plc_stopped:
+            self._plc_stopped = not self._plc_stopped  # the PLC's task stopped (E2), or runs again
+            if self._plc_stopped:
                 self.event(t_s, "plc_stopped", self._stop_detail())
-        if bench.peer_alive != self._alive:  # a network PLC stopped answering, or came back
+        if bench.health.alive != self._alive:  # a network PLC stopped answering, or came back
             self._alive = not self._alive
             if self._alive:
                 self.event(t_s, "plc_back", "fresh outputs again")
             else:
                 self.event(t_s, "plc_lost", f"{bench.health.last_error or 'no answer'}; "
                            "commands not applied")  # fmt: skip
-        self._step += 1
-        if self._step % self.every_steps:
+        self._step = step = self._step + 1
+        if step % self.every_steps:
             return
         if self._rows == _BLOCK_ROWS:
             self._write()

@@ -207,7 +207,9 @@ def run(
     if own_freeze:
         gc.collect()
     gc.freeze()  # (without a collection, cheap: what the earlier phases made joins the frozen)
-    start = time.perf_counter()
+    now = time.perf_counter
+    exchange, read_inputs, apply_outputs = link.exchange_frame, io.read_inputs, io.apply_outputs
+    start = now()
     clock.start(dt_s)
     done = 0
     outputs = layout.output_frame()
@@ -215,36 +217,37 @@ def run(
     held: np.ndarray | None = None
     try:
         for k in range(steps):
-            t_work = time.perf_counter()
+            t_work = now()
             t = vessel.t
             for manipulate in manipulators:
                 manipulate(t, bench)
-            bench.link_was_up = bench.link_up(t)
-            if bench.link_was_up:
+            bench.link_was_up = up = bench.link_up(t)
+            if up:
                 held = None
-                inputs = io.read_inputs()
-                outputs = link.exchange_frame(t, inputs, layout)
+                inputs = read_inputs()
+                outputs = exchange(t, inputs, layout)
                 vessel.set_command_loss(not health.alive)
-                io.apply_outputs(outputs)
+                apply_outputs(outputs)
                 bench.invalid_outputs, bench.invalid_tag = io.invalid_outputs, io.invalid_tag
             else:
                 if held is None:  # the PLC keeps the last inputs it got, heartbeat included
                     held = inputs.copy()
                 inputs = held
-                outputs = link.exchange_frame(t, held, layout)  # read for the log only
+                outputs = exchange(t, held, layout)  # read for the log only
                 vessel.set_command_loss(True)
             vessel.step(dt_s)
+            t = vessel.t
             for obs in observers:
-                obs(vessel.t, vessel, inputs, outputs)
+                obs(t, vessel, inputs, outputs)
             if not vessel.finite:  # the pose and velocities
-                raise SimulationDivergedError(vessel.t)
-            compute[k % ring] = bench.compute_s = time.perf_counter() - t_work
+                raise SimulationDivergedError(t)
+            compute[k % ring] = bench.compute_s = now() - t_work
             done = k + 1
             lateness[k % ring] = bench.lateness_s = clock.wait()
             if until is not None and until(FrameView(layout, outputs)):
                 break
     finally:
-        wall = time.perf_counter() - start
+        wall = now() - start
         if own_freeze:
             gc.unfreeze()
     pacer = clock.pacer
