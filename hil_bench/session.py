@@ -48,7 +48,7 @@ from hil_bench.start_check import check_start
 from hil_bench.targets import BrokenRunError, open_target
 from plc.param_schema import ESTIMATORS
 from plc.reference.params import load_parameters
-from plc.tags import TAGS_FILE, load_roles, load_tags
+from plc.tags import TAGS_FILE, Tag, TagRoles, load_tags
 from vessel_model import Vessel, load_vessel
 
 RUNS_DIR = Path("runs")
@@ -136,7 +136,7 @@ def _waves(scenario: Scenario) -> dict | None:
     return {"hs_m": waves.hs_m, "tp_s": waves.tp_s, "from_deg": waves.from_deg}
 
 
-def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
+def _meta(scenario: Scenario, vessel: Vessel, tags: list[Tag], overrides: dict) -> dict:
     p = vessel.params
     program, inputs = run_inputs(scenario)
     return {
@@ -184,8 +184,8 @@ def _meta(scenario: Scenario, vessel: Vessel, overrides: dict) -> dict:
         },
         "waves": _waves(scenario),
         "criteria": scenario.criteria.to_dict(),
-        "alarms": alarm_tags(load_tags(scenario.link.get("tags", TAGS_FILE))),
-        "roles": load_roles(scenario.link.get("tags", TAGS_FILE)).to_dict(),
+        "alarms": alarm_tags(tags),
+        "roles": TagRoles.of(tags).to_dict(),
         "timeline": [
             {"at_s": e.at_s, "event": e.kind, "detail": e.describe()} for e in scenario.timeline
         ],
@@ -281,7 +281,7 @@ def run_scenario(
     vessel = load_vessel(scenario.vessel, seed=scenario.environment.seed)
     vessel.set_state(list(scenario.initial_eta))
     vessel.set_environment(scenario.environment)
-    meta = _meta(scenario, vessel, overrides)
+    meta = _meta(scenario, vessel, tags, overrides)
     _write_json(folder / "run.json", meta)
     faults = [(e.at_s, e.kind, "") for e in scenario.timeline]
     grader = Grader(log_columns(vessel, tags), scenario.criteria, meta["vessel"], meta["alarms"],
@@ -301,8 +301,9 @@ def run_scenario(
 
         log(0.0, "run_start", f"target {scenario.target}")
         observers.append(PlcStateEvents(tags, log, watched_alarms(scenario.criteria)))
-        gc.collect()  # the phases below run as one: see hil_bench.runner.run
-        gc.freeze()
+        if clock.target_rtf is not None:  # paced: no collection may stall a step; the
+            gc.collect()  # phases below run as one (see hil_bench.runner.run)
+        gc.freeze()  # in fast time without a collection first: what exists stays out of it
         try:
             if scenario.kind.wall_clock:  # a PLC that was running before the bench
                 log(0.0, "plc_clock", check_start(scenario, link, tags, clock))

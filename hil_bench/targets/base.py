@@ -140,8 +140,8 @@ class Target:
         if self.runs_st:
             from plc.softplc import StError, compile_st
 
-            try:
-                compile_st(scenario.st_path, scenario.plc.dialect, "python")
+            try:  # on the backend that will run it: the compile the start then loads
+                compile_st(scenario.st_path, scenario.plc.dialect, scenario.plc.backend)
             except StError as exc:
                 raise ParameterError(str(exc)) from None
 

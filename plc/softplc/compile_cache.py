@@ -94,19 +94,41 @@ def store(key: str, compiled: CompiledCode) -> None:
     _write(key, payload, compiled.model)
 
 
+_last_module: dict[Path, tuple[tuple | None, CompiledModule]] = {}
+"""The module :func:`load_module` loaded last, by its entry's path, with the entry's
+:func:`_stamp`: a run checks its ST and then starts it, and the second compile unpickles
+nothing (an entry rewritten since is loaded again)."""
+
+
 def load_module(key: str) -> CompiledModule | None:
     """The compiled backend's module cached under ``key`` (its file still there), or None."""
-    try:
-        with (cache_dir() / f"{key}.pickle").open("rb") as f:
-            module = pickle.load(f)
-        if not module.usable():
+    path = cache_dir() / f"{key}.pickle"
+    known = _last_module.get(path)
+    if known is not None and known[0] == _stamp(path) and known[1].usable():
+        module = known[1]
+    else:
+        try:
+            with path.open("rb") as f:
+                module = pickle.load(f)
+            if not module.usable():
+                return None
+        except Exception:  # absent, truncated by a crash, or written by another format
             return None
-    except Exception:  # absent, truncated by a crash, or written by another format
-        return None
-    attach_evaluator(module.layout.model, module.faults)
+        attach_evaluator(module.layout.model, module.faults)
     with contextlib.suppress(OSError):
-        os.utime(cache_dir() / f"{key}.pickle")  # recently used: kept by the pruning
+        os.utime(path)  # recently used: kept by the pruning
+    _last_module.clear()
+    _last_module[path] = (_stamp(path), module)
     return module
+
+
+def _stamp(path: Path) -> tuple | None:
+    """What tells a rewritten file from the one read: its inode, size and mtime."""
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_ino, st.st_size, st.st_mtime_ns
 
 
 def store_module(key: str, module: CompiledModule) -> None:
