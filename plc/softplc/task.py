@@ -203,11 +203,13 @@ class PlcTask:
     def write_frame(self, t_s: float, frame: np.ndarray) -> None:
         """The bench sends an input frame at ``t_s`` (copied); it arrives after the input
         delay."""
-        arrival = t_s + self._delay_s(self.config.input_delay_ms, self.config.input_jitter_ms)
-        arrival = max(arrival, self._last_arrival_s)  # one stream: frames keep their order
+        config = self.config
+        arrival = t_s + self._delay_s(config.input_delay_ms, config.input_jitter_ms)
+        if arrival < self._last_arrival_s:  # one stream: frames keep their order
+            arrival = self._last_arrival_s
         self._last_arrival_s = arrival
-        self._sent = frame.copy()
-        self._inputs.append((arrival, self._sent))
+        self._sent = sent = frame.copy()
+        self._inputs.append((arrival, sent))
 
     def write_inputs(self, t_s: float, inputs: dict[str, float]) -> None:
         """A client sends some inputs by tag at ``t_s``: the newest frame sent with those
@@ -220,7 +222,8 @@ class PlcTask:
 
     def advance(self, t_s: float) -> None:
         """Run every scan due at or before ``t_s``."""
-        while not self.stats.stopped:
+        stats = self.stats
+        while not stats.stopped:
             start = max(self._next_k * self.cycle_s, self._busy_until_s)
             if start > t_s + 1e-9:
                 return
@@ -249,7 +252,8 @@ class PlcTask:
             st.overruns += 1
             self._stop(start_s + self.config.watchdog_sensitivity * self._watchdog_s, f"E2: {exc}")
             return
-        exec_s *= self.config.execution_scale
+        config = self.config
+        exec_s *= config.execution_scale
         st.scans += 1
         exec_ms = exec_s * 1000.0
         if exec_ms < st.exec_min_ms:
@@ -262,8 +266,8 @@ class PlcTask:
         # the next scan is due at the next whole cycle after this one ends
         self._next_k = max(self._next_k + 1, math.floor(end_s / self.cycle_s + 1e-9) + 1)
         wd = self._watchdog_s
-        sensitivity = self.config.watchdog_sensitivity
         if exec_s > wd:
+            sensitivity = config.watchdog_sensitivity
             st.overruns += 1
             self._overruns_in_row += 1
             # E2: sensitivity overruns in a row, or one scan longer than sensitivity x watchdog;
@@ -278,7 +282,7 @@ class PlcTask:
                 return
         else:
             self._overruns_in_row = 0
-        publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
+        publish = end_s + self._delay_s(config.output_delay_ms, config.output_jitter_ms)
         self._published.append((publish, prog.read_frame() if outputs is None else outputs))
 
     def _stop(self, at_s: float, fault: str) -> None:
