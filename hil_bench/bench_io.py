@@ -33,6 +33,7 @@ class BenchIO:
         self.vessel = vessel
         self.layout = layout = layout or FrameLayout(tags)
         sensors = vessel.sensors.frame
+        self._sensed = sensors.values  # the vessel keeps it current, in place
         commands = vessel.commands
         sensor_slots, sensor_index, heartbeat = [], [], []
         self._from_operator: list[tuple[int, str]] = []
@@ -72,14 +73,13 @@ class BenchIO:
     def read_inputs(self) -> np.ndarray:
         """The PLC inputs now: sensors, operator set-points and the bench heartbeat (the
         frame :attr:`inputs`, rewritten)."""
-        self.heartbeat = (self.heartbeat + 1) % 4294967296
+        self.heartbeat = heartbeat = (self.heartbeat + 1) % 4294967296
         inputs = self.inputs
-        gather_inputs(
-            inputs, self.vessel.sensors.frame.values, self._sensor_slots, self._sensor_index,
-            self._heartbeat, self.heartbeat,
-        )  # fmt: skip
+        gather_inputs(inputs, self._sensed, self._sensor_slots, self._sensor_index,
+                      self._heartbeat, heartbeat)  # fmt: skip
+        operator = self.operator
         for slot, key in self._from_operator:
-            inputs[slot] = self.operator[key]
+            inputs[slot] = operator[key]
         return inputs
 
     def apply_outputs(self, outputs: np.ndarray) -> None:

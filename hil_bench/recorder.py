@@ -212,7 +212,7 @@ class Recorder:
         bench = self.bench
         op = bench.operator
         health = bench.health
-        position, heading = setpoint_errors(self.vessel.eta, op)
+        position, heading = setpoint_errors(self._vessel_arrays[0], op)  # the state: η first
         fill_row(
             self._block, self._rows, t_s, self._step, op["north_m"], op["east_m"],
             op["heading_deg"], op["mode"], position, heading, self._late_max_s,

@@ -328,8 +328,9 @@ class PlcTask:
     def read_frame(self, t_s: float) -> np.ndarray:
         """The newest output frame the bench has received by ``t_s`` (the task's own: do
         not modify it; a new one is a new array)."""
-        while self._published and self._published[0][0] <= t_s + 1e-9:
-            self._outputs = self._published.popleft()[1]
+        published = self._published
+        while published and published[0][0] <= t_s + 1e-9:
+            self._outputs = published.popleft()[1]
         return self._outputs
 
     def read_outputs(self, t_s: float) -> dict[str, float]:
