@@ -73,12 +73,12 @@ class PlcStateEvents:
                     self._log(t_s, "alarm_standing", name)
             self._high = {name: bool(outputs[k] > 0.5) for name, k in self._watched.items()}
         for name, k in self._watched.items():
-            high = bool(outputs[k] > 0.5)
+            high = outputs.item(k) > 0.5
             if high != self._high[name]:
                 self._high[name] = high
                 self._log(t_s, "alarm_raised" if high else "alarm_cleared", name)
         if self._mode_slot is not None:
-            mode = float(outputs[self._mode_slot])
+            mode = outputs.item(self._mode_slot)
             if mode == mode and mode != self._mode:  # not NaN, and changed
                 self._mode = mode
                 self._log(t_s, "plc_mode", mode_name(mode))

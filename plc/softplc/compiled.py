@@ -317,7 +317,7 @@ class CompiledInstance(ScanCounts):
     @property
     def last_scan_counts(self) -> tuple[int, int, int]:
         K = self.K
-        return int(K[OPS_BIN]), int(K[OPS_WORD]), int(K[OPS_FLOAT])
+        return K.item(OPS_BIN), K.item(OPS_WORD), K.item(OPS_FLOAT)
 
     def variables(self) -> dict[str, str]:
         return self.project.variables(self._program.name)
