@@ -409,10 +409,9 @@ class CompiledInstance(ScanCounts):
             def cycle(frame: np.ndarray | None, now_ms: int) -> np.ndarray | int:
                 self.time_ms = int(now_ms)
                 try:
-                    k = frames.cycle(frame, self.time_ms & _TIME_MASK)
+                    return frames.cycle(frame, self.time_ms & _TIME_MASK)
                 except Exception as exc:
                     raise self._fault(exc) from None
-                return frames.last() if k < 0 else k
 
             return frames.put, frames.get, cycle
         from .frame_io import get_frame, put_frame  # numba

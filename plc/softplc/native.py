@@ -308,20 +308,18 @@ class NativeFrames:
         self._get(self._ref)
         return self._out.copy()
 
-    def cycle(self, frame: np.ndarray | None, now: int) -> int:
+    def cycle(self, frame: np.ndarray | None, now: int) -> np.ndarray | int:
         """Store input frame ``frame`` (unless None), scan at PLC time ``now`` (ms, within
-        32 bits), read the outputs for :meth:`last`: as :meth:`put`, the instance's scan
-        and :meth:`get`, in one call. Returns -1, or the position in the integers of the
+        32 bits) and read the outputs: as :meth:`put`, the instance's scan and :meth:`get`,
+        in one call. Returns the new output frame, or the position in the integers of the
         first not stored (nothing scanned then); raises the exception of the helper that
         faulted."""
         self._frames.now = now
         if frame is not None:
             self._in[:] = frame
         code = self._cycle(self._ref, frame is not None)
+        if code == 0:
+            return self._out.copy()
         if code > 0:
             _raise_fault(code)
-        return -1 - code if code < 0 else -1
-
-    def last(self) -> np.ndarray:
-        """A new output frame of what the last :meth:`cycle` read."""
-        return self._out.copy()
+        return -1 - code
