@@ -12,7 +12,7 @@ typedef struct {
 } dphil_index;
 
 typedef struct {
-    double *in, *out;     /* an input and an output frame */
+    double *frame_in, *frame_out; /* an input and an output frame */
     double *F;
     int64_t *K;
     bool *B;
@@ -24,7 +24,7 @@ typedef struct {
 } dphil_frames;
 
 int64_t dphil_put_frame(const dphil_frames *io) {
-    const double *frame = io->in;
+    const double *frame = io->frame_in;
     for (int64_t k = 0; k < io->put_F.n; k++)
         io->F[io->put_F.at[k]] = (double)(float)frame[io->put_F.slot[k]];
     for (int64_t k = 0; k < io->put_B.n; k++)
@@ -38,7 +38,7 @@ int64_t dphil_put_frame(const dphil_frames *io) {
 }
 
 void dphil_get_frame(const dphil_frames *io) {
-    double *out = io->out;
+    double *out = io->frame_out;
     for (int64_t k = 0; k < io->get_F.n; k++) out[io->get_F.slot[k]] = io->F[io->get_F.at[k]];
     for (int64_t k = 0; k < io->get_B.n; k++)
         out[io->get_B.slot[k]] = io->B[io->get_B.at[k]] ? 1.0 : 0.0;

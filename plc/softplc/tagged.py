@@ -83,8 +83,7 @@ class TaggedProgram:
         """
         if self._frame_io is not None:  # integers too, up to the first out of its bounds
             if (k := self._frame_io[0](frame)) >= 0:
-                values = frame[self._in_ints[k:]].tolist()
-                self._write_items(zip(self._ints[k:], values, strict=True))
+                self._write_ints(frame, k)
             rest, at = self._others, self._in_others
         else:  # the Python backend, on Python floats and bools
             self._put_reals(frame[self._in_reals].tolist())
@@ -100,12 +99,17 @@ class TaggedProgram:
             out = self._cycle(frame, now_ms)
             if type(out) is not int:
                 return out
-            values = frame[self._in_ints[out:]].tolist()  # an integer left to the general way
-            self._write_items(zip(self._ints[out:], values, strict=True))
+            self._write_ints(frame, out)
         elif frame is not None:
             self.write_frame(frame)
         self.instance.scan(now_ms=now_ms)
         return self.read_frame()
+
+    def _write_ints(self, frame: np.ndarray, k: int) -> None:
+        """The integer inputs of ``frame`` from the ``k``-th on, the general way (the
+        compiled frame I/O left them)."""
+        values = frame[self._in_ints[k:]].tolist()
+        self._write_items(zip(self._ints[k:], values, strict=True))
 
     def input_frame(self) -> np.ndarray:
         """A new input frame of the program's input values now (inputs it lacks 0)."""
