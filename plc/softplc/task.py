@@ -205,11 +205,13 @@ class PlcTask:
     def write_frame(self, t_s: float, frame: np.ndarray) -> None:
         """The bench sends an input frame at ``t_s`` (copied); it arrives after the input
         delay."""
-        arrival = t_s + self._delay_s(self.config.input_delay_ms, self.config.input_jitter_ms)
-        arrival = max(arrival, self._last_arrival_s)  # one stream: frames keep their order
+        config = self.config
+        arrival = t_s + self._delay_s(config.input_delay_ms, config.input_jitter_ms)
+        if arrival < self._last_arrival_s:  # one stream: frames keep their order
+            arrival = self._last_arrival_s
         self._last_arrival_s = arrival
-        self._sent = frame.copy()
-        self._inputs.append((arrival, self._sent))
+        self._sent = sent = frame.copy()
+        self._inputs.append((arrival, sent))
 
     def write_inputs(self, t_s: float, inputs: dict[str, float]) -> None:
         """A client sends some inputs by tag at ``t_s``: the newest frame sent with those
@@ -222,45 +224,52 @@ class PlcTask:
 
     def advance(self, t_s: float) -> None:
         """Run every scan due at or before ``t_s``."""
-        while not self.stats.stopped:
+        stats = self.stats
+        while not stats.stopped:
             start = max(self._next_k * self.cycle_s, self._busy_until_s)
             if start > t_s + 1e-9:
                 return
             self._scan(start)
 
     def _scan(self, start_s: float) -> None:
-        while self._inputs and self._inputs[0][0] <= start_s + 1e-9:
-            self._latched = self._inputs.popleft()[1]
+        inputs = self._inputs
+        while inputs and inputs[0][0] <= start_s + 1e-9:
+            self._latched = inputs.popleft()[1]
         prog = self.program
-        if self._latched is not None:
-            prog.write_frame(self._latched)
         instance = prog.instance
         st = self.stats
+        now_ms = round(start_s * 1000.0)
+        outputs = None  # read at the publication where not by the scan's own call
         try:
             if self._measured:
+                if self._latched is not None:
+                    prog.write_frame(self._latched)
                 wall = time.perf_counter()
-                instance.scan(now_ms=round(start_s * 1000.0))
+                instance.scan(now_ms=now_ms)
                 exec_s = time.perf_counter() - wall
             else:
-                instance.scan(now_ms=round(start_s * 1000.0))
+                outputs = prog.scan_frame(self._latched, now_ms)
                 exec_s = modelled_us(instance.last_scan_counts, self._cost_us) * 1e-6
         except StWatchdogError as exc:  # E2 while the scan runs, at the same limit
             st.overruns += 1
             self._stop(start_s + self.config.watchdog_sensitivity * self._watchdog_s, f"E2: {exc}")
             return
-        exec_s *= self.config.execution_scale
+        config = self.config
+        exec_s *= config.execution_scale
         st.scans += 1
         exec_ms = exec_s * 1000.0
-        st.exec_min_ms = min(st.exec_min_ms, exec_ms)
-        st.exec_max_ms = max(st.exec_max_ms, exec_ms)
+        if exec_ms < st.exec_min_ms:
+            st.exec_min_ms = exec_ms
+        if exec_ms > st.exec_max_ms:
+            st.exec_max_ms = exec_ms
         st.exec_sum_ms += exec_ms
         end_s = start_s + exec_s
         self._busy_until_s = end_s
         # the next scan is due at the next whole cycle after this one ends
         self._next_k = max(self._next_k + 1, math.floor(end_s / self.cycle_s + 1e-9) + 1)
         wd = self._watchdog_s
-        sensitivity = self.config.watchdog_sensitivity
         if exec_s > wd:
+            sensitivity = config.watchdog_sensitivity
             st.overruns += 1
             self._overruns_in_row += 1
             # E2: sensitivity overruns in a row, or one scan longer than sensitivity x watchdog;
@@ -275,8 +284,8 @@ class PlcTask:
                 return
         else:
             self._overruns_in_row = 0
-        publish = end_s + self._delay_s(self.config.output_delay_ms, self.config.output_jitter_ms)
-        self._published.append((publish, prog.read_frame()))
+        publish = end_s + self._delay_s(config.output_delay_ms, config.output_jitter_ms)
+        self._published.append((publish, prog.read_frame() if outputs is None else outputs))
 
     def _stop(self, at_s: float, fault: str) -> None:
         """The CPU stops at ``at_s`` (AC500 error E2) for ``fault``: from then on, safe
@@ -321,8 +330,9 @@ class PlcTask:
     def read_frame(self, t_s: float) -> np.ndarray:
         """The newest output frame the bench has received by ``t_s`` (the task's own: do
         not modify it; a new one is a new array)."""
-        while self._published and self._published[0][0] <= t_s + 1e-9:
-            self._outputs = self._published.popleft()[1]
+        published = self._published
+        while published and published[0][0] <= t_s + 1e-9:
+            self._outputs = published.popleft()[1]
         return self._outputs
 
     def read_outputs(self, t_s: float) -> dict[str, float]:
