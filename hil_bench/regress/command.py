@@ -8,7 +8,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import threading
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
+from typing import TypeVar
 
 from rich.console import Console
 from rich.markup import escape
@@ -16,6 +20,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.atomic import write_text_atomic
+from hil_bench.cluster import SERIAL
 from hil_bench.junit import ERRORS, CaseResult, write_junit
 from hil_bench.regress import capability as cap
 from hil_bench.regress.behaviour import first_divergence, output_tags
@@ -37,6 +42,7 @@ from hil_bench.targets import target_of
 PASSED, REGRESSED, BAD_INPUT, BROKEN = 0, 1, 2, 3
 DEFAULT_SCENARIOS = ("scenarios/dp2", "scenarios/paper_beam_sea.yaml")
 SIDES = ("base", "new")
+T = TypeVar("T")
 
 
 def _check_compiles(version: Version, dialect: str = "codesys") -> None:
@@ -108,6 +114,29 @@ def _overlays(outcomes: list[ScenarioOutcome]) -> dict[str, str]:
     }
 
 
+def _in_background(work: Callable[[], T]) -> Callable[[], T]:
+    """``work`` started on a thread of its own (a daemon: Ctrl-C does not wait for it); the
+    callable returned waits for its result and raises what it raised."""
+    box: dict[str, object] = {}
+
+    def target() -> None:
+        try:
+            box["result"] = work()
+        except BaseException as exc:  # handed to the waiter, whatever it was
+            box["error"] = exc
+
+    thread = threading.Thread(target=target, name="regress-capability", daemon=True)
+    thread.start()
+
+    def result() -> T:
+        thread.join()
+        if "error" in box:
+            raise box["error"]
+        return box["result"]
+
+    return result
+
+
 def _progress(console: Console) -> Progress:
     return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                     TimeElapsedColumn(), console=console)  # fmt: skip
@@ -133,6 +162,11 @@ def run(args: argparse.Namespace, console: Console) -> int:
         v = versions[side]
         console.print(escape(f"{side.upper()} {v.spec}: version {v.folder.name}"), highlight=False)
     reused = sum(r.done() is not None for r in {r.folder: r for r in runs}.values())
+    engine = {"scheduler": args.scheduler, "workers": args.workers}
+    study = partial(cap.studies, versions, args.capability, runs[0].scenario.vessel,
+                    args.headings_step, out, engine, console)  # fmt: skip
+    beside = args.capability == "quasi-static" and args.scheduler != SERIAL
+    pending = _in_background(study) if beside else study  # in this process, beside the workers
     broken: dict[str, str] = {}
     with _progress(console) as bar:
         task = bar.add_task(f"{len({r.folder for r in runs})} runs, {reused} on disk",
@@ -165,10 +199,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
     doc["headline"] = _headline(outcomes, len(broken))
     doc["capability"] = None
     if args.capability != "none":
-        engine = {"scheduler": args.scheduler, "workers": args.workers}
-        vessel = runs[0].scenario.vessel
-        studies = {side: cap.study(versions[side], args.capability, vessel, args.headings_step,
-                                   out, engine, console) for side in SIDES}  # fmt: skip
+        studies = pending()
         changes = cap.capability_changes(studies["base"], studies["new"])
         doc["capability"] = {"method": args.capability, **studies, "changes": changes}
     regressions = [o.name for o in outcomes if o.regression]
