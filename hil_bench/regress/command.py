@@ -10,7 +10,7 @@ import argparse
 import json
 import threading
 from collections.abc import Callable
-from functools import partial
+from functools import cache, partial
 from pathlib import Path
 from typing import TypeVar
 
@@ -63,20 +63,38 @@ def _files(patterns: list[str]) -> list[Path]:
     return files
 
 
-def _outcome(runs: list[PlannedRun], versions: dict[str, Version]) -> ScenarioOutcome:
-    """The outcome of one scenario's runs (both sides, every seed)."""
-    by_seed: dict[object, dict[str, PlannedRun]] = {}
+def _pairs(runs: list[PlannedRun]) -> dict[tuple[Path, object], dict[str, PlannedRun]]:
+    """The runs by scenario file and seed, each a BASE and a NEW run by side."""
+    out: dict[tuple[Path, object], dict[str, PlannedRun]] = {}
     for r in runs:
-        by_seed.setdefault(r.seed, {})[r.side] = r
-    summaries = {side: [json.loads(by_seed[s][side].summary_file.read_text()) for s in by_seed]
-                 for side in SIDES}  # fmt: skip
+        out.setdefault((r.source, r.seed), {})[r.side] = r
+    return out
+
+
+Diverge = Callable[[Path, Path], "dict | None"]
+"""The first divergence of the outputs of the runs in two folders (BASE's, NEW's), as a dict."""
+
+
+def _diverge(versions: dict[str, Version]) -> Diverge:
+    """:data:`Diverge` over the output tags of both versions, each pair compared once."""
     tags = list(
         dict.fromkeys(output_tags(versions["base"].tags) + output_tags(versions["new"].tags))
     )
-    divergences = []
-    for pair in by_seed.values():
-        d = first_divergence(pair["base"].folder / "log.csv", pair["new"].folder / "log.csv", tags)
-        divergences.append(None if d is None else vars(d))
+
+    @cache
+    def diverge(base: Path, new: Path) -> dict | None:
+        d = first_divergence(base / "log.csv", new / "log.csv", tags)
+        return None if d is None else vars(d)
+
+    return diverge
+
+
+def _outcome(runs: list[PlannedRun], diverge: Diverge) -> ScenarioOutcome:
+    """The outcome of one scenario's runs (both sides, every seed)."""
+    by_seed = {seed: pair for (_, seed), pair in _pairs(runs).items()}
+    summaries = {side: [json.loads(by_seed[s][side].summary_file.read_text()) for s in by_seed]
+                 for side in SIDES}  # fmt: skip
+    divergences = [diverge(pair["base"].folder, pair["new"].folder) for pair in by_seed.values()]
     costs = {side: cost_of(summaries[side]) for side in SIDES}
     scenario = runs[0].scenario
     costs["cycle_ms"] = scenario.plc.cycle_ms
@@ -168,14 +186,23 @@ def run(args: argparse.Namespace, console: Console) -> int:
     beside = args.capability == "quasi-static" and args.scheduler != SERIAL
     pending = _in_background(study) if beside else study  # in this process, beside the workers
     broken: dict[str, str] = {}
+    diverge = _diverge(versions)
+    partners: dict[Path, list[dict[str, PlannedRun]]] = {}
+    for pair in _pairs(runs).values():
+        for r in pair.values():
+            partners.setdefault(r.folder, []).append(pair)
     with _progress(console) as bar:
         task = bar.add_task(f"{len({r.folder for r in runs})} runs, {reused} on disk",
                             total=len({r.folder for r in runs}) - reused)  # fmt: skip
 
-        def done(case: CaseResult) -> None:
+        def done(case: CaseResult) -> None:  # compares a pair at once, while others run
             bar.advance(task)
             if case.verdict in ERRORS:
                 broken[case.name] = case.message
+                return
+            for pair in partners.get(Path(case.folder), ()):
+                if all(r.done() is not None for r in pair.values()):
+                    diverge(pair["base"].folder, pair["new"].folder)
 
         execute(runs, args.scheduler, args.workers, done)
     change = change_between(versions["base"], versions["new"])
@@ -194,7 +221,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
         if mine[0].scenario.name in broken or not all(r.summary_file.is_file() for r in mine):
             broken.setdefault(mine[0].scenario.name, "a run left no summary.json")
             continue
-        outcomes.append(_outcome(mine, versions))
+        outcomes.append(_outcome(mine, diverge))
     doc["scenarios"] = [o.to_dict() for o in outcomes]
     doc["headline"] = _headline(outcomes, len(broken))
     doc["capability"] = None
