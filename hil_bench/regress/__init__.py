@@ -7,5 +7,6 @@ their inputs, :mod:`~hil_bench.regress.behaviour` compares their PLC outputs bit
 :mod:`~hil_bench.regress.outcome` their verdicts, metrics and PLC cost,
 :mod:`~hil_bench.regress.capability` each version's capability, and
 :mod:`~hil_bench.regress.page` and :mod:`~hil_bench.regress.checks` write regress.html and
-the JUnit cases; :mod:`~hil_bench.regress.command` puts them together.
+the JUnit cases; :mod:`~hil_bench.regress.command` puts them together, with
+:mod:`~hil_bench.regress.beside` working in this process while the workers run.
 """

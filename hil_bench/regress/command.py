@@ -8,11 +8,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import threading
 from collections.abc import Callable
 from functools import cache, partial
 from pathlib import Path
-from typing import TypeVar
 
 from rich.console import Console
 from rich.markup import escape
@@ -24,6 +22,7 @@ from hil_bench.cluster import SERIAL
 from hil_bench.junit import ERRORS, CaseResult, write_junit
 from hil_bench.regress import capability as cap
 from hil_bench.regress.behaviour import first_divergence, output_tags
+from hil_bench.regress.beside import beside_runs, in_background
 from hil_bench.regress.change import change_between
 from hil_bench.regress.checks import junit_cases
 from hil_bench.regress.outcome import (
@@ -42,7 +41,6 @@ from hil_bench.targets import target_of
 PASSED, REGRESSED, BAD_INPUT, BROKEN = 0, 1, 2, 3
 DEFAULT_SCENARIOS = ("scenarios/dp2", "scenarios/paper_beam_sea.yaml")
 SIDES = ("base", "new")
-T = TypeVar("T")
 
 
 def _check_compiles(version: Version, dialect: str = "codesys") -> None:
@@ -132,29 +130,6 @@ def _overlays(outcomes: list[ScenarioOutcome]) -> dict[str, str]:
     }
 
 
-def _in_background(work: Callable[[], T]) -> Callable[[], T]:
-    """``work`` started on a thread of its own (a daemon: Ctrl-C does not wait for it); the
-    callable returned waits for its result and raises what it raised."""
-    box: dict[str, object] = {}
-
-    def target() -> None:
-        try:
-            box["result"] = work()
-        except BaseException as exc:  # handed to the waiter, whatever it was
-            box["error"] = exc
-
-    thread = threading.Thread(target=target, name="regress-capability", daemon=True)
-    thread.start()
-
-    def result() -> T:
-        thread.join()
-        if "error" in box:
-            raise box["error"]
-        return box["result"]
-
-    return result
-
-
 def _progress(console: Console) -> Progress:
     return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                     TimeElapsedColumn(), console=console)  # fmt: skip
@@ -179,12 +154,13 @@ def run(args: argparse.Namespace, console: Console) -> int:
     for side in SIDES:
         v = versions[side]
         console.print(escape(f"{side.upper()} {v.spec}: version {v.folder.name}"), highlight=False)
-    reused = sum(r.done() is not None for r in {r.folder: r for r in runs}.values())
+    unique = list({r.folder: r for r in runs}.values())
+    todo = [r for r in unique if r.done() is None]
     engine = {"scheduler": args.scheduler, "workers": args.workers}
     study = partial(cap.studies, versions, args.capability, runs[0].scenario.vessel,
                     args.headings_step, out, engine, console)  # fmt: skip
-    beside = args.capability == "quasi-static" and args.scheduler != SERIAL
-    pending = _in_background(study) if beside else study  # in this process, beside the workers
+    early = study if args.capability == "quasi-static" else None
+    beside = None if args.scheduler == SERIAL else in_background(partial(beside_runs, todo, early))
     broken: dict[str, str] = {}
     diverge = _diverge(versions)
     partners: dict[Path, list[dict[str, PlannedRun]]] = {}
@@ -192,8 +168,8 @@ def run(args: argparse.Namespace, console: Console) -> int:
         for r in pair.values():
             partners.setdefault(r.folder, []).append(pair)
     with _progress(console) as bar:
-        task = bar.add_task(f"{len({r.folder for r in runs})} runs, {reused} on disk",
-                            total=len({r.folder for r in runs}) - reused)  # fmt: skip
+        task = bar.add_task(f"{len(unique)} runs, {len(unique) - len(todo)} on disk",
+                            total=len(todo))  # fmt: skip
 
         def done(case: CaseResult) -> None:  # compares a pair at once, while others run
             bar.advance(task)
@@ -205,6 +181,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
                     diverge(pair["base"].folder, pair["new"].folder)
 
         execute(runs, args.scheduler, args.workers, done)
+    made = None if beside is None else beside()
     change = change_between(versions["base"], versions["new"])
     doc: dict = {
         "base": {"spec": versions["base"].spec, "digest": versions["base"].digest,
@@ -226,7 +203,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
     doc["headline"] = _headline(outcomes, len(broken))
     doc["capability"] = None
     if args.capability != "none":
-        studies = pending()
+        studies = made if made is not None else study()
         changes = cap.capability_changes(studies["base"], studies["new"])
         doc["capability"] = {"method": args.capability, **studies, "changes": changes}
     regressions = [o.name for o in outcomes if o.regression]

@@ -217,6 +217,27 @@ def test_the_version_s_own_allocation_gives_the_reference_s_capability(broken):
         assert base["cases"][case]["number"] == ref.number, case
 
 
+def test_on_the_suite_s_cluster_the_answer_is_the_serial_one(broken, bench, tmp_path):
+    """On a LocalCluster (the runs on two workers; the programs compiled and the quasi-static
+    studies made in this process meanwhile), into a fresh folder: the serial answer. The
+    modelled scan time's mean is left out: its last digit is not the same from run to run."""
+    _, serial, _ = broken
+    r = hil_bench("regress", "plc/st", serial["new"]["spec"], "--scenarios", str(bench / "tunnel"),
+                  "--out", str(tmp_path), "--headings-step", "90", "--workers", "2",
+                  timeout=900)  # fmt: skip
+    assert r.returncode == 1, r.stderr
+    doc = json.loads((tmp_path / "regress.json").read_text())
+    for key in ("change", "headline", "capability", "regressions", "broken"):
+        assert doc[key] == serial[key], key
+
+    def steady(s: dict) -> dict:
+        cost = {side: {k: v for k, v in s["cost"][side].items() if k != "plc_cycle_mean_ms"}
+                for side in ("base", "new")}  # fmt: skip
+        return {**s, "folders": None, "cost": {**s["cost"], **cost}}
+
+    assert [steady(s) for s in doc["scenarios"]] == [steady(s) for s in serial["scenarios"]]
+
+
 def test_a_revision_of_this_repository_is_read_with_git(bench, tmp_path):
     """git:HEAD against HEAD's plc/st taken out by git archive (another reader of the same
     revision), with HEAD's params.yaml and tags.yaml beside it: the same version."""
