@@ -2,7 +2,9 @@
 SIL-ST, the compiled ST backend) with the quasi-static polar, as a whole process each:
 
 - ``one_seed_s``: BASE ``plc/st`` and NEW a copy of it with a comment added (other
-  software, so both campaigns run: each version compiles and runs every scenario), 1 seed;
+  software, so both campaigns run: each version compiles and runs every scenario; the
+  comment names the moment, so that NEW is new to the compile cache, as a real change
+  is), 1 seed;
 - ``three_seeds_s``: the same with ``--seeds 3``, into a fresh folder;
 - ``base_on_disk_s``: the one-seed regression again with another NEW (a second comment)
   into the first folder, where BASE's runs and study are on disk: only NEW's run
@@ -11,7 +13,8 @@ SIL-ST, the compiled ST backend) with the quasi-static polar, as a whole process
 
 Each must exit 0 (a comment changes no behaviour); the script exits 1 otherwise. The
 targets (issue 23, 2 cores): 180 s, 360 s and half of ``one_seed_s``. Prints one JSON line
-last.
+last, with the load averages at the start and at the end (other work on the machine
+slows every run).
 """
 
 from __future__ import annotations
@@ -31,10 +34,11 @@ TARGETS_S = {"one_seed_s": 180.0, "three_seeds_s": 360.0}
 
 
 def commented_copy(folder: Path, text: str) -> Path:
-    """plc/st with ``text`` as a comment at the end of DP_MAIN.st."""
+    """plc/st with ``text`` and the time (ns) as a comment at the end of DP_MAIN.st."""
     shutil.copytree(ROOT / "plc" / "st", folder)
     main = folder / "DP_MAIN.st"
-    main.write_text(main.read_text(encoding="utf-8") + f"(* {text} *)\n", encoding="utf-8")
+    comment = f"(* {text}, {time.time_ns()} *)\n"
+    main.write_text(main.read_text(encoding="utf-8") + comment, encoding="utf-8")
     return folder
 
 
@@ -57,6 +61,7 @@ def main() -> int:
     parser.add_argument("--workers", help="regress --workers (default: one per core)")
     args = parser.parse_args()
     extra = ["--workers", args.workers] if args.workers else []
+    load_before = os.getloadavg()
     with tempfile.TemporaryDirectory() as scratch:
         tmp = Path(scratch)
         first = commented_copy(tmp / "new1", "a comment: no behaviour")
@@ -79,6 +84,7 @@ def main() -> int:
         "met": one <= TARGETS_S["one_seed_s"] and three <= TARGETS_S["three_seeds_s"]
         and reuse <= one / 2,
         "cores": os.cpu_count(),
+        "load_avg_at_start_1_5_15": [round(x, 2) for x in load_before],
         "load_avg_1_5_15": [round(x, 2) for x in load],
     }  # fmt: skip
     print(json.dumps(result))
