@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Callable
+from functools import cache, partial
 from pathlib import Path
 
 from rich.console import Console
@@ -16,9 +18,11 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from dpkit.yamlfile import ParameterError
 from hil_bench.atomic import write_text_atomic
+from hil_bench.cluster import SERIAL
 from hil_bench.junit import ERRORS, CaseResult, write_junit
 from hil_bench.regress import capability as cap
 from hil_bench.regress.behaviour import first_divergence, output_tags
+from hil_bench.regress.beside import beside_runs, in_background
 from hil_bench.regress.change import change_between
 from hil_bench.regress.checks import junit_cases
 from hil_bench.regress.outcome import (
@@ -57,20 +61,38 @@ def _files(patterns: list[str]) -> list[Path]:
     return files
 
 
-def _outcome(runs: list[PlannedRun], versions: dict[str, Version]) -> ScenarioOutcome:
-    """The outcome of one scenario's runs (both sides, every seed)."""
-    by_seed: dict[object, dict[str, PlannedRun]] = {}
+def _pairs(runs: list[PlannedRun]) -> dict[tuple[Path, object], dict[str, PlannedRun]]:
+    """The runs by scenario file and seed, each a BASE and a NEW run by side."""
+    out: dict[tuple[Path, object], dict[str, PlannedRun]] = {}
     for r in runs:
-        by_seed.setdefault(r.seed, {})[r.side] = r
-    summaries = {side: [json.loads(by_seed[s][side].summary_file.read_text()) for s in by_seed]
-                 for side in SIDES}  # fmt: skip
+        out.setdefault((r.source, r.seed), {})[r.side] = r
+    return out
+
+
+Diverge = Callable[[Path, Path], "dict | None"]
+"""The first divergence of the outputs of the runs in two folders (BASE's, NEW's), as a dict."""
+
+
+def _diverge(versions: dict[str, Version]) -> Diverge:
+    """:data:`Diverge` over the output tags of both versions, each pair compared once."""
     tags = list(
         dict.fromkeys(output_tags(versions["base"].tags) + output_tags(versions["new"].tags))
     )
-    divergences = []
-    for pair in by_seed.values():
-        d = first_divergence(pair["base"].folder / "log.csv", pair["new"].folder / "log.csv", tags)
-        divergences.append(None if d is None else vars(d))
+
+    @cache
+    def diverge(base: Path, new: Path) -> dict | None:
+        d = first_divergence(base / "log.csv", new / "log.csv", tags)
+        return None if d is None else vars(d)
+
+    return diverge
+
+
+def _outcome(runs: list[PlannedRun], diverge: Diverge) -> ScenarioOutcome:
+    """The outcome of one scenario's runs (both sides, every seed)."""
+    by_seed = {seed: pair for (_, seed), pair in _pairs(runs).items()}
+    summaries = {side: [json.loads(by_seed[s][side].summary_file.read_text()) for s in by_seed]
+                 for side in SIDES}  # fmt: skip
+    divergences = [diverge(pair["base"].folder, pair["new"].folder) for pair in by_seed.values()]
     costs = {side: cost_of(summaries[side]) for side in SIDES}
     scenario = runs[0].scenario
     costs["cycle_ms"] = scenario.plc.cycle_ms
@@ -132,18 +154,34 @@ def run(args: argparse.Namespace, console: Console) -> int:
     for side in SIDES:
         v = versions[side]
         console.print(escape(f"{side.upper()} {v.spec}: version {v.folder.name}"), highlight=False)
-    reused = sum(r.done() is not None for r in {r.folder: r for r in runs}.values())
+    unique = list({r.folder: r for r in runs}.values())
+    todo = [r for r in unique if r.done() is None]
+    engine = {"scheduler": args.scheduler, "workers": args.workers}
+    study = partial(cap.studies, versions, args.capability, runs[0].scenario.vessel,
+                    args.headings_step, out, engine, console)  # fmt: skip
+    early = study if args.capability == "quasi-static" else None
+    beside = None if args.scheduler == SERIAL else in_background(partial(beside_runs, todo, early))
     broken: dict[str, str] = {}
+    diverge = _diverge(versions)
+    partners: dict[Path, list[dict[str, PlannedRun]]] = {}
+    for pair in _pairs(runs).values():
+        for r in pair.values():
+            partners.setdefault(r.folder, []).append(pair)
     with _progress(console) as bar:
-        task = bar.add_task(f"{len({r.folder for r in runs})} runs, {reused} on disk",
-                            total=len({r.folder for r in runs}) - reused)  # fmt: skip
+        task = bar.add_task(f"{len(unique)} runs, {len(unique) - len(todo)} on disk",
+                            total=len(todo))  # fmt: skip
 
-        def done(case: CaseResult) -> None:
+        def done(case: CaseResult) -> None:  # compares a pair at once, while others run
             bar.advance(task)
             if case.verdict in ERRORS:
                 broken[case.name] = case.message
+                return
+            for pair in partners.get(Path(case.folder), ()):
+                if all(r.done() is not None for r in pair.values()):
+                    diverge(pair["base"].folder, pair["new"].folder)
 
         execute(runs, args.scheduler, args.workers, done)
+    made = None if beside is None else beside()
     change = change_between(versions["base"], versions["new"])
     doc: dict = {
         "base": {"spec": versions["base"].spec, "digest": versions["base"].digest,
@@ -160,15 +198,12 @@ def run(args: argparse.Namespace, console: Console) -> int:
         if mine[0].scenario.name in broken or not all(r.summary_file.is_file() for r in mine):
             broken.setdefault(mine[0].scenario.name, "a run left no summary.json")
             continue
-        outcomes.append(_outcome(mine, versions))
+        outcomes.append(_outcome(mine, diverge))
     doc["scenarios"] = [o.to_dict() for o in outcomes]
     doc["headline"] = _headline(outcomes, len(broken))
     doc["capability"] = None
     if args.capability != "none":
-        engine = {"scheduler": args.scheduler, "workers": args.workers}
-        vessel = runs[0].scenario.vessel
-        studies = {side: cap.study(versions[side], args.capability, vessel, args.headings_step,
-                                   out, engine, console) for side in SIDES}  # fmt: skip
+        studies = made if made is not None else study()
         changes = cap.capability_changes(studies["base"], studies["new"])
         doc["capability"] = {"method": args.capability, **studies, "changes": changes}
     regressions = [o.name for o in outcomes if o.regression]
