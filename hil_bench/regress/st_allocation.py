@@ -48,12 +48,15 @@ class StForceAllocation:
             ["arTau[1]", "arTau[2]", "arTau[3]", "arAngleFb[1]", "arAngleFb[2]"]
         )
         self._put_ready = inst.scatter_bools([f"axReady[{k}]" for k in range(1, 5)])
-        _, self._get = inst.gather([f"fal.{name}" for name in OUTPUTS])
+        wanted = [f"fal.{name}" for name in OUTPUTS]
+        order, self._gather = inst.gather(wanted)  # a backend may read them in its own order
+        self._at = [order.index(path) for path in wanted]
         self._dwell = inst.slot("fal.diDwellN")[:2]
         self._read()
 
     def _read(self) -> None:
-        v = self._get()
+        got = self._gather()
+        v = [got[k] for k in self._at]
         self.config = v[0]
         self.angle = [v[1], v[2]]
         self.az_thrust, self.bt_thrust = [v[3], v[4]], [v[5], v[6]]
