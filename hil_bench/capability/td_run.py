@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -113,7 +116,7 @@ def run_time_domain(
         doc["cases"]["worst"]["group"] = worst_group
     write_text_atomic(out / "capability.json", json.dumps(doc, indent=1) + "\n")
     _csv(out, doc)
-    drawn = draw_limiting_reports(out, doc)
+    drawn = draw_limiting_reports(out, doc, 1 if args.scheduler == SERIAL else args.workers)
     from hil_bench.capability.cli import write_study_page
 
     write_study_page(out, args.overlay)
@@ -126,17 +129,30 @@ def run_time_domain(
     return 0
 
 
-def draw_limiting_reports(out: Path, doc: dict) -> int:
+def draw_limiting_reports(out: Path, doc: dict, processes: int | None) -> int:
     """Draw the report of each trial the page links (the one at each heading's limit, per
-    case) where it is not drawn yet; the number of such trials."""
+    case) where it is not drawn yet, on ``processes`` local processes (None: one per core;
+    1: in this one); the number of such trials."""
     from hil_bench.capability.page import limiting_runs
-    from hil_bench.session import finish
 
     folders = {t["folder"] for case in doc["cases"] for t in limiting_runs(doc, case) if t}
-    for folder in sorted(folders):
-        if not (out / folder / "report.html").exists():
-            finish(out / folder)
+    undrawn = [out / f for f in sorted(folders) if not (out / f / "report.html").exists()]
+    processes = min(processes or os.cpu_count() or 1, len(undrawn))
+    if processes <= 1:
+        for folder in undrawn:
+            _draw(folder)
+    else:  # spawned: the campaign's cluster may have left threads behind in this process
+        spawn = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(processes, mp_context=spawn) as pool:
+            list(pool.map(_draw, undrawn))
     return len(folders)
+
+
+def _draw(folder: Path) -> None:
+    """Grade the trial in ``folder`` from its log again and draw its report."""
+    from hil_bench.session import finish
+
+    finish(folder)
 
 
 def _document(args, vessel_path, vessel, table, heading_list, wanted, numbers, trials) -> dict:
